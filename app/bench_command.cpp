@@ -1,0 +1,120 @@
+// `agglofit bench`: throughput of the engine on a dense polydisperse periodic packing, the same
+// benchmark the peers (LAMMPS, LIGGGHTS) run in ../shared/bench/peers.
+#include <omp.h>
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <string>
+
+#include "agglofit/engine/lammps_data.h"
+#include "agglofit/engine/model_config.h"
+#include "agglofit/engine/observables.h"
+#include "agglofit/engine/packing.h"
+#include "agglofit/engine/simulation.h"
+#include "commands.h"
+
+namespace agglofit::app {
+
+namespace {
+
+using namespace agglofit::engine;
+
+struct BenchOptions {
+  std::size_t particles = 10000;
+  std::int64_t steps = 2000;
+  int threads = 1;
+  std::string law = "linear";
+  std::string packing;
+  int rebuild_every = 0;
+  std::int64_t warmup = 200;
+  std::uint64_t seed = 12345;
+};
+
+// Peak resident memory of this process [bytes] (VmHWM).
+std::size_t PeakMemoryBytes() {
+  std::ifstream in("/proc/self/status");
+  std::string key;
+  while (in >> key) {
+    if (key == "VmHWM:") {
+      std::size_t kb = 0;
+      in >> kb;
+      return kb * 1024;
+    }
+    std::getline(in, key);
+  }
+  return 0;
+}
+
+Model BenchModel(const BenchOptions& o) {
+  nlohmann::json cfg = {{"contact", {{"law", o.law}}}, {"gravity_m_s2", 0.0}};
+  Model m = ParseEngineConfig(cfg).model;
+  m.rebuild_every = o.rebuild_every;
+  // The linear law at the peers' dt is above the two-body bound of the smallest spheres, as it is
+  // in the peers' runs; the static damped state stays quiet. The paper law is well inside its bound.
+  m.allow_dt_above_bound = o.law == "linear";
+  return m;
+}
+
+void RunBench(const BenchOptions& o) {
+  omp_set_num_threads(o.threads);
+  State state;
+  std::string source;
+  if (!o.packing.empty()) {
+    state = ReadLammpsData(o.packing);
+    source = o.packing;
+  } else {
+    DensePackingSpec spec;
+    spec.particles = o.particles;
+    spec.seed = o.seed;
+    spec.progress = [](const char* stage, int step, double z) {
+      std::fprintf(stderr, "\rpacking: %-15s step %6d  contacts/particle %.2f", stage, step, z);
+    };
+    state = BuildDensePacking(spec, Material{});
+    std::fprintf(stderr, "\n");
+    source = "built (RSA 0.30 -> 0.665, seed " + std::to_string(o.seed) + ")";
+  }
+  const Model model = BenchModel(o);
+  Simulation sim(model, std::move(state));
+  const StepStatus warm = sim.Run(o.warmup);
+  if (!warm.ok()) throw std::runtime_error(warm.message);
+  const std::uint64_t builds0 = sim.state().list_builds;
+  const auto t0 = std::chrono::steady_clock::now();
+  const StepStatus run = sim.Run(o.steps);
+  const auto t1 = std::chrono::steady_clock::now();
+  if (!run.ok()) throw std::runtime_error(run.message);
+  const double seconds = std::chrono::duration<double>(t1 - t0).count();
+  const std::size_t n = sim.state().particles.size();
+  const double rate = static_cast<double>(n) * static_cast<double>(o.steps) / seconds;
+  const std::size_t peak = PeakMemoryBytes();
+  std::printf("agglofit bench: law %s, %zu particles, %lld steps, %d thread(s), packing %s\n", o.law.c_str(), n,
+              static_cast<long long>(o.steps), o.threads, source.c_str());
+  std::printf("contacts/particle %.3f, candidate pairs/particle %.3f, list builds in timed loop %llu\n",
+              ContactsPerParticle(sim.state()), static_cast<double>(sim.state().pairs.size()) / n,
+              static_cast<unsigned long long>(sim.state().list_builds - builds0));
+  std::printf("loop %.3f s, %.3g s per step\n", seconds, seconds / o.steps);
+  std::printf("peak memory %.1f MB, %.0f B/particle\n", peak / 1e6, static_cast<double>(peak) / n);
+  std::printf("%.4g particle-steps/s\n", rate);
+}
+
+}  // namespace
+
+void RegisterBench(CLI::App& app) {
+  auto o = std::make_shared<BenchOptions>();
+  CLI::App* cmd = app.add_subcommand("bench", "time the engine on a dense polydisperse periodic packing");
+  cmd->add_option("--particles", o->particles, "number of particles of the built packing")->check(CLI::Range(100, 10000000));
+  cmd->add_option("--steps", o->steps, "timed steps")->check(CLI::Range(1, 100000000));
+  cmd->add_option("--threads", o->threads, "OpenMP threads")->check(CLI::Range(1, 1024));
+  cmd->add_option("--law", o->law, "contact law: linear (the peers' law) or paper")
+      ->check(CLI::IsMember({"linear", "paper"}));
+  cmd->add_option("--packing", o->packing, "LAMMPS data file (atom_style sphere, periodic box) to time instead")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--rebuild-every", o->rebuild_every, "force a neighbour rebuild every n steps (0: skin criterion)")
+      ->check(CLI::Range(0, 1000000));
+  cmd->add_option("--warmup", o->warmup, "untimed steps before the timed loop")->check(CLI::Range(0, 100000000));
+  cmd->add_option("--seed", o->seed, "seed of the built packing");
+  cmd->callback([o] { RunBench(*o); });
+}
+
+}  // namespace agglofit::app

@@ -1,0 +1,10 @@
+#pragma once
+// Sub-commands of the agglofit command line; each registers its options and its callback.
+#include <CLI/CLI.hpp>
+
+namespace agglofit::app {
+
+void RegisterBench(CLI::App& app);
+void RegisterDemo(CLI::App& app);
+
+}  // namespace agglofit::app

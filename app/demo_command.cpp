@@ -1,0 +1,4 @@
+#include "commands.h"
+namespace agglofit::app {
+void RegisterDemo(CLI::App&) {}
+}

@@ -1,0 +1,23 @@
+// agglofit: fit bonded-particle DEM models to diametral compression tests of agglomerates.
+#include <CLI/CLI.hpp>
+
+#include <exception>
+#include <iostream>
+
+#include "commands.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"agglofit: bonded-particle DEM of tablets (Horabik et al. 2020) and its calibration"};
+  app.require_subcommand(1);
+  agglofit::app::RegisterBench(app);
+  agglofit::app::RegisterDemo(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const std::exception& e) {
+    std::cerr << "agglofit: error: " << e.what() << '\n';
+    return 1;
+  }
+  return 0;
+}

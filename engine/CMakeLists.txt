@@ -1,0 +1,21 @@
+add_library(agglofit_engine
+  src/psd.cpp
+  src/model.cpp
+  src/json_reader.cpp
+  src/particles.cpp
+  src/pair_index.cpp
+  src/neighbour_list.cpp
+  src/walls.cpp
+  src/bonds.cpp
+  src/simulation.cpp
+  src/time_step_guard.cpp
+  src/observables.cpp
+  src/checkpoint.cpp
+  src/vtk_writer.cpp
+  src/lammps_data.cpp
+  src/model_config.cpp
+  src/packing.cpp
+)
+add_library(agglofit::engine ALIAS agglofit_engine)
+target_include_directories(agglofit_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(agglofit_engine PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json)

@@ -1,0 +1,59 @@
+#pragma once
+// Reading a JSON configuration so that every mistake is found at load time and named: the JSON path,
+// the value, the unit and what was expected. Keys that are read are remembered; Finish() rejects the
+// rest, so a misspelt key is an error rather than a silently used default.
+#include <nlohmann/json.hpp>
+
+#include <optional>
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace agglofit::engine {
+
+class ConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// An admissible interval for a number; open or closed at each end.
+struct Range {
+  double lo = -1e300, hi = 1e300;
+  bool lo_open = false, hi_open = false;
+  std::string Describe() const;
+  bool Contains(double v) const;
+  static Range Positive() { return {0.0, 1e300, true, false}; }
+  static Range NonNegative() { return {0.0, 1e300, false, false}; }
+  static Range Any() { return {}; }
+};
+
+class JsonReader {
+ public:
+  JsonReader(const nlohmann::json& value, std::string path);
+
+  bool Has(const std::string& key) const;
+  // A number in `unit`, inside `range`; `fallback` when absent (nullopt: the key is required).
+  double Number(const std::string& key, const std::string& unit, const Range& range,
+                std::optional<double> fallback);
+  std::int64_t Integer(const std::string& key, std::int64_t lo, std::int64_t hi, std::optional<std::int64_t> fallback);
+  bool Boolean(const std::string& key, std::optional<bool> fallback);
+  std::string Choice(const std::string& key, const std::vector<std::string>& options,
+                     std::optional<std::string> fallback);
+  // A sub-object (an empty one when absent and optional).
+  JsonReader Object(const std::string& key, bool required = false);
+  // The raw value, for keys whose type depends on their content (marks the key as read).
+  const nlohmann::json* Raw(const std::string& key);
+
+  std::string PathOf(const std::string& key) const { return path_ + "." + key; }
+  [[noreturn]] void Fail(const std::string& key, const std::string& what) const;
+  // Throws on keys that were never read.
+  void Finish() const;
+
+ private:
+  nlohmann::json value_;
+  std::string path_;
+  std::set<std::string> read_;
+};
+
+}  // namespace agglofit::engine

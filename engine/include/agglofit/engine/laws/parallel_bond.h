@@ -1,0 +1,77 @@
+#pragma once
+// Parallel bond of Potyondy and Cundall (2004), paper Eq. (9)-(11).
+//
+// A cylinder of cement of radius rb between two particles carries, incrementally from zero at creation,
+//   dF_n = -v_n kn_b A dt,   dF_t = -v_t kt_b A dt,   dM_n = -w_n kt_b J dt,   dM_t = -w_t kn_b (J/2) dt
+// with A = pi rb^2, J = pi rb^4 / 2, kn_b = E_b / (ri + rj) (Eq. 10) and kt_b = shear_ratio kn_b;
+// v and w are the velocity of j's contact point and the spin of j, both relative to i. The shear force
+// and the bending moment are vectors kept in the bond plane as the bond rotates. The bond breaks when
+//   sigma_max = -F_n/A + 2 |M_t| rb / J > sigma_c   (tension)  or
+//   tau_max   =  |F_t|/A +  |M_n| rb / J > tau_c     (shear)    (Eq. 11; tension is tested first).
+// F_n > 0 is compression, like the contact force. Parameters [Pa]: E_b, sigma_c, tau_c; shear_ratio [-].
+#include <cmath>
+
+#include "agglofit/engine/laws/contact_geometry.h"
+
+namespace agglofit::engine {
+
+enum class BondBreak : std::uint8_t { kNone = 0, kTension = 1, kShear = 2 };
+
+struct ParallelBondStrength {
+  double sigma_c;  // tensile strength [Pa]
+  double tau_c;    // shear strength [Pa]
+};
+
+struct ParallelBondState {
+  double rb = 0.0;           // bond radius [m]
+  double kn_b = 0.0;         // normal stiffness per area E_b / (ri + rj) [Pa/m]
+  double kt_b = 0.0;         // shear stiffness per area [Pa/m]
+  double fn = 0.0;           // normal force, > 0 compression [N]
+  Vec3 ft = Vec3::Zero();    // shear force on j [N]
+  double mn = 0.0;           // twisting moment on j about n [N m]
+  Vec3 mt = Vec3::Zero();    // bending moment on j [N m]
+
+  double Area() const { return kPi * rb * rb; }
+  double PolarMoment() const { return 0.5 * kPi * rb * rb * rb * rb; }
+};
+
+struct BondStress {
+  double sigma_max;  // [Pa]
+  double tau_max;    // [Pa]
+};
+
+inline BondStress ParallelBondStresses(const ParallelBondState& b) {
+  const double a = b.Area(), j = b.PolarMoment();
+  return {-b.fn / a + 2.0 * b.mt.norm() * b.rb / j, b.ft.norm() / a + std::abs(b.mn) * b.rb / j};
+}
+
+// Advances the bond by one step. w_ji = w_j - w_i. Returns the break, if any; a broken bond exerts
+// nothing in this step. Otherwise writes its force and torques into out.
+AGGLOFIT_KERNEL BondBreak UpdateParallelBond(const ParallelBondStrength& strength, const Vec3& n, const Vec3& v_rel,
+                                    const Vec3& w_ji, double r_i, double r_j, double dt,
+                                    ParallelBondState& b, ContactResult& out) {
+  RotateIntoPlane(b.ft, n);
+  RotateIntoPlane(b.mt, n);
+  const double a = b.Area(), j = b.PolarMoment();
+  const double vn = v_rel.dot(n);
+  const Vec3 vt = v_rel - vn * n;
+  const double wn = w_ji.dot(n);
+  const Vec3 wt = w_ji - wn * n;
+  b.fn -= vn * b.kn_b * a * dt;
+  b.ft -= vt * (b.kt_b * a * dt);
+  b.mn -= wn * b.kt_b * j * dt;
+  b.mt -= wt * (b.kn_b * 0.5 * j * dt);
+
+  const BondStress s = ParallelBondStresses(b);
+  if (s.sigma_max > strength.sigma_c) return BondBreak::kTension;
+  if (s.tau_max > strength.tau_c) return BondBreak::kShear;
+
+  const Vec3 moment = b.mn * n + b.mt;
+  const Vec3 nxft = n.cross(b.ft);
+  out.force_on_j = b.fn * n + b.ft;
+  out.torque_i = -r_i * nxft - moment;
+  out.torque_j = -r_j * nxft + moment;
+  return BondBreak::kNone;
+}
+
+}  // namespace agglofit::engine

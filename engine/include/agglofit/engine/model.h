@@ -1,0 +1,44 @@
+#pragma once
+// The constant part of a simulation: laws and their parameters, time step, gravity, neighbour
+// settings and state checks (as MuJoCo separates mjModel from mjData). Mutable data lives in State.
+#include <optional>
+#include <variant>
+
+#include "agglofit/engine/bonds.h"
+#include "agglofit/engine/laws/linear_spring_dashpot.h"
+#include "agglofit/engine/laws/paper_contact.h"
+
+namespace agglofit::engine {
+
+// The contact laws the engine knows; the choice is resolved once per force loop by std::visit.
+using ContactLaw = std::variant<PaperContactLaw, LinearContactLaw>;
+
+struct BondModel {
+  double E_b = 220e6;          // bond Young's modulus [Pa], Eq. (10)
+  double sigma_c = 12e6;       // tensile strength [Pa], Eq. (11)
+  double tau_c = 12e6;         // shear strength [Pa], Eq. (11)
+  double shear_ratio = 0.4;    // kt_b / kn_b = 1/(2(1+nu)) with nu = 0.25
+  BondRadiusRule radius_rule = BondRadiusRule::kMeanOverlap;
+  double fixed_radius = 0.0;   // [m], for BondRadiusRule::kFixed
+};
+
+struct Model {
+  ContactLaw particle_contact = PaperContactLaw{};
+  ContactLaw wall_contact = PaperContactLaw{};  // the particle law with wall friction, no adhesion
+  BondModel bond;
+  double dt = 3e-6;                            // time step [s]
+  Vec3 gravity = Vec3(0.0, 0.0, -9.81e-6);     // already divided by the density scale [m/s^2]
+  double skin = 4e-6;                          // Verlet skin [m]
+  double viscous_drag = 0.0;                  // background drag -c v on every particle [kg/s] (off in the paper)
+  int rebuild_every = 0;                       // force a list rebuild every n steps (0: skin only)
+  int reorder_every_builds = 20;               // re-sort particles by grid cell every n list builds
+  double max_overlap_fraction = 0.5;           // runaway overlap: delta_n > this x min(ri, rj)
+  bool allow_dt_above_bound = false;           // only for benchmarks that reproduce a peer's dt
+};
+
+// The particle law with the adhesion switched off (the bonded stage, SPEC "Parallel bonds").
+ContactLaw WithoutAdhesion(const ContactLaw& law);
+// The particle law as it acts between a particle and a wall: wall friction, no adhesion.
+ContactLaw ForWalls(const ContactLaw& law, double wall_friction);
+
+}  // namespace agglofit::engine

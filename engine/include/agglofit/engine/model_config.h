@@ -1,0 +1,47 @@
+#pragma once
+// The engine configuration (JSON): material (PSD, density and its scale), contact law, bond law,
+// time step, neighbour settings and checks. Every default is Table 1 of the paper or SPEC.md.
+//
+// {
+//   "material": {"radius_mean_m": 20e-6, "radius_sd_m": 7.5e-6, "radius_min_m": 5e-6,
+//                "radius_max_m": 36e-6, "solid_density_kg_m3": 1540, "density_scale": 1e6},
+//   "contact": {"law": "paper", "k1_N_m": 3e4, "restitution": 0.5 | "k2_N_m": 1.2e5, "kc_N_m": 300,
+//               "kt": "k1" | "k2" | <N/m>, "stiffness_scaling": "equivalent_radius" | "uniform" | "eq4",
+//               "yield_strength_Pa": 300e6, "adhesion_energy_density_Pa": ..., "friction": 0.5,
+//               "wall_friction": 0.1, "rolling_friction": 0.01}
+//            | {"law": "linear", "kn_N_m", "kt_N_m", "gamma_n_per_s", "gamma_t_per_s", "friction", "wall_friction"},
+//   "bond": {"E_b_Pa": 220e6, "sigma_c_Pa": 12e6, "tau_c_Pa": sigma_c, "poisson_ratio": 0.25 | "shear_ratio",
+//            "radius_rule": "mean_overlap" | "fixed" | "local", "radius_m": (fixed only)},
+//   "time_step_s": 3e-6, "gravity_m_s2": 9.81 (along -z, divided by density_scale),
+//   "viscous_drag_kg_s": 0, "neighbour": {"skin_m": 4e-6, "rebuild_every": 0, "reorder_every_builds": 20},
+//   "checks": {"max_overlap_fraction": 0.5}
+// }
+#include <nlohmann/json.hpp>
+
+#include <string>
+
+#include "agglofit/engine/json_reader.h"
+#include "agglofit/engine/model.h"
+#include "agglofit/engine/psd.h"
+
+namespace agglofit::engine {
+
+struct Material {
+  TruncatedNormalPsd psd;
+  double solid_density = 1540.0;  // [kg/m^3], Table 1
+  double density_scale = 1e6;     // Sec. 3: density x 1e6, gravity / 1e6
+  double Density() const { return solid_density * density_scale; }
+};
+
+struct EngineConfig {
+  Material material;
+  Model model;
+};
+
+// Parses and validates; throws ConfigError naming the JSON path, the value, the unit and the
+// expectation. `path` prefixes every reported path (e.g. "$.engine").
+EngineConfig ParseEngineConfig(const nlohmann::json& j, const std::string& path = "$");
+// Reads a file; JSON syntax errors name the file and the byte position.
+nlohmann::json ReadJsonFile(const std::string& file);
+
+}  // namespace agglofit::engine

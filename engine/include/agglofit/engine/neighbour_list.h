@@ -1,0 +1,75 @@
+#pragma once
+// Verlet neighbour list on a uniform cell grid, and the persistent contact records it carries.
+//
+// Candidate pairs (i < j, centre distance below ri + rj + skin) are found by a counting-sort cell grid
+// (cell edge >= 2 r_max + skin) and stored sorted by (i, j). Each candidate owns the history of its
+// contact; the history is erased when the two spheres separate, so a record's history is exactly that
+// of the contact keyed by the ordered pair (i, j). At a rebuild the live (non-zero) histories are
+// carried over to the new list by a merge on (i, j) -- nothing is remapped through list slots -- and
+// a zero history is indistinguishable from a new contact. The list is rebuilt when some particle has
+// moved more than skin/2 since the last build (or every `rebuild_every` steps when that is set).
+//
+// Deterministic parallel forces without a gather pass: the pairs are split into blocks by the grid
+// cells of their particles on the two axes with most cells, and the blocks into four colours by the
+// parity of their block coordinates. A pair only joins neighbouring cells, and it is assigned to the
+// lower of its two blocks on each axis, so two blocks of one colour never share a particle: threads
+// add contact forces straight into the particles, colour after colour. A particle receives, within
+// one colour, the pairs of exactly one block, in pair order, so every force sum has the same order
+// whatever the number of threads. (A periodic axis with an odd number of cells merges its last two
+// cells into one block, so that the wrap-around pair keeps the colouring valid.)
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "agglofit/engine/domain.h"
+#include "agglofit/engine/laws/contact_geometry.h"
+#include "agglofit/engine/pair_index.h"
+#include "agglofit/engine/particles.h"
+
+namespace agglofit::engine {
+
+// A contact history with its key, in the particle indexing of the moment.
+struct KeyedHistory {
+  std::uint32_t i, j;
+  ContactHistory history;
+};
+
+struct BlockSchedule {
+  std::vector<std::uint32_t> start;  // pairs of block b: pairs[start[b] .. start[b+1]), increasing
+  std::vector<std::uint32_t> pairs;
+  std::array<std::vector<std::uint32_t>, 4> colour;  // blocks of each colour
+};
+
+struct PairList {
+  std::vector<std::uint32_t> first;   // i of each candidate (sorted)
+  std::vector<std::uint32_t> second;  // j of each candidate, > i, sorted within each i
+  std::vector<std::uint8_t> image;    // periodic image of j relative to i
+  std::vector<ContactHistory> history;
+  BlockSchedule schedule;
+
+  std::size_t size() const { return first.size(); }
+  // Histories that are not zero, sorted by (i, j).
+  std::vector<KeyedHistory> LiveHistories() const;
+};
+
+// Builds the candidate list for the current positions (already wrapped into periodic axes) and
+// installs the given live histories (sorted by (i, j)); a history whose pair is not a candidate
+// belongs to spheres farther apart than the cutoff, which cannot be touching, and is dropped.
+PairList BuildPairList(const Particles& p, const Domain& d, double skin,
+                       const std::vector<KeyedHistory>& live);
+
+// Grid-cell order of the particles (stable), for re-sorting particles so that neighbours are close in
+// memory. order[k] is the old index of the particle that goes to index k.
+std::vector<std::uint32_t> CellOrder(const Particles& p, const Domain& d, double skin);
+
+// Renames the particles of keyed items by old -> new index, keeping i < j: a swapped key reverses the
+// sign of the vector history (xi is the elongation of j relative to i). Re-sorts by (i, j).
+void RemapHistories(std::vector<KeyedHistory>& h, const std::vector<std::uint32_t>& new_index_of_old);
+
+// Wraps positions into [lo, hi) on the periodic axes.
+void WrapPositions(Particles& p, const Domain& d);
+
+// The 27 image shifts for the current box (zero on open axes).
+void ImageShifts(const Domain& d, Vec3 shifts[27]);
+
+}  // namespace agglofit::engine

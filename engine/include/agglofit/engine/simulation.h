@@ -1,0 +1,74 @@
+#pragma once
+// One time step reads like a table of contents:
+//   half kick + drift; move walls; rebuild the neighbour list if needed; contact forces; bond forces;
+//   gather (with wall forces and gravity); half kick; check the state.
+// Velocity Verlet (kick-drift-kick) for translation and rotation of spheres: second order and
+// symplectic for conservative forces; velocity-dependent forces see the half-step velocity.
+#include <cstdint>
+#include <functional>
+#include <string>
+
+#include "agglofit/engine/model.h"
+#include "agglofit/engine/state.h"
+
+namespace agglofit::engine {
+
+struct StepStatus {
+  enum class Code { kOk, kNotFinite, kRunawayOverlap };
+  Code code = Code::kOk;
+  std::int64_t particle_id = -1;  // the offending particle (stable id)
+  std::int64_t step = 0;
+  std::string message;
+  bool ok() const { return code == Code::kOk; }
+};
+
+struct BondFormation {
+  std::size_t bonds = 0;
+  double mean_overlap = 0.0;  // mean delta_n of the bonded pairs at creation [m]
+  double radius = 0.0;        // bond radius for the mean-overlap and fixed rules [m]
+};
+
+class Simulation {
+ public:
+  // Validates the time step against the stability bound (throws TimeStepError above it).
+  Simulation(Model model, State state);
+
+  StepStatus Step();
+  // Runs up to n steps; stops early at a failed status.
+  StepStatus Run(std::int64_t n);
+
+  // Replaces the model (e.g. a new stage's laws); rechecks the time step.
+  void SetModel(Model model);
+  // Creates bonds between every overlapping pair with the model's bond parameters and switches
+  // the adhesion off. Throws if bonds exist already (bonds form once).
+  BondFormation FormBonds();
+  // Discards contact histories of a wall and deactivates it.
+  void RemoveWall(std::size_t wall);
+  // Adds a wall (its history is sized to the particles).
+  std::size_t AddWall(Wall w);
+
+  const Model& model() const { return model_; }
+  const State& state() const { return state_; }
+  State& mutable_state() { return state_; }
+
+  // Makes f and t hold the forces of the current positions (done lazily by Step as well).
+  StepStatus EvaluateForces();
+
+ private:
+  bool NeedsRebuild(double max_displacement2) const;
+  void RebuildNeighbours();
+  void ReorderParticles();
+  // Forces of the current positions, then the closing half kick `kick` [s] (0: none).
+  StepStatus ComputeForces(double kick);
+  void CheckModel() const;
+
+  Model model_;
+  State state_;
+  std::vector<std::vector<Vec3>> wall_force_scratch_;  // per wall, per particle
+};
+
+// Deterministic sums over long arrays: fixed chunks summed in order, whatever the thread count.
+Vec3 OrderedSum(const std::vector<Vec3>& a);
+double OrderedSum(const std::vector<double>& a);
+
+}  // namespace agglofit::engine

@@ -1,0 +1,30 @@
+#pragma once
+// Stability bound of the explicit integrator. A linear spring k between two bodies of equivalent mass
+// m* oscillates at omega = sqrt(k/m*); velocity Verlet is stable for omega dt < 2, so
+// dt < 2 sqrt(m*/k). In the tangential mode the rotation of solid spheres lowers the effective mass to
+// 2/7 of m* (the contact point moves 1 + 5/2 times faster than the centre under a tangential force),
+// and a bond's bending and twisting springs act on the equivalent moment of inertia. The bound is the
+// smallest of these over the extreme pairs of the sample (smallest and largest radius, both against a
+// wall), with contact and bond springs in parallel. With stiffness proportional to r* (the default),
+// the bound of the default PSD at the default density scale is about 6e-6 s (see the engine README).
+#include <stdexcept>
+#include <string>
+
+#include "agglofit/engine/model.h"
+#include "agglofit/engine/state.h"
+
+namespace agglofit::engine {
+
+struct StabilityBound {
+  double dt = 0.0;        // [s]
+  std::string limiting;   // which spring and pair sets it
+};
+
+StabilityBound ComputeStabilityBound(const Model& model, const State& state);
+
+class TimeStepError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+}  // namespace agglofit::engine

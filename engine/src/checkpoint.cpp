@@ -1,0 +1,234 @@
+#include "agglofit/engine/checkpoint.h"
+
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <type_traits>
+
+#include "agglofit/engine/observables.h"
+
+namespace agglofit::engine {
+
+namespace {
+
+constexpr char kMagic[16] = {'A', 'G', 'G', 'L', 'O', 'F', 'I', 'T', '-', 'C', 'K', 'P', 'T', 0, 0, 0};
+
+class Writer {
+ public:
+  template <class T>
+  void Put(const T& v) {
+    static_assert(std::is_arithmetic_v<T> || std::is_enum_v<T>);
+    Raw(&v, sizeof(T));
+  }
+  void Put(const Vec3& v) { Raw(v.data(), sizeof(Vec3)); }
+  void Put(const std::string& s) {
+    Put<std::uint64_t>(s.size());
+    Raw(s.data(), s.size());
+  }
+  // Arrays of packed doubles/integers (Vec3, ContactHistory, ParallelBondState have no padding).
+  template <class T>
+  void PutArray(const std::vector<T>& v) {
+    Put<std::uint64_t>(v.size());
+    Raw(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
+  }
+  const std::string& bytes() const { return buf_; }
+
+ private:
+  void Raw(const void* p, std::size_t n) { buf_.append(static_cast<const char*>(p), n); }
+  std::string buf_;
+};
+
+class Reader {
+ public:
+  Reader(const std::string& buf, std::string path) : buf_(buf), path_(std::move(path)) {}
+  template <class T>
+  T Get(const char* what) {
+    T v;
+    Raw(&v, sizeof(T), what);
+    return v;
+  }
+  Vec3 GetVec3(const char* what) {
+    Vec3 v;
+    Raw(v.data(), sizeof(Vec3), what);
+    return v;
+  }
+  std::string GetString(const char* what) {
+    const auto n = Get<std::uint64_t>(what);
+    Need(n, what);
+    std::string s = buf_.substr(pos_, n);
+    pos_ += n;
+    return s;
+  }
+  template <class T>
+  void GetArray(std::vector<T>& v, const char* what) {
+    const auto n = Get<std::uint64_t>(what);
+    Need(n * sizeof(T), what);
+    v.resize(n);
+    std::memcpy(reinterpret_cast<char*>(v.data()), buf_.data() + pos_, n * sizeof(T));
+    pos_ += n * sizeof(T);
+  }
+  bool AtEnd() const { return pos_ == buf_.size(); }
+
+ private:
+  void Need(std::uint64_t n, const char* what) {
+    if (n > buf_.size() - pos_)
+      throw CheckpointError(path_ + ": payload ends inside '" + what + "' (file damaged)");
+  }
+  void Raw(void* p, std::size_t n, const char* what) {
+    Need(n, what);
+    std::memcpy(p, buf_.data() + pos_, n);
+    pos_ += n;
+  }
+  const std::string& buf_;
+  std::string path_;
+  std::size_t pos_ = 0;
+};
+
+std::string Serialise(const State& s, const std::string& metadata) {
+  Writer w;
+  w.Put(metadata);
+  w.Put(s.domain.lo);
+  w.Put(s.domain.hi);
+  for (bool b : s.domain.periodic) w.Put<std::uint8_t>(b);
+  w.Put(s.time);
+  w.Put(s.step);
+  w.Put(s.list_builds);
+  w.Put(s.steps_since_build);
+  w.Put<std::uint8_t>(s.forces_valid);
+  const Particles& p = s.particles;
+  w.PutArray(p.place); w.PutArray(p.motion); w.PutArray(p.load); w.PutArray(p.mass); w.PutArray(p.id);
+  w.PutArray(s.x_at_build);
+  w.PutArray(s.pairs.first); w.PutArray(s.pairs.second); w.PutArray(s.pairs.image); w.PutArray(s.pairs.history);
+  w.PutArray(s.pairs.schedule.start); w.PutArray(s.pairs.schedule.pairs);
+  for (const auto& c : s.pairs.schedule.colour) w.PutArray(c);
+  w.Put<std::uint64_t>(s.walls.size());
+  for (const Wall& wall : s.walls) {
+    w.Put(wall.name);
+    w.Put(wall.shape);
+    w.Put(wall.point);
+    w.Put(wall.normal);
+    w.Put(wall.radius);
+    w.Put(wall.velocity);
+    w.Put<std::uint8_t>(wall.active);
+    w.Put(wall.force);
+    w.PutArray(wall.history);
+  }
+  const Bonds& b = s.bonds;
+  w.Put<std::uint8_t>(b.formed);
+  w.PutArray(b.first); w.PutArray(b.second); w.PutArray(b.image); w.PutArray(b.state); w.PutArray(b.intact);
+  w.Put<std::uint64_t>(b.breaks.size());
+  for (const BondBreakEvent& e : b.breaks) {
+    w.Put(e.id_i);
+    w.Put(e.id_j);
+    w.Put(e.position);
+    w.Put(e.time);
+    w.Put(e.step);
+    w.Put(e.mode);
+  }
+  return w.bytes();
+}
+
+State Deserialise(Reader& r, std::string& metadata) {
+  State s;
+  metadata = r.GetString("metadata");
+  s.domain.lo = r.GetVec3("domain");
+  s.domain.hi = r.GetVec3("domain");
+  for (bool& b : s.domain.periodic) b = r.Get<std::uint8_t>("domain") != 0;
+  s.time = r.Get<double>("time");
+  s.step = r.Get<std::int64_t>("step");
+  s.list_builds = r.Get<std::uint64_t>("list builds");
+  s.steps_since_build = r.Get<std::int64_t>("steps since build");
+  s.forces_valid = r.Get<std::uint8_t>("forces") != 0;
+  Particles& p = s.particles;
+  r.GetArray(p.place, "particles"); r.GetArray(p.motion, "particles"); r.GetArray(p.load, "particles");
+  r.GetArray(p.mass, "particles"); r.GetArray(p.id, "particles");
+  r.GetArray(s.x_at_build, "neighbour list");
+  r.GetArray(s.pairs.first, "contacts"); r.GetArray(s.pairs.second, "contacts");
+  r.GetArray(s.pairs.image, "contacts"); r.GetArray(s.pairs.history, "contacts");
+  r.GetArray(s.pairs.schedule.start, "contacts"); r.GetArray(s.pairs.schedule.pairs, "contacts");
+  for (auto& c : s.pairs.schedule.colour) r.GetArray(c, "contacts");
+  const auto n_walls = r.Get<std::uint64_t>("walls");
+  for (std::uint64_t k = 0; k < n_walls; ++k) {
+    Wall wall;
+    wall.name = r.GetString("wall");
+    wall.shape = r.Get<WallShape>("wall");
+    wall.point = r.GetVec3("wall");
+    wall.normal = r.GetVec3("wall");
+    wall.radius = r.Get<double>("wall");
+    wall.velocity = r.GetVec3("wall");
+    wall.active = r.Get<std::uint8_t>("wall") != 0;
+    wall.force = r.GetVec3("wall");
+    r.GetArray(wall.history, "wall");
+    s.walls.push_back(std::move(wall));
+  }
+  Bonds& b = s.bonds;
+  b.formed = r.Get<std::uint8_t>("bonds") != 0;
+  r.GetArray(b.first, "bonds"); r.GetArray(b.second, "bonds"); r.GetArray(b.image, "bonds");
+  r.GetArray(b.state, "bonds"); r.GetArray(b.intact, "bonds");
+  const auto n_breaks = r.Get<std::uint64_t>("bond breaks");
+  for (std::uint64_t k = 0; k < n_breaks; ++k) {
+    BondBreakEvent e;
+    e.id_i = r.Get<std::int64_t>("bond breaks");
+    e.id_j = r.Get<std::int64_t>("bond breaks");
+    e.position = r.GetVec3("bond breaks");
+    e.time = r.Get<double>("bond breaks");
+    e.step = r.Get<std::int64_t>("bond breaks");
+    e.mode = r.Get<BondBreak>("bond breaks");
+    b.breaks.push_back(e);
+  }
+  b.Reindex(p.size());
+  return s;
+}
+
+}  // namespace
+
+void SaveCheckpoint(const std::string& path, const State& state, const std::string& metadata) {
+  const std::string payload = Serialise(state, metadata);
+  const std::uint64_t length = payload.size(), sum = Fnv1a(payload.data(), payload.size());
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw CheckpointError(tmp + ": cannot open for writing");
+    out.write(kMagic, sizeof(kMagic));
+    out.write(reinterpret_cast<const char*>(&kCheckpointVersion), sizeof(kCheckpointVersion));
+    out.write(reinterpret_cast<const char*>(&length), sizeof(length));
+    out.write(payload.data(), static_cast<std::streamsize>(payload.size()));
+    out.write(reinterpret_cast<const char*>(&sum), sizeof(sum));
+    if (!out) throw CheckpointError(tmp + ": write failed (disk full?)");
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+LoadedCheckpoint LoadCheckpoint(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw CheckpointError(path + ": cannot open checkpoint");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string file = ss.str();
+  constexpr std::size_t kHeader = sizeof(kMagic) + sizeof(std::uint32_t) + sizeof(std::uint64_t);
+  if (file.size() < kHeader || std::memcmp(file.data(), kMagic, sizeof(kMagic)) != 0)
+    throw CheckpointError(path + ": not an agglofit checkpoint (bad magic)");
+  std::uint32_t version;
+  std::memcpy(&version, file.data() + sizeof(kMagic), sizeof(version));
+  if (version != kCheckpointVersion)
+    throw CheckpointError(path + ": checkpoint format version " + std::to_string(version) +
+                          ", this build reads version " + std::to_string(kCheckpointVersion));
+  std::uint64_t length;
+  std::memcpy(&length, file.data() + sizeof(kMagic) + sizeof(version), sizeof(length));
+  if (file.size() != kHeader + length + sizeof(std::uint64_t))
+    throw CheckpointError(path + ": truncated or padded: " + std::to_string(file.size()) + " bytes, header says " +
+                          std::to_string(kHeader + length + sizeof(std::uint64_t)));
+  const std::string payload = file.substr(kHeader, length);
+  std::uint64_t sum;
+  std::memcpy(&sum, file.data() + kHeader + length, sizeof(sum));
+  if (sum != Fnv1a(payload.data(), payload.size()))
+    throw CheckpointError(path + ": checksum mismatch (file damaged)");
+  Reader r(payload, path);
+  LoadedCheckpoint out;
+  out.state = Deserialise(r, out.metadata);
+  if (!r.AtEnd()) throw CheckpointError(path + ": trailing bytes after the state");
+  return out;
+}
+
+}  // namespace agglofit::engine

@@ -1,0 +1,160 @@
+#include "agglofit/engine/model_config.h"
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+namespace agglofit::engine {
+
+namespace {
+
+Material ParseMaterial(JsonReader r) {
+  Material m;
+  TruncatedNormalPsd& p = m.psd;
+  p.mean_m = r.Number("radius_mean_m", "m", Range::Positive(), 20e-6);
+  p.sd_m = r.Number("radius_sd_m", "m", Range::NonNegative(), 7.5e-6);
+  p.min_m = r.Number("radius_min_m", "m", Range::Positive(), 5e-6);
+  p.max_m = r.Number("radius_max_m", "m", Range::Positive(), 36e-6);
+  if (p.max_m < p.min_m) r.Fail("radius_max_m", "must not be below radius_min_m");
+  if (p.mean_m < p.min_m || p.mean_m > p.max_m) r.Fail("radius_mean_m", "must lie within [radius_min_m, radius_max_m]");
+  m.solid_density = r.Number("solid_density_kg_m3", "kg/m^3", Range::Positive(), 1540.0);
+  m.density_scale = r.Number("density_scale", "-", Range::Positive(), 1e6);
+  r.Finish();
+  return m;
+}
+
+PaperContactLaw ParsePaperContact(JsonReader& r, const Material& mat, double& wall_friction) {
+  PaperContactLaw law;
+  const double k1 = r.Number("k1_N_m", "N/m", Range::Positive(), 3e4);
+  if (r.Has("k2_N_m") && r.Has("restitution"))
+    r.Fail("k2_N_m", "give either k2_N_m or restitution (k2 = k1 / e^2, Eq. 5), not both");
+  double k2, e;
+  if (r.Has("k2_N_m")) {
+    k2 = r.Number("k2_N_m", "N/m", Range::Positive(), std::nullopt);
+    if (k2 < k1) {
+      std::ostringstream s;
+      s << "got " << k2 << " N/m; expected k2 >= k1 = " << k1 << " N/m (unloading is stiffer than loading)";
+      r.Fail("k2_N_m", s.str());
+    }
+    e = std::sqrt(k1 / k2);
+  } else {
+    e = r.Number("restitution", "-", {0.0, 1.0, true, false}, 0.5);
+    k2 = k1 / (e * e);
+  }
+  const double kc = r.Number("kc_N_m", "N/m", Range::NonNegative(), 300.0);
+  double kt = k1;
+  if (const nlohmann::json* v = r.Raw("kt")) {
+    if (v->is_string() && *v == "k1") kt = k1;
+    else if (v->is_string() && *v == "k2") kt = k2;
+    else if (v->is_number() && v->get<double>() > 0) kt = v->get<double>();
+    else r.Fail("kt", "got " + v->dump() + "; expected \"k1\", \"k2\" or a positive stiffness [N/m]");
+  }
+  const std::string scaling = r.Choice("stiffness_scaling", {"equivalent_radius", "uniform", "eq4"}, "equivalent_radius");
+  const double r_ref = r.Number("reference_equivalent_radius_m", "m", Range::Positive(), MeanEquivalentRadius(mat.psd));
+  if (scaling == "uniform") {
+    law.scale_with_r_eff = false;
+    law.k1_coef = k1;
+    law.k2_coef = k2;
+    law.kc_coef = kc;
+    law.kt_coef = kt;
+  } else if (scaling == "equivalent_radius") {
+    law.k1_coef = k1 / r_ref;
+    law.k2_coef = k2 / r_ref;
+    law.kc_coef = kc / r_ref;
+    law.kt_coef = kt / r_ref;
+  } else {  // eq4: k1 = 5 r* p_y (Eq. 4), kc = pi k r* (Eq. 8)
+    const double p_y = r.Number("yield_strength_Pa", "Pa", Range::Positive(), 300e6);
+    const double k_adh = r.Number("adhesion_energy_density_Pa", "Pa", Range::NonNegative(), kc / (kPi * r_ref));
+    law.k1_coef = 5.0 * p_y;
+    law.k2_coef = law.k1_coef / (e * e);
+    law.kc_coef = kPi * k_adh;
+    law.kt_coef = law.k1_coef * (kt / k1);
+  }
+  const double ln_e = std::log(e);
+  law.beta = e < 1.0 ? 4.0 / (1.0 + (kPi / ln_e) * (kPi / ln_e)) : 0.0;
+  law.mu = r.Number("friction", "-", Range::NonNegative(), 0.5);
+  wall_friction = r.Number("wall_friction", "-", Range::NonNegative(), 0.1);
+  law.mu_roll = r.Number("rolling_friction", "-", Range::NonNegative(), 0.01);
+  return law;
+}
+
+LinearContactLaw ParseLinearContact(JsonReader& r, double& wall_friction) {
+  LinearContactLaw law;
+  law.kn = r.Number("kn_N_m", "N/m", Range::Positive(), 1.2e5);
+  law.kt = r.Number("kt_N_m", "N/m", Range::Positive(), law.kn);
+  law.gamma_n = r.Number("gamma_n_per_s", "1/s", Range::NonNegative(), 4e4);
+  law.gamma_t = r.Number("gamma_t_per_s", "1/s", Range::NonNegative(), 2e4);
+  law.mu = r.Number("friction", "-", Range::NonNegative(), 0.5);
+  wall_friction = r.Number("wall_friction", "-", Range::NonNegative(), 0.1);
+  return law;
+}
+
+BondModel ParseBond(JsonReader r) {
+  BondModel b;
+  b.E_b = r.Number("E_b_Pa", "Pa", Range::Positive(), 220e6);
+  b.sigma_c = r.Number("sigma_c_Pa", "Pa", Range::Positive(), 12e6);
+  b.tau_c = r.Number("tau_c_Pa", "Pa", Range::Positive(), b.sigma_c);
+  if (r.Has("poisson_ratio") && r.Has("shear_ratio")) r.Fail("shear_ratio", "give either poisson_ratio or shear_ratio, not both");
+  if (r.Has("shear_ratio")) {
+    b.shear_ratio = r.Number("shear_ratio", "-", Range::Positive(), std::nullopt);
+  } else {
+    const double nu = r.Number("poisson_ratio", "-", {-1.0, 0.5, true, false}, 0.25);
+    b.shear_ratio = 1.0 / (2.0 * (1.0 + nu));
+  }
+  const std::string rule = r.Choice("radius_rule", {"mean_overlap", "fixed", "local"}, "mean_overlap");
+  b.radius_rule = rule == "fixed" ? BondRadiusRule::kFixed : rule == "local" ? BondRadiusRule::kLocal
+                                                                              : BondRadiusRule::kMeanOverlap;
+  if (b.radius_rule == BondRadiusRule::kFixed) b.fixed_radius = r.Number("radius_m", "m", Range::Positive(), std::nullopt);
+  else if (r.Has("radius_m")) r.Fail("radius_m", "only used with \"radius_rule\": \"fixed\"");
+  r.Finish();
+  return b;
+}
+
+}  // namespace
+
+EngineConfig ParseEngineConfig(const nlohmann::json& j, const std::string& path) {
+  JsonReader r(j, path);
+  EngineConfig c;
+  c.material = ParseMaterial(r.Object("material"));
+  Model& m = c.model;
+  {
+    JsonReader cr = r.Object("contact");
+    const std::string law = cr.Choice("law", {"paper", "linear"}, "paper");
+    double wall_friction = 0.1;
+    if (law == "paper") m.particle_contact = ParsePaperContact(cr, c.material, wall_friction);
+    else m.particle_contact = ParseLinearContact(cr, wall_friction);
+    m.wall_contact = ForWalls(m.particle_contact, wall_friction);
+    cr.Finish();
+  }
+  m.bond = ParseBond(r.Object("bond"));
+  m.dt = r.Number("time_step_s", "s", Range::Positive(), 3e-6);
+  const double g = r.Number("gravity_m_s2", "m/s^2", Range::NonNegative(), 9.81);
+  m.gravity = Vec3(0.0, 0.0, -g / c.material.density_scale);
+  m.viscous_drag = r.Number("viscous_drag_kg_s", "kg/s", Range::NonNegative(), 0.0);
+  {
+    JsonReader nr = r.Object("neighbour");
+    m.skin = nr.Number("skin_m", "m", Range::Positive(), 4e-6);
+    m.rebuild_every = static_cast<int>(nr.Integer("rebuild_every", 0, 1000000, 0));
+    m.reorder_every_builds = static_cast<int>(nr.Integer("reorder_every_builds", 0, 1000000, 20));
+    nr.Finish();
+  }
+  {
+    JsonReader kr = r.Object("checks");
+    m.max_overlap_fraction = kr.Number("max_overlap_fraction", "-", {0.0, 1.0, true, false}, 0.5);
+    kr.Finish();
+  }
+  r.Finish();
+  return c;
+}
+
+nlohmann::json ReadJsonFile(const std::string& file) {
+  std::ifstream in(file);
+  if (!in) throw ConfigError(file + ": cannot open");
+  try {
+    return nlohmann::json::parse(in);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw ConfigError(file + ": not valid JSON: " + e.what());
+  }
+}
+
+}  // namespace agglofit::engine

@@ -1,0 +1,281 @@
+#include "agglofit/engine/neighbour_list.h"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace agglofit::engine {
+
+std::vector<KeyedHistory> PairList::LiveHistories() const {
+  std::vector<KeyedHistory> live;
+  for (std::size_t k = 0; k < first.size(); ++k) {
+    const ContactHistory& h = history[k];
+    if (h.delta_n0 != 0.0 || h.xi.x() != 0.0 || h.xi.y() != 0.0 || h.xi.z() != 0.0)
+      live.push_back({first[k], second[k], h});
+  }
+  return live;
+}
+
+void WrapPositions(Particles& p, const Domain& d) {
+  for (int a = 0; a < 3; ++a) {
+    if (!d.periodic[a]) continue;
+    const double lo = d.lo[a], len = d.hi[a] - d.lo[a];
+    for (Placement& pl : p.place) {
+      Vec3& x = pl.x;
+      if (x[a] >= lo && x[a] < lo + len) continue;
+      x[a] -= len * std::floor((x[a] - lo) / len);
+      if (x[a] >= lo + len) x[a] -= len;  // floor rounding at the upper edge
+    }
+  }
+}
+
+void ImageShifts(const Domain& d, Vec3 shifts[27]) {
+  const Vec3 len = d.Length();
+  for (int ox = -1; ox <= 1; ++ox)
+    for (int oy = -1; oy <= 1; ++oy)
+      for (int oz = -1; oz <= 1; ++oz) {
+        Vec3 s(d.periodic[0] ? ox * len.x() : 0.0, d.periodic[1] ? oy * len.y() : 0.0,
+               d.periodic[2] ? oz * len.z() : 0.0);
+        shifts[(ox + 1) * 9 + (oy + 1) * 3 + (oz + 1)] = s;
+      }
+}
+
+namespace {
+
+struct Grid {
+  Vec3 origin;
+  Vec3 cell_len;
+  int n[3];
+  // Axes from slowest to fastest in the flat cell index: the two with most cells first, so that a
+  // block of the schedule (fixed cells on those two axes) is one contiguous range of cells.
+  int order[3] = {2, 1, 0};
+  std::vector<std::uint32_t> cell_start;      // size cells+1
+  std::vector<std::uint32_t> cell_particles;  // particle indices, stable by cell
+  std::vector<std::uint32_t> cell_of;         // per particle
+
+  int Coord(double x, int a) const {
+    int c = static_cast<int>(std::floor((x - origin[a]) / cell_len[a]));
+    return std::clamp(c, 0, n[a] - 1);
+  }
+  std::uint32_t Flat(int cx, int cy, int cz) const {
+    const int c[3] = {cx, cy, cz};
+    return static_cast<std::uint32_t>((c[order[0]] * n[order[1]] + c[order[1]]) * n[order[2]] + c[order[2]]);
+  }
+  int CellCoord(std::uint32_t flat, int axis) const {
+    const int c2 = static_cast<int>(flat % n[order[2]]);
+    flat /= n[order[2]];
+    const int c1 = static_cast<int>(flat % n[order[1]]);
+    const int c0 = static_cast<int>(flat / n[order[1]]);
+    return axis == order[0] ? c0 : axis == order[1] ? c1 : c2;
+  }
+};
+
+Grid BuildGrid(const Particles& p, const Domain& d, double skin) {
+  Grid g;
+  const std::size_t np = p.size();
+  const double r_max = np ? std::max_element(p.place.begin(), p.place.end(), [](const Placement& a, const Placement& b) { return a.r < b.r; })->r : 0.0;
+  double cell = 2.0 * r_max + skin;
+  Vec3 lo, hi;
+  for (int a = 0; a < 3; ++a) {
+    if (d.periodic[a]) {
+      lo[a] = d.lo[a];
+      hi[a] = d.hi[a];
+    } else {
+      lo[a] = np ? p.x(0)[a] : 0.0;
+      hi[a] = lo[a];
+      for (const Placement& pl : p.place) {
+        lo[a] = std::min(lo[a], pl.x[a]);
+        hi[a] = std::max(hi[a], pl.x[a]);
+      }
+    }
+  }
+  // Keep the grid at most a few cells per particle, whatever the extent of open axes.
+  for (;;) {
+    double cells = 1.0;
+    for (int a = 0; a < 3; ++a) cells *= std::max(1.0, std::floor((hi[a] - lo[a]) / cell));
+    if (cells <= 4.0 * static_cast<double>(np) + 64.0) break;
+    cell *= 1.25;
+  }
+  for (int a = 0; a < 3; ++a) {
+    const double ext = hi[a] - lo[a];
+    g.n[a] = std::max(1, static_cast<int>(std::floor(ext / cell)));
+    if (d.periodic[a] && g.n[a] < 3)
+      throw std::runtime_error("periodic box too small along axis " + std::to_string(a) + ": " +
+                               std::to_string(ext) + " m, need at least 3 x (2 r_max + skin) = " +
+                               std::to_string(3 * cell) + " m");
+    g.origin[a] = lo[a];
+    g.cell_len[a] = g.n[a] > 1 ? ext / g.n[a] : std::max(ext, cell);
+  }
+  std::sort(g.order, g.order + 3, [&](int a, int b) { return g.n[a] != g.n[b] ? g.n[a] > g.n[b] : a > b; });
+  const std::size_t ncells = static_cast<std::size_t>(g.n[0]) * g.n[1] * g.n[2];
+  g.cell_of.resize(np);
+  g.cell_start.assign(ncells + 1, 0);
+  for (std::size_t i = 0; i < np; ++i) {
+    const Vec3& x = p.x(i);
+    g.cell_of[i] = g.Flat(g.Coord(x.x(), 0), g.Coord(x.y(), 1), g.Coord(x.z(), 2));
+    ++g.cell_start[g.cell_of[i] + 1];
+  }
+  for (std::size_t c = 0; c < ncells; ++c) g.cell_start[c + 1] += g.cell_start[c];
+  g.cell_particles.resize(np);
+  std::vector<std::uint32_t> fill(g.cell_start.begin(), g.cell_start.end() - 1);
+  for (std::size_t i = 0; i < np; ++i) g.cell_particles[fill[g.cell_of[i]]++] = static_cast<std::uint32_t>(i);
+  return g;
+}
+
+// Block coordinate of a cell on one axis (see the header on odd periodic axes).
+int BlockOf(int cell, int n, bool periodic) { return (periodic && n % 2 == 1 && n > 1) ? std::min(cell, n - 2) : cell; }
+
+BlockSchedule Schedule(const Grid& g, const Domain& d, const PairList& list) {
+  // The two slowest axes of the cell index (those with most cells) carry the blocks.
+  const int a0 = g.order[0], a1 = g.order[1];
+  const int nb0 = BlockOf(g.n[a0] - 1, g.n[a0], d.periodic[a0]) + 1;
+  const int nb1 = BlockOf(g.n[a1] - 1, g.n[a1], d.periodic[a1]) + 1;
+  auto coord = [&](std::uint32_t p, int axis) {
+    return BlockOf(g.CellCoord(g.cell_of[p], axis), g.n[axis], d.periodic[axis]);
+  };
+  auto lower = [](int bi, int bj) {
+    if (bi == bj) return bi;
+    return std::abs(bi - bj) > 1 ? std::max(bi, bj) : std::min(bi, bj);  // > 1 only across the wrap
+  };
+  const std::size_t nblocks = static_cast<std::size_t>(nb0) * nb1;
+  std::vector<std::uint32_t> block(list.size());
+  BlockSchedule s;
+  s.start.assign(nblocks + 1, 0);
+  for (std::size_t k = 0; k < list.size(); ++k) {
+    const std::uint32_t i = list.first[k], j = list.second[k];
+    const int b0 = lower(coord(i, a0), coord(j, a0)), b1 = lower(coord(i, a1), coord(j, a1));
+    block[k] = static_cast<std::uint32_t>(b0 * nb1 + b1);
+    ++s.start[block[k] + 1];
+  }
+  for (std::size_t b = 0; b < nblocks; ++b) s.start[b + 1] += s.start[b];
+  s.pairs.resize(list.size());
+  std::vector<std::uint32_t> fill(s.start.begin(), s.start.end() - 1);
+  for (std::size_t k = 0; k < list.size(); ++k) s.pairs[fill[block[k]]++] = static_cast<std::uint32_t>(k);
+  for (int b0 = 0; b0 < nb0; ++b0)
+    for (int b1 = 0; b1 < nb1; ++b1) {
+      const auto b = static_cast<std::uint32_t>(b0 * nb1 + b1);
+      if (s.start[b + 1] > s.start[b]) s.colour[(b0 % 2) * 2 + (b1 % 2)].push_back(b);
+    }
+  return s;
+}
+
+struct Candidate {
+  std::uint32_t j;
+  std::uint8_t image;
+};
+
+struct ChunkPairs {
+  std::vector<std::uint32_t> count;  // per particle of the chunk
+  std::vector<Candidate> pairs;
+};
+
+}  // namespace
+
+PairList BuildPairList(const Particles& p, const Domain& d, double skin,
+                       const std::vector<KeyedHistory>& live) {
+  const Grid g = BuildGrid(p, d, skin);
+  const std::size_t np = p.size();
+  Vec3 shifts[27];
+  ImageShifts(d, shifts);
+
+  const int n_chunks = std::max(1, omp_get_max_threads());
+  std::vector<ChunkPairs> chunks(n_chunks);
+#pragma omp parallel for schedule(static, 1)
+  for (int c = 0; c < n_chunks; ++c) {
+    const std::size_t begin = np * c / n_chunks, end = np * (c + 1) / n_chunks;
+    ChunkPairs& out = chunks[c];
+    out.count.assign(end - begin, 0);
+    out.pairs.reserve((end - begin) * 8);
+    std::vector<Candidate> local;
+    for (std::size_t i = begin; i < end; ++i) {
+      local.clear();
+      const Vec3 xi = p.x(i);
+      const double ri = p.r(i);
+      const int ci[3] = {g.Coord(xi.x(), 0), g.Coord(xi.y(), 1), g.Coord(xi.z(), 2)};
+      for (int oz = -1; oz <= 1; ++oz) {
+        for (int oy = -1; oy <= 1; ++oy) {
+          for (int ox = -1; ox <= 1; ++ox) {
+            const int o[3] = {ox, oy, oz};
+            int cc[3], img[3];
+            bool skip = false;
+            for (int a = 0; a < 3 && !skip; ++a) {
+              cc[a] = ci[a] + o[a];
+              img[a] = 0;
+              if (g.n[a] == 1 && o[a] != 0) skip = true;  // the single cell is visited once
+              else if (cc[a] < 0) {
+                if (d.periodic[a]) { cc[a] += g.n[a]; img[a] = -1; } else skip = true;
+              } else if (cc[a] >= g.n[a]) {
+                if (d.periodic[a]) { cc[a] -= g.n[a]; img[a] = 1; } else skip = true;
+              }
+            }
+            if (skip) continue;
+            const auto code = static_cast<std::uint8_t>((img[0] + 1) * 9 + (img[1] + 1) * 3 + (img[2] + 1));
+            const Vec3 shift = shifts[code];
+            const std::uint32_t cell = g.Flat(cc[0], cc[1], cc[2]);
+            for (std::uint32_t s = g.cell_start[cell]; s < g.cell_start[cell + 1]; ++s) {
+              const std::uint32_t j = g.cell_particles[s];
+              if (j <= i) continue;
+              const double cut = ri + p.r(j) + skin;
+              if ((p.x(j) + shift - xi).squaredNorm() < cut * cut) local.push_back({j, code});
+            }
+          }
+        }
+      }
+      std::sort(local.begin(), local.end(), [](const Candidate& a, const Candidate& b) { return a.j < b.j; });
+      out.count[i - begin] = static_cast<std::uint32_t>(local.size());
+      out.pairs.insert(out.pairs.end(), local.begin(), local.end());
+    }
+  }
+
+  PairList list;
+  std::size_t total = 0;
+  for (const ChunkPairs& c : chunks) total += c.pairs.size();
+  list.first.resize(total);
+  list.second.resize(total);
+  list.image.resize(total);
+  std::size_t k = 0, i = 0;
+  for (const ChunkPairs& c : chunks) {
+    std::size_t s = 0;
+    for (std::uint32_t cnt : c.count) {
+      for (std::uint32_t q = 0; q < cnt; ++q, ++s, ++k) {
+        list.first[k] = static_cast<std::uint32_t>(i);
+        list.second[k] = c.pairs[s].j;
+        list.image[k] = c.pairs[s].image;
+      }
+      ++i;
+    }
+  }
+  list.history.assign(total, ContactHistory{});
+  list.schedule = Schedule(g, d, list);
+
+  // Merge the live histories (sorted by (i, j)) into the candidates (sorted by (i, j)).
+  std::size_t q = 0;
+  for (const KeyedHistory& h : live) {
+    while (q < total && (list.first[q] < h.i || (list.first[q] == h.i && list.second[q] < h.j))) ++q;
+    if (q < total && list.first[q] == h.i && list.second[q] == h.j) list.history[q] = h.history;
+  }
+  return list;
+}
+
+std::vector<std::uint32_t> CellOrder(const Particles& p, const Domain& d, double skin) {
+  return BuildGrid(p, d, skin).cell_particles;
+}
+
+void RemapHistories(std::vector<KeyedHistory>& h, const std::vector<std::uint32_t>& new_index_of_old) {
+  for (KeyedHistory& e : h) {
+    e.i = new_index_of_old[e.i];
+    e.j = new_index_of_old[e.j];
+    if (e.i > e.j) {
+      std::swap(e.i, e.j);
+      e.history.xi = -e.history.xi;
+    }
+  }
+  std::sort(h.begin(), h.end(), [](const KeyedHistory& a, const KeyedHistory& b) {
+    return a.i != b.i ? a.i < b.i : a.j < b.j;
+  });
+}
+
+}  // namespace agglofit::engine

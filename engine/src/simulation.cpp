@@ -1,0 +1,409 @@
+#include "agglofit/engine/simulation.h"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+#include "agglofit/engine/time_step_guard.h"
+
+namespace agglofit::engine {
+
+namespace {
+
+constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
+constexpr std::size_t kSumChunk = 1024;
+
+bool IsZero(const ContactHistory& h) {
+  return h.delta_n0 == 0.0 && h.xi.x() == 0.0 && h.xi.y() == 0.0 && h.xi.z() == 0.0;
+}
+
+// Particle-particle contacts, colour after colour of the block schedule (see neighbour_list.h):
+// forces and torques are added straight into f and t, which the caller has zeroed.
+template <class Law>
+std::uint32_t PairForces(const Law& law, Particles& p, PairList& list, const Vec3* shifts, double dt,
+                         double max_overlap_fraction) {
+  std::uint32_t bad = kNone;
+  const BlockSchedule& sched = list.schedule;
+#pragma omp parallel reduction(min : bad)
+  for (const std::vector<std::uint32_t>& blocks : sched.colour) {
+    const auto nb = static_cast<std::int64_t>(blocks.size());
+#pragma omp for schedule(dynamic, 1)
+    for (std::int64_t bb = 0; bb < nb; ++bb) {
+      const std::uint32_t b = blocks[bb];
+      // Pairs of one i are consecutive: keep i's force and torque in registers over its run.
+      std::uint32_t run_i = kNone;
+      Vec3 fi = Vec3::Zero(), ti = Vec3::Zero();
+      for (std::uint32_t q = sched.start[b]; q < sched.start[b + 1]; ++q) {
+        const std::uint32_t k = sched.pairs[q];
+        const std::uint32_t i = list.first[k], j = list.second[k];
+        if (i != run_i) {
+          if (run_i != kNone) {
+            p.f(run_i) = fi;
+            p.t(run_i) = ti;
+          }
+          run_i = i;
+          fi = p.f(i);
+          ti = p.t(i);
+        }
+        const Vec3 d = p.x(j) + shifts[list.image[k]] - p.x(i);
+        const double ri = p.r(i), rj = p.r(j);
+        const double rs = ri + rj;
+        const double dist2 = d.squaredNorm();
+        if (dist2 >= rs * rs) {
+          if (!IsZero(list.history[k])) list.history[k] = ContactHistory{};
+          continue;
+        }
+        const double dist = std::sqrt(dist2);
+        ContactGeometry g;
+        g.n = d * (1.0 / dist);
+        g.delta = rs - dist;
+        if (g.delta > max_overlap_fraction * std::min(ri, rj)) bad = std::min(bad, i);
+        const Vec3 wi = p.w(i), wj = p.w(j);
+        g.v_rel = p.v(j) - p.v(i) - (ri * wi + rj * wj).cross(g.n);
+        g.w_rel = wi - wj;
+        g.r_i = ri;
+        g.r_j = rj;
+        g.r_eff = ri * rj / rs;
+        g.m_eff = 1.0 / (p.inv_m(i) + p.inv_m(j));
+        g.inv_I_i = p.inv_I(i);
+        g.inv_I_j = p.inv_I(j);
+        g.dt = dt;
+        const ContactResult c = law.Evaluate(g, list.history[k]);
+        fi -= c.force_on_j;
+        ti += c.torque_i;
+        p.f(j) += c.force_on_j;
+        p.t(j) += c.torque_j;
+      }
+      if (run_i != kNone) {
+        p.f(run_i) = fi;
+        p.t(run_i) = ti;
+      }
+    }  // implicit barrier: the next colour starts when this one is done
+  }
+  return bad;
+}
+
+// Parallel bonds, looping over i like the contacts; adds the i side to f[i], t[i]. Returns the
+// number of bonds that broke in this step (marked in broke_now).
+std::size_t BondForces(const ParallelBondStrength& strength, Particles& p, Bonds& b, const Vec3* shifts,
+                       double dt) {
+  const auto n = static_cast<std::int64_t>(p.size());
+  std::size_t broken = 0;
+#pragma omp parallel for schedule(static) reduction(+ : broken)
+  for (std::int64_t ii = 0; ii < n; ++ii) {
+    const auto i = static_cast<std::uint32_t>(ii);
+    const std::uint32_t begin = b.index.start[i], end = b.index.start[i + 1];
+    if (begin == end) continue;
+    const Vec3 xi = p.x(i), vi = p.v(i), wi = p.w(i);
+    const double ri = p.r(i);
+    Vec3 fi = Vec3::Zero(), ti = Vec3::Zero();
+    for (std::uint32_t k = begin; k < end; ++k) {
+      b.force_on_j[k].setZero();
+      b.torque_j[k].setZero();
+      if (!b.intact[k]) continue;
+      const std::uint32_t j = b.second[k];
+      const Vec3 d = p.x(j) + shifts[b.image[k]] - xi;
+      const Vec3 n_ij = d.normalized();
+      const double rj = p.r(j);
+      const Vec3 wj = p.w(j);
+      const Vec3 v_rel = p.v(j) - vi - (ri * wi + rj * wj).cross(n_ij);
+      ContactResult c;
+      const BondBreak brk = UpdateParallelBond(strength, n_ij, v_rel, wj - wi, ri, rj, dt, b.state[k], c);
+      if (brk != BondBreak::kNone) {
+        b.intact[k] = 0;
+        b.broke_now[k] = static_cast<std::uint8_t>(brk);
+        ++broken;
+        continue;
+      }
+      fi -= c.force_on_j;
+      ti += c.torque_i;
+      b.force_on_j[k] = c.force_on_j;
+      b.torque_j[k] = c.torque_j;
+    }
+    p.f(i) += fi;
+    p.t(i) += ti;
+  }
+  return broken;
+}
+
+// Per particle: the j sides of the bonds in fixed order, the walls, gravity, drag; then the closing
+// half kick of velocity Verlet (kick = dt/2; 0 for a plain force evaluation).
+template <class WallLaw>
+std::uint32_t Gather(const WallLaw& wall_law, const Model& model, State& s,
+                     std::vector<std::vector<Vec3>>& wall_force, double kick) {
+  Particles& p = s.particles;
+  const Bonds& bonds = s.bonds;
+  const bool with_bonds = bonds.formed;
+  const auto n = static_cast<std::int64_t>(p.size());
+  std::vector<std::size_t> active;
+  for (std::size_t w = 0; w < s.walls.size(); ++w)
+    if (s.walls[w].active) active.push_back(w);
+  const double dt = model.dt, frac = model.max_overlap_fraction;
+  std::uint32_t bad = kNone;
+#pragma omp parallel for schedule(static) reduction(min : bad)
+  for (std::int64_t ii = 0; ii < n; ++ii) {
+    const auto i = static_cast<std::uint32_t>(ii);
+    Vec3 f = p.f(i), t = p.t(i);
+    if (with_bonds) {
+      for (std::uint32_t q = bonds.index.incoming_start[i]; q < bonds.index.incoming_start[i + 1]; ++q) {
+        const std::uint32_t k = bonds.index.incoming[q];
+        f += bonds.force_on_j[k];
+        t += bonds.torque_j[k];
+      }
+    }
+    for (std::size_t w : active) {
+      Wall& wall = s.walls[w];
+      ContactGeometry g;
+      if (!WallOverlap(wall, p.x(i), p.r(i), g.delta, g.n)) {
+        if (!IsZero(wall.history[i])) wall.history[i] = ContactHistory{};
+        wall_force[w][i].setZero();
+        continue;
+      }
+      if (g.delta > frac * p.r(i)) bad = std::min(bad, i);
+      g.v_rel = wall.velocity - p.v(i) - p.r(i) * p.w(i).cross(g.n);
+      g.w_rel = p.w(i);
+      g.r_i = p.r(i);
+      g.r_j = 0.0;
+      g.r_eff = p.r(i);
+      g.m_eff = p.m(i);
+      g.inv_I_i = p.inv_I(i);
+      g.inv_I_j = 0.0;
+      g.dt = dt;
+      const ContactResult c = wall_law.Evaluate(g, wall.history[i]);
+      f -= c.force_on_j;
+      t += c.torque_i;
+      wall_force[w][i] = c.force_on_j;
+    }
+    f += p.m(i) * model.gravity;
+    if (model.viscous_drag > 0.0) f -= model.viscous_drag * p.v(i);
+    p.f(i) = f;
+    p.t(i) = t;
+    Motion& mo = p.motion[i];
+    mo.v += (kick * mo.inv_m) * f;
+    mo.w += (kick * mo.inv_I) * t;
+    if (!(std::isfinite(f.squaredNorm()) && std::isfinite(p.x(i).squaredNorm()) &&
+          std::isfinite(p.v(i).squaredNorm()) && std::isfinite(p.w(i).squaredNorm())))
+      bad = std::min(bad, i | 0x80000000u);  // high bit: not finite (takes precedence below)
+  }
+  for (std::size_t w : active) s.walls[w].force = OrderedSum(wall_force[w]);
+  return bad;
+}
+
+}  // namespace
+
+Vec3 OrderedSum(const std::vector<Vec3>& a) {
+  const std::size_t chunks = (a.size() + kSumChunk - 1) / kSumChunk;
+  std::vector<Vec3> partial(chunks, Vec3::Zero());
+#pragma omp parallel for schedule(static)
+  for (std::size_t c = 0; c < chunks; ++c) {
+    Vec3 s = Vec3::Zero();
+    for (std::size_t k = c * kSumChunk; k < std::min(a.size(), (c + 1) * kSumChunk); ++k) s += a[k];
+    partial[c] = s;
+  }
+  Vec3 total = Vec3::Zero();
+  for (const Vec3& s : partial) total += s;
+  return total;
+}
+
+double OrderedSum(const std::vector<double>& a) {
+  const std::size_t chunks = (a.size() + kSumChunk - 1) / kSumChunk;
+  std::vector<double> partial(chunks, 0.0);
+#pragma omp parallel for schedule(static)
+  for (std::size_t c = 0; c < chunks; ++c) {
+    double s = 0.0;
+    for (std::size_t k = c * kSumChunk; k < std::min(a.size(), (c + 1) * kSumChunk); ++k) s += a[k];
+    partial[c] = s;
+  }
+  double total = 0.0;
+  for (double s : partial) total += s;
+  return total;
+}
+
+Simulation::Simulation(Model model, State state) : model_(std::move(model)), state_(std::move(state)) {
+  CheckModel();
+  for (Wall& w : state_.walls) w.history.resize(state_.particles.size());
+  if (state_.x_at_build.size() != state_.particles.size()) state_.x_at_build.clear();
+}
+
+void Simulation::CheckModel() const {
+  if (!(model_.dt > 0.0)) throw TimeStepError("time step must be positive, got " + std::to_string(model_.dt));
+  const StabilityBound bound = ComputeStabilityBound(model_, state_);
+  if (model_.dt > bound.dt && !model_.allow_dt_above_bound) {
+    std::ostringstream msg;
+    msg << "time step " << model_.dt << " s is above the stability bound " << bound.dt << " s (set by the "
+        << bound.limiting << "); use a time step of at most " << bound.dt << " s";
+    throw TimeStepError(msg.str());
+  }
+}
+
+void Simulation::SetModel(Model model) {
+  model_ = std::move(model);
+  CheckModel();
+}
+
+std::size_t Simulation::AddWall(Wall w) {
+  w.history.assign(state_.particles.size(), ContactHistory{});
+  state_.walls.push_back(std::move(w));
+  return state_.walls.size() - 1;
+}
+
+void Simulation::RemoveWall(std::size_t wall) {
+  Wall& w = state_.walls.at(wall);
+  w.active = false;
+  w.force.setZero();
+  std::fill(w.history.begin(), w.history.end(), ContactHistory{});
+}
+
+bool Simulation::NeedsRebuild(double max_displacement2) const {
+  if (state_.x_at_build.size() != state_.particles.size()) return true;
+  if (model_.rebuild_every > 0 && state_.steps_since_build >= model_.rebuild_every) return true;
+  const double half_skin = 0.5 * model_.skin;
+  return max_displacement2 > half_skin * half_skin;
+}
+
+void Simulation::ReorderParticles() {
+  Particles& p = state_.particles;
+  const std::vector<std::uint32_t> order = CellOrder(p, state_.domain, model_.skin);
+  std::vector<std::uint32_t> new_index_of_old(order.size());
+  for (std::size_t k = 0; k < order.size(); ++k) new_index_of_old[order[k]] = static_cast<std::uint32_t>(k);
+  p.Permute(order);
+  for (Wall& w : state_.walls) {
+    std::vector<ContactHistory> h(w.history.size());
+    for (std::size_t k = 0; k < order.size(); ++k) h[k] = w.history[order[k]];
+    w.history.swap(h);
+  }
+  std::vector<KeyedHistory> live = state_.pairs.LiveHistories();
+  RemapHistories(live, new_index_of_old);
+  if (state_.bonds.size()) state_.bonds.Remap(new_index_of_old, p.size());
+  state_.pairs = BuildPairList(p, state_.domain, model_.skin, live);
+}
+
+void Simulation::RebuildNeighbours() {
+  Particles& p = state_.particles;
+  WrapPositions(p, state_.domain);
+  const bool reorder =
+      model_.reorder_every_builds > 0 && state_.list_builds % static_cast<std::uint64_t>(model_.reorder_every_builds) == 0;
+  if (reorder) {
+    ReorderParticles();
+  } else {
+    state_.pairs = BuildPairList(p, state_.domain, model_.skin, state_.pairs.LiveHistories());
+  }
+  if (state_.bonds.size() && state_.domain.AnyPeriodic()) {
+    // Wrapping moved particles by whole periods: choose each bond's image by the nearest copy.
+    Bonds& b = state_.bonds;
+    const Vec3 len = state_.domain.Length();
+    for (std::size_t k = 0; k < b.size(); ++k) {
+      const Vec3 d = p.x(b.second[k]) - p.x(b.first[k]);
+      int o[3];
+      for (int a = 0; a < 3; ++a)
+        o[a] = state_.domain.periodic[a] ? -static_cast<int>(std::lround(d[a] / len[a])) : 0;
+      b.image[k] = static_cast<std::uint8_t>((o[0] + 1) * 9 + (o[1] + 1) * 3 + (o[2] + 1));
+    }
+  }
+  state_.x_at_build = p.Positions();
+  ++state_.list_builds;
+  state_.steps_since_build = 0;
+}
+
+StepStatus Simulation::ComputeForces(double kick) {
+  Particles& p = state_.particles;
+  // f and t are zero here: Step clears them in the drift loop, EvaluateForces before calling.
+  Vec3 shifts[27];
+  ImageShifts(state_.domain, shifts);
+  const std::uint32_t bad_overlap = std::visit(
+      [&](const auto& law) {
+        return PairForces(law, p, state_.pairs, shifts, model_.dt, model_.max_overlap_fraction);
+      },
+      model_.particle_contact);
+  if (state_.bonds.formed) {
+    Bonds& b = state_.bonds;
+    const std::size_t broken =
+        BondForces({model_.bond.sigma_c, model_.bond.tau_c}, p, b, shifts, model_.dt);
+    if (broken) {
+      for (std::size_t k = 0; k < b.size(); ++k) {
+        if (!b.broke_now[k]) continue;
+        const std::uint32_t i = b.first[k], j = b.second[k];
+        const Vec3 centre = p.x(i) + 0.5 * (p.x(j) + shifts[b.image[k]] - p.x(i));
+        b.breaks.push_back({p.id[i], p.id[j], centre, state_.time, state_.step,
+                            static_cast<BondBreak>(b.broke_now[k])});
+        b.broke_now[k] = 0;
+      }
+    }
+  }
+  wall_force_scratch_.resize(state_.walls.size());
+  for (std::size_t w = 0; w < state_.walls.size(); ++w)
+    if (state_.walls[w].active) wall_force_scratch_[w].resize(p.size());
+  const std::uint32_t bad_gather = std::visit(
+      [&](const auto& law) { return Gather(law, model_, state_, wall_force_scratch_, kick); }, model_.wall_contact);
+  state_.forces_valid = true;
+
+  StepStatus status;
+  status.step = state_.step;
+  if (bad_gather != kNone && (bad_gather & 0x80000000u)) {
+    const std::uint32_t i = bad_gather & 0x7fffffffu;
+    status.code = StepStatus::Code::kNotFinite;
+    status.particle_id = p.id[i];
+    std::ostringstream m;
+    m << "non-finite position, velocity or force of particle " << p.id[i] << " at step " << state_.step;
+    status.message = m.str();
+  } else if (bad_overlap != kNone || bad_gather != kNone) {
+    const std::uint32_t i = std::min(bad_overlap, bad_gather);
+    status.code = StepStatus::Code::kRunawayOverlap;
+    status.particle_id = p.id[i];
+    std::ostringstream m;
+    m << "runaway overlap: particle " << p.id[i] << " overlaps a neighbour or wall by more than "
+      << model_.max_overlap_fraction << " of the smaller radius at step " << state_.step
+      << " (time step too large or loading too fast?)";
+    status.message = m.str();
+  }
+  return status;
+}
+
+StepStatus Simulation::EvaluateForces() {
+  if (state_.x_at_build.size() != state_.particles.size()) RebuildNeighbours();
+  Particles& p = state_.particles;
+  std::fill(p.load.begin(), p.load.end(), Load{Vec3::Zero(), Vec3::Zero()});
+  return ComputeForces(0.0);
+}
+
+StepStatus Simulation::Step() {
+  if (!state_.forces_valid) {
+    StepStatus s = EvaluateForces();
+    if (!s.ok()) return s;
+  }
+  Particles& p = state_.particles;
+  const double dt = model_.dt, h = 0.5 * model_.dt;
+  const auto n = static_cast<std::int64_t>(p.size());
+  double max_d2 = 0.0;
+#pragma omp parallel for schedule(static) reduction(max : max_d2)
+  for (std::int64_t i = 0; i < n; ++i) {
+    p.v(i) += (h * p.inv_m(i)) * p.f(i);
+    p.w(i) += (h * p.inv_I(i)) * p.t(i);
+    p.x(i) += dt * p.v(i);
+    p.f(i).setZero();
+    p.t(i).setZero();
+    max_d2 = std::max(max_d2, (p.x(i) - state_.x_at_build[i]).squaredNorm());
+  }
+  for (Wall& w : state_.walls)
+    if (w.active) w.point += dt * w.velocity;
+  state_.time += dt;
+  ++state_.step;
+  ++state_.steps_since_build;
+  if (NeedsRebuild(max_d2)) RebuildNeighbours();
+  return ComputeForces(h);
+}
+
+StepStatus Simulation::Run(std::int64_t n) {
+  StepStatus s;
+  for (std::int64_t k = 0; k < n; ++k) {
+    s = Step();
+    if (!s.ok()) return s;
+  }
+  return s;
+}
+
+}  // namespace agglofit::engine

@@ -1,0 +1,1 @@
+add_executable(agglofit_tests test_main.cpp)
