@@ -1,1 +1,20 @@
-add_executable(agglofit_tests test_main.cpp)
+include(GoogleTest)
+add_executable(agglofit_engine_tests
+  laws/hysteretic_normal_test.cpp
+  laws/tangential_spring_test.cpp
+  laws/rolling_resistance_test.cpp
+  laws/parallel_bond_test.cpp
+  engine/psd_test.cpp
+  engine/neighbour_list_test.cpp
+  engine/two_body_test.cpp
+  engine/wall_test.cpp
+  engine/conservation_test.cpp
+  engine/determinism_test.cpp
+  engine/checkpoint_test.cpp
+  engine/time_step_guard_test.cpp
+  engine/model_config_test.cpp
+  engine/lammps_data_test.cpp
+)
+target_include_directories(agglofit_engine_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(agglofit_engine_tests PRIVATE agglofit::engine GTest::gtest_main)
+gtest_discover_tests(agglofit_engine_tests DISCOVERY_TIMEOUT 60)

@@ -234,6 +234,7 @@ void Simulation::CheckModel() const {
   const StabilityBound bound = ComputeStabilityBound(model_, state_);
   if (model_.dt > bound.dt && !model_.allow_dt_above_bound) {
     std::ostringstream msg;
+    msg.precision(3);
     msg << "time step " << model_.dt << " s is above the stability bound " << bound.dt << " s (set by the "
         << bound.limiting << "); use a time step of at most " << bound.dt << " s";
     throw TimeStepError(msg.str());

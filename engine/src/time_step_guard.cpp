@@ -49,8 +49,10 @@ StabilityBound ComputeStabilityBound(const Model& model, const State& state) {
   };
   auto describe = [](const char* spring, double ri, double rj) {
     std::ostringstream s;
-    s << spring << " of a " << ri * 1e6 << " um sphere against " << (rj > 0 ? "a " : "")
-      << (rj > 0 ? std::to_string(rj * 1e6) + " um sphere" : "a wall");
+    s.precision(3);
+    s << spring << " of a " << ri * 1e6 << " um sphere against ";
+    if (rj > 0) s << "a " << rj * 1e6 << " um sphere";
+    else s << "a wall";
     return s.str();
   };
   for (int a = 0; a < 2; ++a) {

@@ -1,0 +1,54 @@
+#pragma once
+// Shared helpers of the test suites.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "agglofit/engine/model_config.h"
+#include "agglofit/engine/simulation.h"
+
+namespace agglofit::testing {
+
+using namespace agglofit::engine;
+
+// |actual - expected| <= tol |expected|, with the quantity named in the failure message.
+inline void ExpectRelNear(double expected, double actual, double tol, const std::string& what) {
+  EXPECT_LE(std::abs(actual - expected), tol * std::abs(expected))
+      << what << ": expected " << expected << ", got " << actual << " (relative tolerance " << tol << ")";
+}
+
+// A model from the engine configuration with the given overrides (defaults elsewhere).
+inline Model ModelFrom(const nlohmann::json& overrides) { return ParseEngineConfig(overrides).model; }
+
+// Solid-sphere mass at the default scaled density (1540 kg/m^3 x 1e6).
+inline double SphereMass(double r) { return 1540.0 * 1e6 * 4.0 / 3.0 * kPi * r * r * r; }
+
+// Two spheres on the x axis, centres `distance` apart, moving with the given velocities.
+inline State TwoSpheres(double r1, double r2, double distance, const Vec3& v1, const Vec3& v2) {
+  State s;
+  s.particles.Add(Vec3(0, 0, 0), r1, 1540.0 * 1e6, 1);
+  s.particles.Add(Vec3(distance, 0, 0), r2, 1540.0 * 1e6, 2);
+  s.particles.v(0) = v1;
+  s.particles.v(1) = v2;
+  return s;
+}
+
+// Geometry of a contact between bodies at rest (kinematics set by the caller).
+inline ContactGeometry RestingGeometry(double delta, double r_i, double r_j, double m_i, double m_j, double dt) {
+  ContactGeometry g;
+  g.n = Vec3::UnitX();
+  g.delta = delta;
+  g.v_rel = Vec3::Zero();
+  g.w_rel = Vec3::Zero();
+  g.r_i = r_i;
+  g.r_j = r_j;
+  g.r_eff = r_i * r_j / (r_i + r_j);
+  g.m_eff = m_i * m_j / (m_i + m_j);
+  g.inv_I_i = 1.0 / (0.4 * m_i * r_i * r_i);
+  g.inv_I_j = 1.0 / (0.4 * m_j * r_j * r_j);
+  g.dt = dt;
+  return g;
+}
+
+}  // namespace agglofit::testing
