@@ -17,4 +17,5 @@ add_executable(agglofit_engine_tests
 )
 target_include_directories(agglofit_engine_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(agglofit_engine_tests PRIVATE agglofit::engine GTest::gtest_main)
-gtest_discover_tests(agglofit_engine_tests DISCOVERY_TIMEOUT 60)
+# ctest runs test processes side by side: threads that wait passively do not steal the cores.
+gtest_discover_tests(agglofit_engine_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT OMP_WAIT_POLICY=passive)

@@ -1,4 +1,5 @@
 #include "agglofit/engine/neighbour_list.h"
+#include "agglofit/engine/parallel.h"
 
 #include <omp.h>
 
@@ -181,7 +182,7 @@ PairList BuildPairList(const Particles& p, const Domain& d, double skin,
   Vec3 shifts[27];
   ImageShifts(d, shifts);
 
-  const int n_chunks = std::max(1, omp_get_max_threads());
+  const int n_chunks = static_cast<std::int64_t>(np) < kParallelMin ? 1 : std::max(1, omp_get_max_threads());
   std::vector<ChunkPairs> chunks(n_chunks);
 #pragma omp parallel for schedule(static, 1)
   for (int c = 0; c < n_chunks; ++c) {

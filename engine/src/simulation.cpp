@@ -8,6 +8,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "agglofit/engine/parallel.h"
 #include "agglofit/engine/time_step_guard.h"
 
 namespace agglofit::engine {
@@ -28,7 +29,7 @@ std::uint32_t PairForces(const Law& law, Particles& p, PairList& list, const Vec
                          double max_overlap_fraction) {
   std::uint32_t bad = kNone;
   const BlockSchedule& sched = list.schedule;
-#pragma omp parallel reduction(min : bad)
+#pragma omp parallel reduction(min : bad) if (static_cast<std::int64_t>(list.size()) >= kParallelMin)
   for (const std::vector<std::uint32_t>& blocks : sched.colour) {
     const auto nb = static_cast<std::int64_t>(blocks.size());
 #pragma omp for schedule(dynamic, 1)
@@ -93,7 +94,7 @@ std::size_t BondForces(const ParallelBondStrength& strength, Particles& p, Bonds
                        double dt) {
   const auto n = static_cast<std::int64_t>(p.size());
   std::size_t broken = 0;
-#pragma omp parallel for schedule(static) reduction(+ : broken)
+#pragma omp parallel for schedule(static) reduction(+ : broken) if (n >= kParallelMin)
   for (std::int64_t ii = 0; ii < n; ++ii) {
     const auto i = static_cast<std::uint32_t>(ii);
     const std::uint32_t begin = b.index.start[i], end = b.index.start[i + 1];
@@ -144,7 +145,7 @@ std::uint32_t Gather(const WallLaw& wall_law, const Model& model, State& s,
     if (s.walls[w].active) active.push_back(w);
   const double dt = model.dt, frac = model.max_overlap_fraction;
   std::uint32_t bad = kNone;
-#pragma omp parallel for schedule(static) reduction(min : bad)
+#pragma omp parallel for schedule(static) reduction(min : bad) if (n >= kParallelMin)
   for (std::int64_t ii = 0; ii < n; ++ii) {
     const auto i = static_cast<std::uint32_t>(ii);
     Vec3 f = p.f(i), t = p.t(i);
@@ -198,7 +199,7 @@ std::uint32_t Gather(const WallLaw& wall_law, const Model& model, State& s,
 Vec3 OrderedSum(const std::vector<Vec3>& a) {
   const std::size_t chunks = (a.size() + kSumChunk - 1) / kSumChunk;
   std::vector<Vec3> partial(chunks, Vec3::Zero());
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (static_cast<std::int64_t>(a.size()) >= 8 * kParallelMin)
   for (std::size_t c = 0; c < chunks; ++c) {
     Vec3 s = Vec3::Zero();
     for (std::size_t k = c * kSumChunk; k < std::min(a.size(), (c + 1) * kSumChunk); ++k) s += a[k];
@@ -212,7 +213,7 @@ Vec3 OrderedSum(const std::vector<Vec3>& a) {
 double OrderedSum(const std::vector<double>& a) {
   const std::size_t chunks = (a.size() + kSumChunk - 1) / kSumChunk;
   std::vector<double> partial(chunks, 0.0);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (static_cast<std::int64_t>(a.size()) >= 8 * kParallelMin)
   for (std::size_t c = 0; c < chunks; ++c) {
     double s = 0.0;
     for (std::size_t k = c * kSumChunk; k < std::min(a.size(), (c + 1) * kSumChunk); ++k) s += a[k];
@@ -380,7 +381,7 @@ StepStatus Simulation::Step() {
   const double dt = model_.dt, h = 0.5 * model_.dt;
   const auto n = static_cast<std::int64_t>(p.size());
   double max_d2 = 0.0;
-#pragma omp parallel for schedule(static) reduction(max : max_d2)
+#pragma omp parallel for schedule(static) reduction(max : max_d2) if (n >= kParallelMin)
   for (std::int64_t i = 0; i < n; ++i) {
     p.v(i) += (h * p.inv_m(i)) * p.f(i);
     p.w(i) += (h * p.inv_I(i)) * p.t(i);
