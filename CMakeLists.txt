@@ -16,6 +16,10 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenMP REQUIRED)
 find_package(nlohmann_json 3.9 REQUIRED)
 find_package(CLI11 REQUIRED)
+# The calibration layer (NLopt and Ceres fitters) builds on these; found here so a set-up problem
+# shows at configure time.
+find_package(NLopt REQUIRED)
+find_package(Ceres REQUIRED)
 
 add_subdirectory(engine)
 add_subdirectory(app)

@@ -14,6 +14,7 @@ add_executable(agglofit_engine_tests
   engine/time_step_guard_test.cpp
   engine/model_config_test.cpp
   engine/lammps_data_test.cpp
+  engine/vtk_writer_test.cpp
 )
 target_include_directories(agglofit_engine_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(agglofit_engine_tests PRIVATE agglofit::engine GTest::gtest_main)

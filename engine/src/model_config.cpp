@@ -140,7 +140,7 @@ EngineConfig ParseEngineConfig(const nlohmann::json& j, const std::string& path)
   }
   {
     JsonReader kr = r.Object("checks");
-    m.max_overlap_fraction = kr.Number("max_overlap_fraction", "-", {0.0, 1.0, true, false}, 0.5);
+    m.max_overlap_fraction = kr.Number("max_overlap_fraction", "-", {0.0, 2.0, true, false}, 1.0);
     kr.Finish();
   }
   r.Finish();

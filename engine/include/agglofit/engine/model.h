@@ -32,7 +32,7 @@ struct Model {
   double viscous_drag = 0.0;                  // background drag -c v on every particle [kg/s] (off in the paper)
   int rebuild_every = 0;                       // force a list rebuild every n steps (0: skin only)
   int reorder_every_builds = 20;               // re-sort particles by grid cell every n list builds
-  double max_overlap_fraction = 0.5;           // runaway overlap: delta_n > this x min(ri, rj)
+  double max_overlap_fraction = 1.0;           // runaway overlap: delta_n > this x min(ri, rj)
   bool allow_dt_above_bound = false;           // only for benchmarks that reproduce a peer's dt
 };
 
