@@ -10,7 +10,8 @@ endif()
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 # Bitwise reproducibility across thread counts relies on a fixed summation order, not on the
 # compiler: keep floating-point contraction off so every build sums and multiplies the same way.
-add_compile_options(-Wall -Wextra -ffp-contract=off)
+# errno is never read: sqrt may be a single instruction.
+add_compile_options(-Wall -Wextra -ffp-contract=off -fno-math-errno)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenMP REQUIRED)

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -12,12 +13,17 @@ namespace agglofit::engine {
 
 std::vector<KeyedHistory> PairList::LiveHistories() const {
   std::vector<KeyedHistory> live;
+  LiveHistories(live);
+  return live;
+}
+
+void PairList::LiveHistories(std::vector<KeyedHistory>& live) const {
+  live.clear();
   for (std::size_t k = 0; k < first.size(); ++k) {
     const ContactHistory& h = history[k];
     if (h.delta_n0 != 0.0 || h.xi.x() != 0.0 || h.xi.y() != 0.0 || h.xi.z() != 0.0)
       live.push_back({first[k], second[k], h});
   }
-  return live;
 }
 
 void WrapPositions(Particles& p, const Domain& d) {
@@ -129,25 +135,27 @@ Grid BuildGrid(const Particles& p, const Domain& d, double skin) {
 // Block coordinate of a cell on one axis (see the header on odd periodic axes).
 int BlockOf(int cell, int n, bool periodic) { return (periodic && n % 2 == 1 && n > 1) ? std::min(cell, n - 2) : cell; }
 
-BlockSchedule Schedule(const Grid& g, const Domain& d, const PairList& list) {
+void Schedule(const Grid& g, const Domain& d, const PairList& list, BlockSchedule& s) {
   // The two slowest axes of the cell index (those with most cells) carry the blocks.
   const int a0 = g.order[0], a1 = g.order[1];
   const int nb0 = BlockOf(g.n[a0] - 1, g.n[a0], d.periodic[a0]) + 1;
   const int nb1 = BlockOf(g.n[a1] - 1, g.n[a1], d.periodic[a1]) + 1;
-  auto coord = [&](std::uint32_t p, int axis) {
-    return BlockOf(g.CellCoord(g.cell_of[p], axis), g.n[axis], d.periodic[axis]);
-  };
+  std::vector<std::int32_t> block0(g.cell_of.size()), block1(g.cell_of.size());
+  for (std::size_t p = 0; p < g.cell_of.size(); ++p) {
+    block0[p] = BlockOf(g.CellCoord(g.cell_of[p], a0), g.n[a0], d.periodic[a0]);
+    block1[p] = BlockOf(g.CellCoord(g.cell_of[p], a1), g.n[a1], d.periodic[a1]);
+  }
   auto lower = [](int bi, int bj) {
     if (bi == bj) return bi;
     return std::abs(bi - bj) > 1 ? std::max(bi, bj) : std::min(bi, bj);  // > 1 only across the wrap
   };
   const std::size_t nblocks = static_cast<std::size_t>(nb0) * nb1;
   std::vector<std::uint32_t> block(list.size());
-  BlockSchedule s;
   s.start.assign(nblocks + 1, 0);
+  for (auto& c : s.colour) c.clear();
   for (std::size_t k = 0; k < list.size(); ++k) {
     const std::uint32_t i = list.first[k], j = list.second[k];
-    const int b0 = lower(coord(i, a0), coord(j, a0)), b1 = lower(coord(i, a1), coord(j, a1));
+    const int b0 = lower(block0[i], block0[j]), b1 = lower(block1[i], block1[j]);
     block[k] = static_cast<std::uint32_t>(b0 * nb1 + b1);
     ++s.start[block[k] + 1];
   }
@@ -160,7 +168,6 @@ BlockSchedule Schedule(const Grid& g, const Domain& d, const PairList& list) {
       const auto b = static_cast<std::uint32_t>(b0 * nb1 + b1);
       if (s.start[b + 1] > s.start[b]) s.colour[(b0 % 2) * 2 + (b1 % 2)].push_back(b);
     }
-  return s;
 }
 
 struct Candidate {
@@ -171,72 +178,113 @@ struct Candidate {
 struct ChunkPairs {
   std::vector<std::uint32_t> count;  // per particle of the chunk
   std::vector<Candidate> pairs;
+  std::vector<ContactHistory> history;
 };
 
 }  // namespace
 
 PairList BuildPairList(const Particles& p, const Domain& d, double skin,
                        const std::vector<KeyedHistory>& live) {
+  PairList list;
+  BuildPairList(p, d, skin, live, list);
+  return list;
+}
+
+void BuildPairList(const Particles& p, const Domain& d, double skin, const std::vector<KeyedHistory>& live,
+                   PairList& list) {
   const Grid g = BuildGrid(p, d, skin);
   const std::size_t np = p.size();
   Vec3 shifts[27];
   ImageShifts(d, shifts);
+  // live_start[i]: the live histories of particle i as first index are live[live_start[i] .. [i+1]).
+  std::vector<std::uint32_t> live_start(np + 1, 0);
+  for (const KeyedHistory& h : live) ++live_start[h.i + 1];
+  for (std::size_t i = 0; i < np; ++i) live_start[i + 1] += live_start[i];
 
   const int n_chunks = static_cast<std::int64_t>(np) < kParallelMin ? 1 : std::max(1, omp_get_max_threads());
-  std::vector<ChunkPairs> chunks(n_chunks);
+  // Per-thread candidate buffers, kept between builds so that their memory is reused.
+  // (thread_local: concurrent simulations on other threads have their own; the workers of the
+  // parallel loop below reach this thread's buffers through the reference.)
+  thread_local std::vector<ChunkPairs> kept_chunks;
+  std::vector<ChunkPairs>& chunks = kept_chunks;
+  chunks.resize(n_chunks);
 #pragma omp parallel for schedule(static, 1)
   for (int c = 0; c < n_chunks; ++c) {
     const std::size_t begin = np * c / n_chunks, end = np * (c + 1) / n_chunks;
     ChunkPairs& out = chunks[c];
     out.count.assign(end - begin, 0);
-    out.pairs.reserve((end - begin) * 8);
+    out.pairs.clear();
+    out.history.clear();
     std::vector<Candidate> local;
+    struct StencilCell {
+      std::uint32_t cell;
+      std::uint8_t image;
+    };
+    StencilCell stencil[27];
+    int stencil_size = 0;
+    std::uint32_t stencil_of = std::numeric_limits<std::uint32_t>::max();
     for (std::size_t i = begin; i < end; ++i) {
+      if (g.cell_of[i] != stencil_of) {  // particles sorted by cell share their stencil
+        stencil_of = g.cell_of[i];
+        stencil_size = 0;
+        int ci[3];
+        for (int a = 0; a < 3; ++a) ci[a] = g.CellCoord(stencil_of, a);
+        for (int oz = -1; oz <= 1; ++oz)
+          for (int oy = -1; oy <= 1; ++oy)
+            for (int ox = -1; ox <= 1; ++ox) {
+              const int o[3] = {ox, oy, oz};
+              int cc[3], img[3];
+              bool skip = false;
+              for (int a = 0; a < 3 && !skip; ++a) {
+                cc[a] = ci[a] + o[a];
+                img[a] = 0;
+                if (g.n[a] == 1 && o[a] != 0) skip = true;  // the single cell is visited once
+                else if (cc[a] < 0) {
+                  if (d.periodic[a]) { cc[a] += g.n[a]; img[a] = -1; } else skip = true;
+                } else if (cc[a] >= g.n[a]) {
+                  if (d.periodic[a]) { cc[a] -= g.n[a]; img[a] = 1; } else skip = true;
+                }
+              }
+              if (skip) continue;
+              stencil[stencil_size++] = {g.Flat(cc[0], cc[1], cc[2]),
+                                         static_cast<std::uint8_t>((img[0] + 1) * 9 + (img[1] + 1) * 3 + (img[2] + 1))};
+            }
+      }
       local.clear();
       const Vec3 xi = p.x(i);
       const double ri = p.r(i);
-      const int ci[3] = {g.Coord(xi.x(), 0), g.Coord(xi.y(), 1), g.Coord(xi.z(), 2)};
-      for (int oz = -1; oz <= 1; ++oz) {
-        for (int oy = -1; oy <= 1; ++oy) {
-          for (int ox = -1; ox <= 1; ++ox) {
-            const int o[3] = {ox, oy, oz};
-            int cc[3], img[3];
-            bool skip = false;
-            for (int a = 0; a < 3 && !skip; ++a) {
-              cc[a] = ci[a] + o[a];
-              img[a] = 0;
-              if (g.n[a] == 1 && o[a] != 0) skip = true;  // the single cell is visited once
-              else if (cc[a] < 0) {
-                if (d.periodic[a]) { cc[a] += g.n[a]; img[a] = -1; } else skip = true;
-              } else if (cc[a] >= g.n[a]) {
-                if (d.periodic[a]) { cc[a] -= g.n[a]; img[a] = 1; } else skip = true;
-              }
-            }
-            if (skip) continue;
-            const auto code = static_cast<std::uint8_t>((img[0] + 1) * 9 + (img[1] + 1) * 3 + (img[2] + 1));
-            const Vec3 shift = shifts[code];
-            const std::uint32_t cell = g.Flat(cc[0], cc[1], cc[2]);
-            for (std::uint32_t s = g.cell_start[cell]; s < g.cell_start[cell + 1]; ++s) {
-              const std::uint32_t j = g.cell_particles[s];
-              if (j <= i) continue;
-              const double cut = ri + p.r(j) + skin;
-              if ((p.x(j) + shift - xi).squaredNorm() < cut * cut) local.push_back({j, code});
-            }
-          }
+      for (int q = 0; q < stencil_size; ++q) {
+        const std::uint32_t cell = stencil[q].cell;
+        const std::uint32_t cell_end = g.cell_start[cell + 1];
+        // A cell lists its particles in increasing index: skip it whole when all are <= i
+        // (with particles sorted by cell, that is half of the stencil).
+        if (cell_end == g.cell_start[cell] || g.cell_particles[cell_end - 1] <= i) continue;
+        const Vec3 shift = shifts[stencil[q].image];
+        for (std::uint32_t s = g.cell_start[cell]; s < cell_end; ++s) {
+          const std::uint32_t j = g.cell_particles[s];
+          if (j <= i) continue;
+          const double cut = ri + p.r(j) + skin;
+          if ((p.x(j) + shift - xi).squaredNorm() < cut * cut) local.push_back({j, stencil[q].image});
         }
       }
       std::sort(local.begin(), local.end(), [](const Candidate& a, const Candidate& b) { return a.j < b.j; });
       out.count[i - begin] = static_cast<std::uint32_t>(local.size());
+      // Histories of i's candidates: merge with i's live histories (both sorted by j).
+      std::uint32_t h = live_start[i];
+      for (const Candidate& cand : local) {
+        while (h < live_start[i + 1] && live[h].j < cand.j) ++h;
+        out.history.push_back(h < live_start[i + 1] && live[h].j == cand.j ? live[h].history : ContactHistory{});
+      }
       out.pairs.insert(out.pairs.end(), local.begin(), local.end());
     }
   }
 
-  PairList list;
   std::size_t total = 0;
   for (const ChunkPairs& c : chunks) total += c.pairs.size();
   list.first.resize(total);
   list.second.resize(total);
   list.image.resize(total);
+  list.history.resize(total);
   std::size_t k = 0, i = 0;
   for (const ChunkPairs& c : chunks) {
     std::size_t s = 0;
@@ -245,20 +293,12 @@ PairList BuildPairList(const Particles& p, const Domain& d, double skin,
         list.first[k] = static_cast<std::uint32_t>(i);
         list.second[k] = c.pairs[s].j;
         list.image[k] = c.pairs[s].image;
+        list.history[k] = c.history[s];
       }
       ++i;
     }
   }
-  list.history.assign(total, ContactHistory{});
-  list.schedule = Schedule(g, d, list);
-
-  // Merge the live histories (sorted by (i, j)) into the candidates (sorted by (i, j)).
-  std::size_t q = 0;
-  for (const KeyedHistory& h : live) {
-    while (q < total && (list.first[q] < h.i || (list.first[q] == h.i && list.second[q] < h.j))) ++q;
-    if (q < total && list.first[q] == h.i && list.second[q] == h.j) list.history[q] = h.history;
-  }
-  return list;
+  Schedule(g, d, list, list.schedule);
 }
 
 std::vector<std::uint32_t> CellOrder(const Particles& p, const Domain& d, double skin) {

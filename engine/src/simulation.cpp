@@ -32,7 +32,9 @@ std::uint32_t PairForces(const Law& law, Particles& p, PairList& list, const Vec
 #pragma omp parallel reduction(min : bad) if (static_cast<std::int64_t>(list.size()) >= kParallelMin)
   for (const std::vector<std::uint32_t>& blocks : sched.colour) {
     const auto nb = static_cast<std::int64_t>(blocks.size());
-#pragma omp for schedule(dynamic, 1)
+// Static: a thread takes a contiguous run of blocks, i.e. of particle indices, the same run the
+    // per-particle loops give it, so forces and velocities stay in that core's cache.
+#pragma omp for schedule(static)
     for (std::int64_t bb = 0; bb < nb; ++bb) {
       const std::uint32_t b = blocks[bb];
       // Pairs of one i are consecutive: keep i's force and torque in registers over its run.
@@ -292,7 +294,9 @@ void Simulation::RebuildNeighbours() {
   if (reorder) {
     ReorderParticles();
   } else {
-    state_.pairs = BuildPairList(p, state_.domain, model_.skin, state_.pairs.LiveHistories());
+    state_.pairs.LiveHistories(live_);
+    BuildPairList(p, state_.domain, model_.skin, live_, spare_pairs_);
+    std::swap(state_.pairs, spare_pairs_);
   }
   if (state_.bonds.size() && state_.domain.AnyPeriodic()) {
     // Wrapping moved particles by whole periods: choose each bond's image by the nearest copy.

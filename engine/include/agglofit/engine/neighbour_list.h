@@ -50,6 +50,7 @@ struct PairList {
   std::size_t size() const { return first.size(); }
   // Histories that are not zero, sorted by (i, j).
   std::vector<KeyedHistory> LiveHistories() const;
+  void LiveHistories(std::vector<KeyedHistory>& out) const;
 };
 
 // Builds the candidate list for the current positions (already wrapped into periodic axes) and
@@ -57,6 +58,9 @@ struct PairList {
 // belongs to spheres farther apart than the cutoff, which cannot be touching, and is dropped.
 PairList BuildPairList(const Particles& p, const Domain& d, double skin,
                        const std::vector<KeyedHistory>& live);
+// The same into `out`, reusing its storage (a rebuild every few steps then allocates nothing).
+void BuildPairList(const Particles& p, const Domain& d, double skin, const std::vector<KeyedHistory>& live,
+                   PairList& out);
 
 // Grid-cell order of the particles (stable), for re-sorting particles so that neighbours are close in
 // memory. order[k] is the old index of the particle that goes to index k.

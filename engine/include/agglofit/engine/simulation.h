@@ -65,6 +65,9 @@ class Simulation {
   Model model_;
   State state_;
   std::vector<std::vector<Vec3>> wall_force_scratch_;  // per wall, per particle
+  // Storage reused by neighbour rebuilds.
+  PairList spare_pairs_;
+  std::vector<KeyedHistory> live_;
 };
 
 // Deterministic sums over long arrays: fixed chunks summed in order, whatever the thread count.
