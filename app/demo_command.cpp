@@ -1,8 +1,6 @@
 // `agglofit demo`: the engine end to end on a small die: random filling, compaction by a piston to a
 // target axial stress, unloading, bond formation; writes the compaction curve and VTK snapshots.
 // The piston is faster than the paper's 1e-3 m/s so that the demonstration takes seconds.
-#include <omp.h>
-
 #include <chrono>
 #include <cstdio>
 #include <filesystem>

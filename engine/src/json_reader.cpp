@@ -1,5 +1,6 @@
 #include "agglofit/engine/json_reader.h"
 
+#include <cmath>
 #include <sstream>
 
 namespace agglofit::engine {

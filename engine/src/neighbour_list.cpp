@@ -178,8 +178,10 @@ struct Candidate {
 struct ChunkPairs {
   std::vector<std::uint32_t> count;  // per particle of the chunk
   std::vector<Candidate> pairs;
-  std::vector<ContactHistory> history;
+  std::vector<std::uint32_t> live_index;  // index into the live histories, or kNoHistory
 };
+
+constexpr std::uint32_t kNoHistory = std::numeric_limits<std::uint32_t>::max();
 
 }  // namespace
 
@@ -214,7 +216,7 @@ void BuildPairList(const Particles& p, const Domain& d, double skin, const std::
     ChunkPairs& out = chunks[c];
     out.count.assign(end - begin, 0);
     out.pairs.clear();
-    out.history.clear();
+    out.live_index.clear();
     std::vector<Candidate> local;
     struct StencilCell {
       std::uint32_t cell;
@@ -273,7 +275,7 @@ void BuildPairList(const Particles& p, const Domain& d, double skin, const std::
       std::uint32_t h = live_start[i];
       for (const Candidate& cand : local) {
         while (h < live_start[i + 1] && live[h].j < cand.j) ++h;
-        out.history.push_back(h < live_start[i + 1] && live[h].j == cand.j ? live[h].history : ContactHistory{});
+        out.live_index.push_back(h < live_start[i + 1] && live[h].j == cand.j ? h : kNoHistory);
       }
       out.pairs.insert(out.pairs.end(), local.begin(), local.end());
     }
@@ -293,7 +295,7 @@ void BuildPairList(const Particles& p, const Domain& d, double skin, const std::
         list.first[k] = static_cast<std::uint32_t>(i);
         list.second[k] = c.pairs[s].j;
         list.image[k] = c.pairs[s].image;
-        list.history[k] = c.history[s];
+        list.history[k] = c.live_index[s] == kNoHistory ? ContactHistory{} : live[c.live_index[s]].history;
       }
       ++i;
     }

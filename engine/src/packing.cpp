@@ -74,21 +74,27 @@ std::vector<Vec3> RandomSequentialAddition(const std::vector<double>& radii, con
   return pos;
 }
 
-State BuildDensePacking(const DensePackingSpec& spec, const Material& material) {
-  Rng rng(spec.seed);
-  const std::vector<double> radii = SampleRadii(material.psd, spec.particles, rng);
+State LoosePeriodicPacking(const Material& material, std::size_t n, double phi, Rng& rng) {
+  const std::vector<double> radii = SampleRadii(material.psd, n, rng);
   double solid = 0.0;
   for (double r : radii) solid += 4.0 / 3.0 * kPi * r * r * r;
-  const double l0 = std::cbrt(solid / spec.phi_loose), lt = std::cbrt(solid / spec.phi_dense);
+  const double edge = std::cbrt(solid / phi);
   InsertionRegion region;
-  region.hi = Vec3(l0, l0, l0);
+  region.hi = Vec3(edge, edge, edge);
   region.periodic = {true, true, true};
   const std::vector<Vec3> pos = RandomSequentialAddition(radii, region, rng);
-
   State s;
   s.domain.hi = region.hi;
   s.domain.periodic = {true, true, true};
-  for (std::size_t i = 0; i < radii.size(); ++i) s.particles.Add(pos[i], radii[i], material.Density(), static_cast<std::int64_t>(i + 1));
+  for (std::size_t i = 0; i < n; ++i) s.particles.Add(pos[i], radii[i], material.Density(), static_cast<std::int64_t>(i + 1));
+  return s;
+}
+
+State BuildDensePacking(const DensePackingSpec& spec, const Material& material) {
+  Rng rng(spec.seed);
+  State s = LoosePeriodicPacking(material, spec.particles, spec.phi_loose, rng);
+  const double l0 = s.domain.hi.x();
+  const double lt = l0 * std::cbrt(spec.phi_loose / spec.phi_dense);
 
   Model m;
   LinearContactLaw law;
@@ -130,7 +136,7 @@ State BuildDensePacking(const DensePackingSpec& spec, const Material& material) 
   m.viscous_drag = 0.0;
   sim.SetModel(m);
   relax("relax-free");
-  State out = sim.state();
+  State out = std::move(sim).ReleaseState();
   out.time = 0.0;
   out.step = 0;
   return out;

@@ -280,10 +280,10 @@ void Simulation::ReorderParticles() {
     for (std::size_t k = 0; k < order.size(); ++k) h[k] = w.history[order[k]];
     w.history.swap(h);
   }
-  std::vector<KeyedHistory> live = state_.pairs.LiveHistories();
-  RemapHistories(live, new_index_of_old);
+  state_.pairs.LiveHistories(live_);
+  RemapHistories(live_, new_index_of_old);
   if (state_.bonds.size()) state_.bonds.Remap(new_index_of_old, p.size());
-  state_.pairs = BuildPairList(p, state_.domain, model_.skin, live);
+  BuildPairList(p, state_.domain, model_.skin, live_, state_.pairs);
 }
 
 void Simulation::RebuildNeighbours() {
@@ -294,9 +294,9 @@ void Simulation::RebuildNeighbours() {
   if (reorder) {
     ReorderParticles();
   } else {
+    // Once the live histories are out, the old list's storage takes the new list.
     state_.pairs.LiveHistories(live_);
-    BuildPairList(p, state_.domain, model_.skin, live_, spare_pairs_);
-    std::swap(state_.pairs, spare_pairs_);
+    BuildPairList(p, state_.domain, model_.skin, live_, state_.pairs);
   }
   if (state_.bonds.size() && state_.domain.AnyPeriodic()) {
     // Wrapping moved particles by whole periods: choose each bond's image by the nearest copy.

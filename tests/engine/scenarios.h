@@ -8,21 +8,9 @@ namespace agglofit::testing {
 // A loose random cloud in a periodic cube with random velocities: many collisions, no walls.
 inline State PeriodicCloud(std::size_t n, std::uint64_t seed) {
   Rng rng(seed);
-  const std::vector<double> radii = SampleRadii({}, n, rng);
-  double solid = 0.0;
-  for (double r : radii) solid += 4.0 / 3.0 * kPi * r * r * r;
-  const double box = std::cbrt(solid / 0.35);
-  InsertionRegion region;
-  region.hi = Vec3(box, box, box);
-  region.periodic = {true, true, true};
-  const std::vector<Vec3> pos = RandomSequentialAddition(radii, region, rng);
-  State s;
-  s.domain.hi = region.hi;
-  s.domain.periodic = {true, true, true};
-  for (std::size_t i = 0; i < n; ++i) {
-    s.particles.Add(pos[i], radii[i], 1540.0 * 1e6, static_cast<std::int64_t>(i));
+  State s = LoosePeriodicPacking(Material{}, n, 0.35, rng);
+  for (std::size_t i = 0; i < n; ++i)
     s.particles.v(i) = Vec3(rng.Uniform(-0.02, 0.02), rng.Uniform(-0.02, 0.02), rng.Uniform(-0.02, 0.02));
-  }
   return s;
 }
 

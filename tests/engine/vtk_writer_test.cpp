@@ -29,7 +29,6 @@ TEST(VtkWriter, ParticlesAndBondsFilesDeclareAndHoldAllItems) {
   const std::string lines = Slurp(stem + "_bonds.vtp");
   EXPECT_NE(std::string::npos, particles.find("NumberOfPoints=\"600\" NumberOfVerts=\"600\""));
   EXPECT_NE(std::string::npos, lines.find("NumberOfLines=\"" + std::to_string(bonds.bonds) + "\""));
-  // The connectivity of the last bond line names two particle indices below 600.
   EXPECT_NE(std::string::npos, particles.find("</VTKFile>"));
   EXPECT_NE(std::string::npos, lines.find("Name=\"intact\""));
 }

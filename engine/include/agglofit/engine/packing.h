@@ -24,6 +24,10 @@ struct InsertionRegion {
 std::vector<Vec3> RandomSequentialAddition(const std::vector<double>& radii, const InsertionRegion& region,
                                            Rng& rng);
 
+// n spheres of the material's PSD placed by random sequential addition in a periodic cube sized for
+// solid fraction phi, at rest.
+State LoosePeriodicPacking(const Material& material, std::size_t n, double phi, Rng& rng);
+
 struct DensePackingSpec {
   std::size_t particles = 10000;
   double phi_loose = 0.30;    // solid fraction of the random insertion

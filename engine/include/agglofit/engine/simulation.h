@@ -50,6 +50,8 @@ class Simulation {
   const Model& model() const { return model_; }
   const State& state() const { return state_; }
   State& mutable_state() { return state_; }
+  // Moves the state out (the simulation is left empty), e.g. to hand a prepared sample on.
+  State ReleaseState() && { return std::move(state_); }
 
   // Makes f and t hold the forces of the current positions (done lazily by Step as well).
   StepStatus EvaluateForces();
@@ -65,8 +67,7 @@ class Simulation {
   Model model_;
   State state_;
   std::vector<std::vector<Vec3>> wall_force_scratch_;  // per wall, per particle
-  // Storage reused by neighbour rebuilds.
-  PairList spare_pairs_;
+  // The live contact histories between two neighbour lists (storage reused by every rebuild).
   std::vector<KeyedHistory> live_;
 };
 

@@ -6,7 +6,8 @@
 // and a bond's bending and twisting springs act on the equivalent moment of inertia. The bound is the
 // smallest of these over the extreme pairs of the sample (smallest and largest radius, both against a
 // wall), with contact and bond springs in parallel. With stiffness proportional to r* (the default),
-// the bound of the default PSD at the default density scale is about 6e-6 s (see the engine README).
+// the bound of the default PSD at the default density scale is 7.1e-6 s (normal unloading spring k2 of a
+// 5 um sphere against another or a wall), so the paper's 3e-6 s is 42% of it. Bonds lower it.
 #include <stdexcept>
 #include <string>
 
