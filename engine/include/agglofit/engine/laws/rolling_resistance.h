@@ -13,20 +13,16 @@
 namespace agglofit::engine {
 
 AGGLOFIT_KERNEL void AddRollingTorque(double mu_r, double fn_abs, const ContactGeometry& g, ContactResult& out) {
-  const double w = g.w_rel.norm();
-  if (w == 0.0 || mu_r == 0.0 || fn_abs == 0.0) return;
-  const Vec3 u = g.w_rel / w;
-  double m_i = mu_r * fn_abs * g.r_i;
-  double m_j = mu_r * fn_abs * g.r_j;
-  // Change of |w_rel| over one step under the full torque: dt (m_i/I_i + m_j/I_j).
+  const double w2 = g.w_rel.squaredNorm();
+  if (w2 == 0.0 || mu_r == 0.0 || fn_abs == 0.0) return;
+  const double m_i = mu_r * fn_abs * g.r_i;
+  const double m_j = mu_r * fn_abs * g.r_j;
+  // Change of |w_rel| over one step under the full torque: dt (m_i/I_i + m_j/I_j). Clamped, the torque
+  // is (m / dw) w_rel; otherwise m w_rel / |w_rel| (no square root in the clamped case).
   const double dw = g.dt * (m_i * g.inv_I_i + m_j * g.inv_I_j);
-  if (dw > w) {
-    const double scale = w / dw;
-    m_i *= scale;
-    m_j *= scale;
-  }
-  out.torque_i -= m_i * u;
-  out.torque_j += m_j * u;
+  const double k = dw * dw > w2 ? 1.0 / dw : 1.0 / std::sqrt(w2);
+  out.torque_i -= (m_i * k) * g.w_rel;
+  out.torque_j += (m_j * k) * g.w_rel;
 }
 
 }  // namespace agglofit::engine
