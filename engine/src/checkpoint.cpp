@@ -101,7 +101,7 @@ std::string Serialise(const State& s, const std::string& metadata) {
   w.PutArray(s.x_at_build);
   w.PutArray(s.pairs.first); w.PutArray(s.pairs.second); w.PutArray(s.pairs.image); w.PutArray(s.pairs.history);
   w.PutArray(s.pairs.schedule.start); w.PutArray(s.pairs.schedule.pairs);
-  for (const auto& c : s.pairs.schedule.colour) w.PutArray(c);
+  w.PutArray(s.pairs.schedule.strip_start);
   w.Put<std::uint64_t>(s.walls.size());
   for (const Wall& wall : s.walls) {
     w.Put(wall.name);
@@ -147,7 +147,7 @@ State Deserialise(Reader& r, std::string& metadata) {
   r.GetArray(s.pairs.first, "contacts"); r.GetArray(s.pairs.second, "contacts");
   r.GetArray(s.pairs.image, "contacts"); r.GetArray(s.pairs.history, "contacts");
   r.GetArray(s.pairs.schedule.start, "contacts"); r.GetArray(s.pairs.schedule.pairs, "contacts");
-  for (auto& c : s.pairs.schedule.colour) r.GetArray(c, "contacts");
+  r.GetArray(s.pairs.schedule.strip_start, "contacts");
   const auto n_walls = r.Get<std::uint64_t>("walls");
   for (std::uint64_t k = 0; k < n_walls; ++k) {
     Wall wall;

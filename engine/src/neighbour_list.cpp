@@ -132,42 +132,48 @@ Grid BuildGrid(const Particles& p, const Domain& d, double skin) {
   return g;
 }
 
-// Block coordinate of a cell on one axis (see the header on odd periodic axes).
-int BlockOf(int cell, int n, bool periodic) { return (periodic && n % 2 == 1 && n > 1) ? std::min(cell, n - 2) : cell; }
-
 void Schedule(const Grid& g, const Domain& d, const PairList& list, BlockSchedule& s) {
-  // The two slowest axes of the cell index (those with most cells) carry the blocks.
-  const int a0 = g.order[0], a1 = g.order[1];
-  const int nb0 = BlockOf(g.n[a0] - 1, g.n[a0], d.periodic[a0]) + 1;
-  const int nb1 = BlockOf(g.n[a1] - 1, g.n[a1], d.periodic[a1]) + 1;
-  std::vector<std::int32_t> block0(g.cell_of.size()), block1(g.cell_of.size());
-  for (std::size_t p = 0; p < g.cell_of.size(); ++p) {
-    block0[p] = BlockOf(g.CellCoord(g.cell_of[p], a0), g.n[a0], d.periodic[a0]);
-    block1[p] = BlockOf(g.CellCoord(g.cell_of[p], a1), g.n[a1], d.periodic[a1]);
-  }
-  auto lower = [](int bi, int bj) {
-    if (bi == bj) return bi;
-    return std::abs(bi - bj) > 1 ? std::max(bi, bj) : std::min(bi, bj);  // > 1 only across the wrap
-  };
-  const std::size_t nblocks = static_cast<std::size_t>(nb0) * nb1;
-  std::vector<std::uint32_t> block(list.size());
-  s.start.assign(nblocks + 1, 0);
-  for (auto& c : s.colour) c.clear();
+  const int axis = g.order[0];  // slowest in the cell index, most cells
+  const int n = g.n[axis];
+  const bool wrap = d.periodic[axis];
+  std::vector<std::int32_t> slab(g.cell_of.size());
+  for (std::size_t p = 0; p < g.cell_of.size(); ++p) slab[p] = g.CellCoord(g.cell_of[p], axis);
+  std::vector<std::uint32_t> of_pair(list.size());
+  s.start.assign(static_cast<std::size_t>(n) + 1, 0);
   for (std::size_t k = 0; k < list.size(); ++k) {
-    const std::uint32_t i = list.first[k], j = list.second[k];
-    const int b0 = lower(block0[i], block0[j]), b1 = lower(block1[i], block1[j]);
-    block[k] = static_cast<std::uint32_t>(b0 * nb1 + b1);
-    ++s.start[block[k] + 1];
+    const int si = slab[list.first[k]], sj = slab[list.second[k]];
+    // Neighbouring slabs differ by one; by more only across the periodic wrap (then: the last slab).
+    const int lower = std::abs(si - sj) > 1 && wrap ? std::max(si, sj) : std::min(si, sj);
+    of_pair[k] = static_cast<std::uint32_t>(lower);
+    ++s.start[of_pair[k] + 1];
   }
-  for (std::size_t b = 0; b < nblocks; ++b) s.start[b + 1] += s.start[b];
+  for (int b = 0; b < n; ++b) s.start[b + 1] += s.start[b];
   s.pairs.resize(list.size());
   std::vector<std::uint32_t> fill(s.start.begin(), s.start.end() - 1);
-  for (std::size_t k = 0; k < list.size(); ++k) s.pairs[fill[block[k]]++] = static_cast<std::uint32_t>(k);
-  for (int b0 = 0; b0 < nb0; ++b0)
-    for (int b1 = 0; b1 < nb1; ++b1) {
-      const auto b = static_cast<std::uint32_t>(b0 * nb1 + b1);
-      if (s.start[b + 1] > s.start[b]) s.colour[(b0 % 2) * 2 + (b1 % 2)].push_back(b);
+  for (std::size_t k = 0; k < list.size(); ++k) s.pairs[fill[of_pair[k]]++] = static_cast<std::uint32_t>(k);
+  // Strips of at least two slabs, as equal in slab count as they can be. Their number is chosen from
+  // the pair counts alone (never from the thread count) so that two threads get equal work in both
+  // phases: the machines this runs on have two cores.
+  auto bounds = [n](int strips, int k) { return static_cast<std::uint32_t>(static_cast<std::int64_t>(n) * k / strips); };
+  auto pairs_in = [&](std::uint32_t a, std::uint32_t b) { return static_cast<double>(s.start[b] - s.start[a]); };
+  int best = 1;
+  double best_time = 1e300;
+  for (int strips = 1; strips <= n / 2; ++strips) {
+    double half[2][2] = {{0, 0}, {0, 0}};  // [phase][thread]
+    for (int k = 0; k < strips; ++k) {
+      const int thread = 2 * k < strips ? 0 : 1;  // OpenMP's static split of the strips over two threads
+      const std::uint32_t lo = bounds(strips, k), hi = bounds(strips, k + 1);
+      half[0][thread] += pairs_in(lo, hi - 1);
+      half[1][thread] += pairs_in(hi - 1, hi);
     }
+    const double time = std::max(half[0][0], half[0][1]) + std::max(half[1][0], half[1][1]);
+    if (time <= best_time) {  // ties: more strips (measured slightly faster: shorter sweeps per thread)
+      best_time = time;
+      best = strips;
+    }
+  }
+  s.strip_start.resize(static_cast<std::size_t>(best) + 1);
+  for (int k = 0; k <= best; ++k) s.strip_start[k] = bounds(best, k);
 }
 
 struct Candidate {

@@ -22,70 +22,80 @@ bool IsZero(const ContactHistory& h) {
   return h.delta_n0 == 0.0 && h.xi.x() == 0.0 && h.xi.y() == 0.0 && h.xi.z() == 0.0;
 }
 
-// Particle-particle contacts, colour after colour of the block schedule (see neighbour_list.h):
-// forces and torques are added straight into f and t, which the caller has zeroed.
+// Particle-particle contacts over the slab schedule (see neighbour_list.h): forces and torques are
+// added straight into f and t, which the caller has zeroed.
 template <class Law>
-std::uint32_t PairForces(const Law& law, Particles& p, PairList& list, const Vec3* shifts, double dt,
-                         double max_overlap_fraction) {
-  std::uint32_t bad = kNone;
+void SlabPass(const Law& law, Particles& p, PairList& list, const Vec3* shifts, double dt,
+                              double max_overlap_fraction, std::uint32_t slab, std::uint32_t& bad) {
   const BlockSchedule& sched = list.schedule;
-#pragma omp parallel reduction(min : bad) if (static_cast<std::int64_t>(list.size()) >= kParallelMin)
-  for (const std::vector<std::uint32_t>& blocks : sched.colour) {
-    const auto nb = static_cast<std::int64_t>(blocks.size());
-// Static: a thread takes a contiguous run of blocks, i.e. of particle indices, the same run the
-    // per-particle loops give it, so forces and velocities stay in that core's cache.
-#pragma omp for schedule(static)
-    for (std::int64_t bb = 0; bb < nb; ++bb) {
-      const std::uint32_t b = blocks[bb];
-      // Pairs of one i are consecutive: keep i's force and torque in registers over its run.
-      std::uint32_t run_i = kNone;
-      Vec3 fi = Vec3::Zero(), ti = Vec3::Zero();
-      for (std::uint32_t q = sched.start[b]; q < sched.start[b + 1]; ++q) {
-        const std::uint32_t k = sched.pairs[q];
-        const std::uint32_t i = list.first[k], j = list.second[k];
-        if (i != run_i) {
-          if (run_i != kNone) {
-            p.f(run_i) = fi;
-            p.t(run_i) = ti;
-          }
-          run_i = i;
-          fi = p.f(i);
-          ti = p.t(i);
-        }
-        const Vec3 d = p.x(j) + shifts[list.image[k]] - p.x(i);
-        const double ri = p.r(i), rj = p.r(j);
-        const double rs = ri + rj;
-        const double dist2 = d.squaredNorm();
-        if (dist2 >= rs * rs) {
-          if (!IsZero(list.history[k])) list.history[k] = ContactHistory{};
-          continue;
-        }
-        const double dist = std::sqrt(dist2);
-        ContactGeometry g;
-        g.n = d * (1.0 / dist);
-        g.delta = rs - dist;
-        if (g.delta > max_overlap_fraction * std::min(ri, rj)) bad = std::min(bad, i);
-        const Vec3 wi = p.w(i), wj = p.w(j);
-        g.v_rel = p.v(j) - p.v(i) - (ri * wi + rj * wj).cross(g.n);
-        g.w_rel = wi - wj;
-        g.r_i = ri;
-        g.r_j = rj;
-        g.r_eff = ri * rj / rs;
-        g.m_eff = 1.0 / (p.inv_m(i) + p.inv_m(j));
-        g.inv_I_i = p.inv_I(i);
-        g.inv_I_j = p.inv_I(j);
-        g.dt = dt;
-        const ContactResult c = law.Evaluate(g, list.history[k]);
-        fi -= c.force_on_j;
-        ti += c.torque_i;
-        p.f(j) += c.force_on_j;
-        p.t(j) += c.torque_j;
-      }
+  // Pairs of one i are consecutive: keep i's force and torque in registers over its run.
+  std::uint32_t run_i = kNone;
+  Vec3 fi = Vec3::Zero(), ti = Vec3::Zero();
+  for (std::uint32_t q = sched.start[slab]; q < sched.start[slab + 1]; ++q) {
+    const std::uint32_t k = sched.pairs[q];
+    const std::uint32_t i = list.first[k], j = list.second[k];
+    if (i != run_i) {
       if (run_i != kNone) {
         p.f(run_i) = fi;
         p.t(run_i) = ti;
       }
-    }  // implicit barrier: the next colour starts when this one is done
+      run_i = i;
+      fi = p.f(i);
+      ti = p.t(i);
+    }
+    const Vec3 d = p.x(j) + shifts[list.image[k]] - p.x(i);
+    const double ri = p.r(i), rj = p.r(j);
+    const double rs = ri + rj;
+    const double dist2 = d.squaredNorm();
+    if (dist2 >= rs * rs) {
+      if (!IsZero(list.history[k])) list.history[k] = ContactHistory{};
+      continue;
+    }
+    const double dist = std::sqrt(dist2);
+    ContactGeometry g;
+    g.n = d * (1.0 / dist);
+    g.delta = rs - dist;
+    if (g.delta > max_overlap_fraction * std::min(ri, rj)) bad = std::min(bad, i);
+    const Vec3 wi = p.w(i), wj = p.w(j);
+    g.v_rel = p.v(j) - p.v(i) - (ri * wi + rj * wj).cross(g.n);
+    g.w_rel = wi - wj;
+    g.r_i = ri;
+    g.r_j = rj;
+    g.r_eff = ri * rj / rs;
+    g.m_eff = 1.0 / (p.inv_m(i) + p.inv_m(j));
+    g.inv_I_i = p.inv_I(i);
+    g.inv_I_j = p.inv_I(j);
+    g.dt = dt;
+    const ContactResult c = law.Evaluate(g, list.history[k]);
+    fi -= c.force_on_j;
+    ti += c.torque_i;
+    p.f(j) += c.force_on_j;
+    p.t(j) += c.torque_j;
+  }
+  if (run_i != kNone) {
+    p.f(run_i) = fi;
+    p.t(run_i) = ti;
+  }
+}
+
+template <class Law>
+std::uint32_t PairForces(const Law& law, Particles& p, PairList& list, const Vec3* shifts, double dt,
+                         double max_overlap_fraction) {
+  std::uint32_t bad = kNone;
+  const std::vector<std::uint32_t>& strip = list.schedule.strip_start;
+  const auto strips = static_cast<std::int64_t>(strip.size()) - 1;
+#pragma omp parallel reduction(min : bad) if (static_cast<std::int64_t>(list.size()) >= kParallelMin && strips > 1)
+  {
+    // Static: a thread takes a contiguous run of strips, i.e. of particle indices, the same run the
+    // per-particle loops give it, so forces and velocities stay in that core's cache.
+#pragma omp for schedule(static)
+    for (std::int64_t k = 0; k < strips; ++k)
+      for (std::uint32_t slab = strip[k]; slab + 1 < strip[k + 1]; ++slab)
+        SlabPass(law, p, list, shifts, dt, max_overlap_fraction, slab, bad);
+    // implicit barrier: the seams run once every strip's interior is done
+#pragma omp for schedule(static)
+    for (std::int64_t k = 0; k < strips; ++k)
+      SlabPass(law, p, list, shifts, dt, max_overlap_fraction, strip[k + 1] - 1, bad);
   }
   return bad;
 }

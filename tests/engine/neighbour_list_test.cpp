@@ -43,31 +43,42 @@ void ExpectSameAsBruteForce(bool periodic) {
   for (std::size_t k = 0; k < list.size(); ++k) got.insert({list.first[k], list.second[k]});
   EXPECT_EQ(got.size(), list.size()) << "no duplicate pairs";
   EXPECT_EQ(BruteForce(s, skin), got);
-  // Every pair appears in exactly one block of the schedule.
+  // Every pair appears in exactly one slab pass of the schedule.
   std::vector<int> seen(list.size(), 0);
-  for (const auto& colour : list.schedule.colour)
-    for (std::uint32_t b : colour)
-      for (std::uint32_t q = list.schedule.start[b]; q < list.schedule.start[b + 1]; ++q) ++seen[list.schedule.pairs[q]];
+  for (std::uint32_t q = 0; q < list.schedule.start.back(); ++q) ++seen[list.schedule.pairs[q]];
   for (int c : seen) ASSERT_EQ(1, c);
 }
 
 TEST(NeighbourList, OpenBoxMatchesBruteForce) { ExpectSameAsBruteForce(false); }
 TEST(NeighbourList, PeriodicBoxMatchesBruteForce) { ExpectSameAsBruteForce(true); }
 
-TEST(NeighbourList, BlocksOfOneColourShareNoParticle) {
-  // The property the lock-free force loop relies on.
-  State s = RandomCloud(3000, 0.7e-3, true, 5);
-  const PairList list = BuildPairList(s.particles, s.domain, 4e-6, {});
-  for (const auto& colour : list.schedule.colour) {
-    std::vector<int> owner(s.particles.size(), -1);
-    for (std::uint32_t b : colour)
-      for (std::uint32_t q = list.schedule.start[b]; q < list.schedule.start[b + 1]; ++q) {
-        const std::uint32_t k = list.schedule.pairs[q];
-        for (std::uint32_t p : {list.first[k], list.second[k]}) {
-          ASSERT_TRUE(owner[p] == -1 || owner[p] == static_cast<int>(b)) << "particle " << p << " in two blocks";
-          owner[p] = static_cast<int>(b);
+// Which strip touches each particle in one phase; fails if two strips touch the same particle.
+void ExpectStripsDisjoint(const PairList& list, std::size_t n, bool seams) {
+  const BlockSchedule& s = list.schedule;
+  std::vector<int> owner(n, -1);
+  for (std::size_t k = 0; k + 1 < s.strip_start.size(); ++k) {
+    const std::uint32_t first = seams ? s.strip_start[k + 1] - 1 : s.strip_start[k];
+    const std::uint32_t last = seams ? s.strip_start[k + 1] : s.strip_start[k + 1] - 1;
+    for (std::uint32_t slab = first; slab < last; ++slab)
+      for (std::uint32_t q = s.start[slab]; q < s.start[slab + 1]; ++q) {
+        const std::uint32_t pair = s.pairs[q];
+        for (std::uint32_t p : {list.first[pair], list.second[pair]}) {
+          ASSERT_TRUE(owner[p] == -1 || owner[p] == static_cast<int>(k))
+              << "particle " << p << " touched by strips " << owner[p] << " and " << k << (seams ? " (seams)" : "");
+          owner[p] = static_cast<int>(k);
         }
       }
+  }
+}
+
+TEST(NeighbourList, ConcurrentPassesShareNoParticle) {
+  // The property the lock-free force loop relies on, in both phases, for periodic and open boxes.
+  for (bool periodic : {true, false}) {
+    State s = RandomCloud(3000, 0.7e-3, periodic, 5);
+    const PairList list = BuildPairList(s.particles, s.domain, 4e-6, {});
+    ASSERT_GT(list.schedule.strip_start.size(), 3u) << "the test needs several strips";
+    ExpectStripsDisjoint(list, s.particles.size(), false);
+    ExpectStripsDisjoint(list, s.particles.size(), true);
   }
 }
 

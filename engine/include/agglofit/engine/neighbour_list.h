@@ -9,14 +9,16 @@
 // a zero history is indistinguishable from a new contact. The list is rebuilt when some particle has
 // moved more than skin/2 since the last build (or every `rebuild_every` steps when that is set).
 //
-// Deterministic parallel forces without a gather pass: the pairs are split into blocks by the grid
-// cells of their particles on the two axes with most cells, and the blocks into four colours by the
-// parity of their block coordinates. A pair only joins neighbouring cells, and it is assigned to the
-// lower of its two blocks on each axis, so two blocks of one colour never share a particle: threads
-// add contact forces straight into the particles, colour after colour. A particle receives, within
-// one colour, the pairs of exactly one block, in pair order, so every force sum has the same order
-// whatever the number of threads. (A periodic axis with an odd number of cells merges its last two
-// cells into one block, so that the wrap-around pair keeps the colouring valid.)
+// Deterministic parallel forces without a gather pass. The grid's slowest axis (the one with most
+// cells) cuts the sample into slabs one cell thick; a pair only joins neighbouring slabs and belongs
+// to the lower one (the last slab for a pair across the periodic wrap), so the pass over slab s
+// touches the particles of slabs s and s+1 only. The slabs are grouped into strips of two or three,
+// fixed by the geometry alone. Phase 1 runs, in every strip at once, the passes of all its slabs but
+// the last, in slab order; phase 2 runs the strips' last slabs (the seams) at once. Concurrent passes
+// never share a particle, and each particle receives its (at most two) passes in an order that does
+// not depend on the number of threads: every force sum is bit-identical on any number of threads.
+// A thread walks its strip slab after slab, so each particle's data is fetched once per step and
+// reused from cache by the next pass; with particles sorted by cell a strip is one index range.
 #include <array>
 #include <cstdint>
 #include <vector>
@@ -35,9 +37,11 @@ struct KeyedHistory {
 };
 
 struct BlockSchedule {
-  std::vector<std::uint32_t> start;  // pairs of block b: pairs[start[b] .. start[b+1]), increasing
+  std::vector<std::uint32_t> start;  // pairs of slab s: pairs[start[s] .. start[s+1]), increasing
   std::vector<std::uint32_t> pairs;
-  std::array<std::vector<std::uint32_t>, 4> colour;  // blocks of each colour
+  // Strip k runs slabs [strip_start[k], strip_start[k+1] - 1) in phase 1 and slab strip_start[k+1] - 1
+  // in phase 2.
+  std::vector<std::uint32_t> strip_start;
 };
 
 struct PairList {
