@@ -146,7 +146,7 @@ std::size_t BondForces(const ParallelBondStrength& strength, Particles& p, Bonds
 // Per particle: the j sides of the bonds in fixed order, the walls, gravity, drag; then the closing
 // half kick of velocity Verlet (kick = dt/2; 0 for a plain force evaluation).
 template <class WallLaw>
-std::uint32_t Gather(const WallLaw& wall_law, const Model& model, State& s,
+std::uint32_t ParticleForces(const WallLaw& wall_law, const Model& model, State& s,
                      std::vector<std::vector<Vec3>>& wall_force, double kick) {
   Particles& p = s.particles;
   const Bonds& bonds = s.bonds;
@@ -239,7 +239,11 @@ double OrderedSum(const std::vector<double>& a) {
 Simulation::Simulation(Model model, State state) : model_(std::move(model)), state_(std::move(state)) {
   CheckModel();
   for (Wall& w : state_.walls) w.history.resize(state_.particles.size());
-  if (state_.x_at_build.size() != state_.particles.size()) state_.x_at_build.clear();
+  if (state_.x_at_build.size() != state_.particles.size()) {
+    // No neighbour list for these particles yet: the first step builds it and evaluates the forces.
+    state_.x_at_build.clear();
+    state_.forces_valid = false;
+  }
 }
 
 void Simulation::CheckModel() const {
@@ -353,21 +357,21 @@ StepStatus Simulation::ComputeForces(double kick) {
   wall_force_scratch_.resize(state_.walls.size());
   for (std::size_t w = 0; w < state_.walls.size(); ++w)
     if (state_.walls[w].active) wall_force_scratch_[w].resize(p.size());
-  const std::uint32_t bad_gather = std::visit(
-      [&](const auto& law) { return Gather(law, model_, state_, wall_force_scratch_, kick); }, model_.wall_contact);
+  const std::uint32_t bad_particle = std::visit(
+      [&](const auto& law) { return ParticleForces(law, model_, state_, wall_force_scratch_, kick); }, model_.wall_contact);
   state_.forces_valid = true;
 
   StepStatus status;
   status.step = state_.step;
-  if (bad_gather != kNone && (bad_gather & 0x80000000u)) {
-    const std::uint32_t i = bad_gather & 0x7fffffffu;
+  if (bad_particle != kNone && (bad_particle & 0x80000000u)) {
+    const std::uint32_t i = bad_particle & 0x7fffffffu;
     status.code = StepStatus::Code::kNotFinite;
     status.particle_id = p.id[i];
     std::ostringstream m;
     m << "non-finite position, velocity or force of particle " << p.id[i] << " at step " << state_.step;
     status.message = m.str();
-  } else if (bad_overlap != kNone || bad_gather != kNone) {
-    const std::uint32_t i = std::min(bad_overlap, bad_gather);
+  } else if (bad_overlap != kNone || bad_particle != kNone) {
+    const std::uint32_t i = std::min(bad_overlap, bad_particle);
     status.code = StepStatus::Code::kRunawayOverlap;
     status.particle_id = p.id[i];
     std::ostringstream m;

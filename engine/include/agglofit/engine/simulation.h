@@ -1,7 +1,7 @@
 #pragma once
 // One time step reads like a table of contents:
 //   half kick + drift; move walls; rebuild the neighbour list if needed; contact forces; bond forces;
-//   gather (with wall forces and gravity); half kick; check the state.
+//   per-particle forces (bonds' other side, walls, gravity) with the closing half kick; check the state.
 // Velocity Verlet (kick-drift-kick) for translation and rotation of spheres: second order and
 // symplectic for conservative forces; velocity-dependent forces see the half-step velocity.
 #include <cstdint>
