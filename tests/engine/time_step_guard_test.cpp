@@ -33,6 +33,10 @@ TEST(TimeStepGuard, AcceptsTheDefaultModelOverThePsdExtremes) {
   s.particles.Add(Vec3::Zero(), 5e-6, 1.54e9, 1);
   s.particles.Add(Vec3(1e-4, 0, 0), 36e-6, 1.54e9, 2);
   const StabilityBound b = ComputeStabilityBound(m, s);
+  // Smallest: the unloading spring of two 5 um spheres (or one against a wall: same m*/k ratio),
+  // 2 sqrt((m/2) / (1.2e5 * 2.5e-6 / r*_ref)) = 7.14e-6 s with r*_ref = 9.473 um.
+  const double k2 = 1.2e5 * 2.5e-6 / MeanEquivalentRadius({});
+  ExpectRelNear(2.0 * std::sqrt(0.5 * SphereMass(5e-6) / k2), b.dt, 1e-9, "bound of the default model");
   EXPECT_GT(b.dt, 3e-6) << b.limiting;
   EXPECT_NO_THROW(Simulation(m, s));
 }
