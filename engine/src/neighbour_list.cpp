@@ -132,7 +132,7 @@ Grid BuildGrid(const Particles& p, const Domain& d, double skin) {
   return g;
 }
 
-void Schedule(const Grid& g, const Domain& d, const PairList& list, BlockSchedule& s) {
+void Schedule(const Grid& g, const Domain& d, const PairList& list, SlabSchedule& s) {
   const int axis = g.order[0];  // slowest in the cell index, most cells
   const int n = g.n[axis];
   const bool wrap = d.periodic[axis];

@@ -27,7 +27,7 @@ bool IsZero(const ContactHistory& h) {
 template <class Law>
 void SlabPass(const Law& law, Particles& p, PairList& list, const Vec3* shifts, double dt,
                               double max_overlap_fraction, std::uint32_t slab, std::uint32_t& bad) {
-  const BlockSchedule& sched = list.schedule;
+  const SlabSchedule& sched = list.schedule;
   // Pairs of one i are consecutive: keep i's force and torque in registers over its run.
   std::uint32_t run_i = kNone;
   Vec3 fi = Vec3::Zero(), ti = Vec3::Zero();

@@ -54,7 +54,7 @@ TEST(NeighbourList, PeriodicBoxMatchesBruteForce) { ExpectSameAsBruteForce(true)
 
 // Which strip touches each particle in one phase; fails if two strips touch the same particle.
 void ExpectStripsDisjoint(const PairList& list, std::size_t n, bool seams) {
-  const BlockSchedule& s = list.schedule;
+  const SlabSchedule& s = list.schedule;
   std::vector<int> owner(n, -1);
   for (std::size_t k = 0; k + 1 < s.strip_start.size(); ++k) {
     const std::uint32_t first = seams ? s.strip_start[k + 1] - 1 : s.strip_start[k];

@@ -12,8 +12,8 @@
 // Deterministic parallel forces without a gather pass. The grid's slowest axis (the one with most
 // cells) cuts the sample into slabs one cell thick; a pair only joins neighbouring slabs and belongs
 // to the lower one (the last slab for a pair across the periodic wrap), so the pass over slab s
-// touches the particles of slabs s and s+1 only. The slabs are grouped into strips of two or three,
-// fixed by the geometry alone. Phase 1 runs, in every strip at once, the passes of all its slabs but
+// touches the particles of slabs s and s+1 only. The slabs are grouped into strips of at least two
+// slabs, their number chosen from the list alone (pair counts, never the thread count). Phase 1 runs, in every strip at once, the passes of all its slabs but
 // the last, in slab order; phase 2 runs the strips' last slabs (the seams) at once. Concurrent passes
 // never share a particle, and each particle receives its (at most two) passes in an order that does
 // not depend on the number of threads: every force sum is bit-identical on any number of threads.
@@ -36,7 +36,7 @@ struct KeyedHistory {
   ContactHistory history;
 };
 
-struct BlockSchedule {
+struct SlabSchedule {
   std::vector<std::uint32_t> start;  // pairs of slab s: pairs[start[s] .. start[s+1]), increasing
   std::vector<std::uint32_t> pairs;
   // Strip k runs slabs [strip_start[k], strip_start[k+1] - 1) in phase 1 and slab strip_start[k+1] - 1
@@ -49,7 +49,7 @@ struct PairList {
   std::vector<std::uint32_t> second;  // j of each candidate, > i, sorted within each i
   std::vector<std::uint8_t> image;    // periodic image of j relative to i
   std::vector<ContactHistory> history;
-  BlockSchedule schedule;
+  SlabSchedule schedule;
 
   std::size_t size() const { return first.size(); }
   // Histories that are not zero, sorted by (i, j).
