@@ -24,12 +24,14 @@ struct DemoOptions {
   double sigma_z_MPa = 38.0;
   double piston_speed = 0.01;
   std::string out = "out/demo";
+  std::string config;  // engine JSON (model_config.h); empty: Table 1 / SPEC defaults
   std::uint64_t seed = 1;
 };
 
 void RunDemo(const DemoOptions& o) {
   std::filesystem::create_directories(o.out);
-  const EngineConfig cfg = ParseEngineConfig(nlohmann::json::object());
+  const EngineConfig cfg =
+      o.config.empty() ? ParseEngineConfig(nlohmann::json::object()) : ParseEngineConfig(ReadJsonFile(o.config), o.config + ": $");
   Rng rng(o.seed);
   const std::vector<double> radii = SampleRadii(cfg.material.psd, o.particles, rng);
   double solid = 0.0;
@@ -99,6 +101,8 @@ void RegisterDemo(CLI::App& app) {
   cmd->add_option("--piston-speed", o->piston_speed, "piston speed [m/s]")->check(CLI::PositiveNumber);
   cmd->add_option("--seed", o->seed, "seed of the filling");
   cmd->add_option("--out", o->out, "output folder");
+  cmd->add_option("--config", o->config, "engine configuration (JSON); defaults: Table 1 and SPEC.md")
+      ->check(CLI::ExistingFile);
   cmd->callback([o] { RunDemo(*o); });
 }
 
