@@ -69,16 +69,6 @@ std::int64_t JsonReader::Integer(const std::string& key, std::int64_t lo, std::i
   return x;
 }
 
-bool JsonReader::Boolean(const std::string& key, std::optional<bool> fallback) {
-  const nlohmann::json* v = Raw(key);
-  if (!v) {
-    if (!fallback) Fail(key, "missing; expected true or false");
-    return *fallback;
-  }
-  if (!v->is_boolean()) Fail(key, "got " + v->dump() + "; expected true or false");
-  return v->get<bool>();
-}
-
 std::string JsonReader::Choice(const std::string& key, const std::vector<std::string>& options,
                                std::optional<std::string> fallback) {
   std::string list;

@@ -25,7 +25,6 @@ struct Range {
   bool Contains(double v) const;
   static Range Positive() { return {0.0, 1e300, true, false}; }
   static Range NonNegative() { return {0.0, 1e300, false, false}; }
-  static Range Any() { return {}; }
 };
 
 class JsonReader {
@@ -37,7 +36,6 @@ class JsonReader {
   double Number(const std::string& key, const std::string& unit, const Range& range,
                 std::optional<double> fallback);
   std::int64_t Integer(const std::string& key, std::int64_t lo, std::int64_t hi, std::optional<std::int64_t> fallback);
-  bool Boolean(const std::string& key, std::optional<bool> fallback);
   std::string Choice(const std::string& key, const std::vector<std::string>& options,
                      std::optional<std::string> fallback);
   // A sub-object (an empty one when absent and optional).
