@@ -26,7 +26,7 @@ bool IsZero(const ContactHistory& h) {
 // added straight into f and t, which the caller has zeroed.
 template <class Law>
 void SlabPass(const Law& law, Particles& p, PairList& list, const Vec3* shifts, double dt,
-                              double max_overlap_fraction, std::uint32_t slab, std::uint32_t& bad) {
+              double max_overlap_fraction, std::uint32_t slab, std::uint32_t& bad) {
   const SlabSchedule& sched = list.schedule;
   // Pairs of one i are consecutive: keep i's force and torque in registers over its run.
   std::uint32_t run_i = kNone;
@@ -283,6 +283,8 @@ bool Simulation::NeedsRebuild(double max_displacement2) const {
   return max_displacement2 > half_skin * half_skin;
 }
 
+// Re-sorts the particles by grid cell; the walls' histories, the bonds and the live contact
+// histories in live_ follow the new numbering.
 void Simulation::ReorderParticles() {
   Particles& p = state_.particles;
   const std::vector<std::uint32_t> order = CellOrder(p, state_.domain, model_.skin);
@@ -294,10 +296,8 @@ void Simulation::ReorderParticles() {
     for (std::size_t k = 0; k < order.size(); ++k) h[k] = w.history[order[k]];
     w.history.swap(h);
   }
-  state_.pairs.LiveHistories(live_);
   RemapHistories(live_, new_index_of_old);
   if (state_.bonds.size()) state_.bonds.Remap(new_index_of_old, p.size());
-  BuildPairList(p, state_.domain, model_.skin, live_, state_.pairs);
 }
 
 void Simulation::RebuildNeighbours() {
@@ -305,13 +305,10 @@ void Simulation::RebuildNeighbours() {
   WrapPositions(p, state_.domain);
   const bool reorder =
       model_.reorder_every_builds > 0 && state_.list_builds % static_cast<std::uint64_t>(model_.reorder_every_builds) == 0;
-  if (reorder) {
-    ReorderParticles();
-  } else {
-    // Once the live histories are out, the old list's storage takes the new list.
-    state_.pairs.LiveHistories(live_);
-    BuildPairList(p, state_.domain, model_.skin, live_, state_.pairs);
-  }
+  // Once the live histories are out, the old list's storage takes the new list.
+  state_.pairs.LiveHistories(live_);
+  if (reorder) ReorderParticles();
+  BuildPairList(p, state_.domain, model_.skin, live_, state_.pairs);
   if (state_.bonds.size() && state_.domain.AnyPeriodic()) {
     // Wrapping moved particles by whole periods: choose each bond's image by the nearest copy.
     Bonds& b = state_.bonds;

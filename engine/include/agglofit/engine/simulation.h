@@ -59,7 +59,7 @@ class Simulation {
  private:
   bool NeedsRebuild(double max_displacement2) const;
   void RebuildNeighbours();
-  void ReorderParticles();
+  void ReorderParticles();  // also renames the histories in live_
   // Forces of the current positions, then the closing half kick `kick` [s] (0: none).
   StepStatus ComputeForces(double kick);
   void CheckModel() const;
