@@ -59,8 +59,9 @@ TEST(PlaneWall, ReportsTheForceOfTheParticlesAndCanBeRemoved) {
   Simulation sim(m, std::move(s));
   const std::size_t w = sim.AddWall(Wall::Plane("floor", Vec3::Zero(), Vec3::UnitZ()));
   ASSERT_TRUE(sim.EvaluateForces().ok());
+  // Against a wall r* = r: k1 = 3e4 N/m * r / r*_ref (Table 1's mean at the PSD's mean r*).
   const auto& law = std::get<PaperContactLaw>(m.wall_contact);
-  ExpectRelNear(-law.k1_coef * r * delta, sim.state().walls[w].force.z(), 1e-9, "force on the wall");
+  ExpectRelNear(-3e4 * r / MeanEquivalentRadius({}) * delta, sim.state().walls[w].force.z(), 1e-9, "force on the wall");
   EXPECT_EQ(0.0, law.kc_coef) << "no adhesion to walls";
   sim.RemoveWall(w);
   { const StepStatus st_ = sim.Step(); ASSERT_TRUE(st_.ok()) << st_.message; }
