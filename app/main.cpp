@@ -11,6 +11,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   agglofit::app::RegisterBench(app);
   agglofit::app::RegisterDemo(app);
+  agglofit::app::RegisterSimulate(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

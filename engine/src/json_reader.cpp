@@ -22,9 +22,15 @@ bool Range::Contains(double v) const {
   return true;
 }
 
-JsonReader::JsonReader(const nlohmann::json& value, std::string path) : value_(value), path_(std::move(path)) {
+JsonReader::JsonReader(const nlohmann::json& value, std::string path, nlohmann::json* resolved)
+    : value_(value), path_(std::move(path)), resolved_(resolved) {
   if (!value_.is_object() && !value_.is_null())
     throw ConfigError(path_ + ": expected a JSON object, got " + value_.dump());
+  if (resolved_ && !resolved_->is_object()) *resolved_ = nlohmann::json::object();
+}
+
+void JsonReader::Record(const std::string& key, const nlohmann::json& value) {
+  if (resolved_) (*resolved_)[key] = value;
 }
 
 bool JsonReader::Has(const std::string& key) const { return value_.is_object() && value_.contains(key); }
@@ -35,7 +41,10 @@ void JsonReader::Fail(const std::string& key, const std::string& what) const {
 
 const nlohmann::json* JsonReader::Raw(const std::string& key) {
   read_.insert(key);
-  return Has(key) ? &value_.at(key) : nullptr;
+  if (!Has(key)) return nullptr;
+  const nlohmann::json* v = &value_.at(key);
+  if (!v->is_object()) Record(key, *v);
+  return v;
 }
 
 double JsonReader::Number(const std::string& key, const std::string& unit, const Range& range,
@@ -43,6 +52,7 @@ double JsonReader::Number(const std::string& key, const std::string& unit, const
   const nlohmann::json* v = Raw(key);
   if (!v) {
     if (!fallback) Fail(key, "missing; expected a number [" + unit + "] " + range.Describe());
+    Record(key, *fallback);
     return *fallback;
   }
   if (!v->is_number()) Fail(key, "got " + v->dump() + "; expected a number [" + unit + "] " + range.Describe());
@@ -61,6 +71,7 @@ std::int64_t JsonReader::Integer(const std::string& key, std::int64_t lo, std::i
   const std::string expect = "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
   if (!v) {
     if (!fallback) Fail(key, "missing; expected " + expect);
+    Record(key, *fallback);
     return *fallback;
   }
   if (!v->is_number_integer()) Fail(key, "got " + v->dump() + "; expected " + expect);
@@ -76,6 +87,7 @@ std::string JsonReader::Choice(const std::string& key, const std::vector<std::st
   const nlohmann::json* v = Raw(key);
   if (!v) {
     if (!fallback) Fail(key, "missing; expected one of " + list);
+    Record(key, *fallback);
     return *fallback;
   }
   if (v->is_string())
@@ -86,12 +98,13 @@ std::string JsonReader::Choice(const std::string& key, const std::vector<std::st
 
 JsonReader JsonReader::Object(const std::string& key, bool required) {
   const nlohmann::json* v = Raw(key);
+  nlohmann::json* child = resolved_ ? &(*resolved_)[key] : nullptr;
   if (!v) {
     if (required) Fail(key, "missing; expected an object");
-    return JsonReader(nlohmann::json::object(), PathOf(key));
+    return JsonReader(nlohmann::json::object(), PathOf(key), child);
   }
   if (!v->is_object()) Fail(key, "got " + v->dump() + "; expected an object");
-  return JsonReader(*v, PathOf(key));
+  return JsonReader(*v, PathOf(key), child);
 }
 
 void JsonReader::Finish() const {

@@ -48,6 +48,8 @@ PaperContactLaw ParsePaperContact(JsonReader& r, const Material& mat, double& wa
     else if (v->is_string() && *v == "k2") kt = k2;
     else if (v->is_number() && v->get<double>() > 0) kt = v->get<double>();
     else r.Fail("kt", "got " + v->dump() + "; expected \"k1\", \"k2\" or a positive stiffness [N/m]");
+  } else {
+    r.Record("kt", "k1");
   }
   const std::string scaling = r.Choice("stiffness_scaling", {"equivalent_radius", "uniform", "eq4"}, "equivalent_radius");
   const double r_ref = r.Number("reference_equivalent_radius_m", "m", Range::Positive(), MeanEquivalentRadius(mat.psd));
@@ -112,8 +114,8 @@ BondModel ParseBond(JsonReader r) {
 
 }  // namespace
 
-EngineConfig ParseEngineConfig(const nlohmann::json& j, const std::string& path) {
-  JsonReader r(j, path);
+EngineConfig ParseEngineConfig(const nlohmann::json& j, const std::string& path, nlohmann::json* resolved) {
+  JsonReader r(j, path, resolved);
   EngineConfig c;
   c.material = ParseMaterial(r.Object("material"));
   Model& m = c.model;

@@ -40,4 +40,10 @@ void Particles::Permute(const std::vector<std::uint32_t>& order) {
   PermuteArray(id, order);
 }
 
+double Particles::TotalMass() const {
+  double m = 0.0;
+  for (double x : mass) m += x;
+  return m;
+}
+
 }  // namespace agglofit::engine

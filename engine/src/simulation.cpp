@@ -10,6 +10,7 @@
 
 #include "agglofit/engine/parallel.h"
 #include "agglofit/engine/time_step_guard.h"
+#include "detail/pair_geometry.h"
 
 namespace agglofit::engine {
 
@@ -52,20 +53,8 @@ void SlabPass(const Law& law, Particles& p, PairList& list, const Vec3* shifts, 
       continue;
     }
     const double dist = std::sqrt(dist2);
-    ContactGeometry g;
-    g.n = d * (1.0 / dist);
-    g.delta = rs - dist;
+    const ContactGeometry g = detail::PairGeometry(p, i, j, d, dist, dt);
     if (g.delta > max_overlap_fraction * std::min(ri, rj)) bad = std::min(bad, i);
-    const Vec3 wi = p.w(i), wj = p.w(j);
-    g.v_rel = p.v(j) - p.v(i) - (ri * wi + rj * wj).cross(g.n);
-    g.w_rel = wi - wj;
-    g.r_i = ri;
-    g.r_j = rj;
-    g.r_eff = ri * rj / rs;
-    g.m_eff = 1.0 / (p.inv_m(i) + p.inv_m(j));
-    g.inv_I_i = p.inv_I(i);
-    g.inv_I_j = p.inv_I(j);
-    g.dt = dt;
     const ContactResult c = law.Evaluate(g, list.history[k]);
     fi -= c.force_on_j;
     ti += c.torque_i;

@@ -1,7 +1,9 @@
 #pragma once
 // Reading a JSON configuration so that every mistake is found at load time and named: the JSON path,
 // the value, the unit and what was expected. Keys that are read are remembered; Finish() rejects the
-// rest, so a misspelt key is an error rather than a silently used default.
+// rest, so a misspelt key is an error rather than a silently used default. With a `resolved` sink,
+// every value the reader hands out (defaults included) is written there under the same key, so the
+// parse itself produces the fully resolved configuration.
 #include <nlohmann/json.hpp>
 
 #include <optional>
@@ -29,7 +31,7 @@ struct Range {
 
 class JsonReader {
  public:
-  JsonReader(const nlohmann::json& value, std::string path);
+  JsonReader(const nlohmann::json& value, std::string path, nlohmann::json* resolved = nullptr);
 
   bool Has(const std::string& key) const;
   // A number in `unit`, inside `range`; `fallback` when absent (nullopt: the key is required).
@@ -38,6 +40,8 @@ class JsonReader {
   std::int64_t Integer(const std::string& key, std::int64_t lo, std::int64_t hi, std::optional<std::int64_t> fallback);
   std::string Choice(const std::string& key, const std::vector<std::string>& options,
                      std::optional<std::string> fallback);
+  // Writes a value into the resolved configuration (for keys read through Raw).
+  void Record(const std::string& key, const nlohmann::json& value);
   // A sub-object (an empty one when absent and optional).
   JsonReader Object(const std::string& key, bool required = false);
   // The raw value, for keys whose type depends on their content (marks the key as read).
@@ -52,6 +56,7 @@ class JsonReader {
   nlohmann::json value_;
   std::string path_;
   std::set<std::string> read_;
+  nlohmann::json* resolved_ = nullptr;  // the resolved object at this reader's path, if wanted
 };
 
 }  // namespace agglofit::engine

@@ -39,8 +39,10 @@ struct EngineConfig {
 };
 
 // Parses and validates; throws ConfigError naming the JSON path, the value, the unit and the
-// expectation. `path` prefixes every reported path (e.g. "$.engine").
-EngineConfig ParseEngineConfig(const nlohmann::json& j, const std::string& path = "$");
+// expectation. `path` prefixes every reported path (e.g. "$.engine"). With `resolved`, the full
+// configuration with every default filled in is written there.
+EngineConfig ParseEngineConfig(const nlohmann::json& j, const std::string& path = "$",
+                               nlohmann::json* resolved = nullptr);
 // Reads a file; JSON syntax errors name the file and the byte position.
 nlohmann::json ReadJsonFile(const std::string& file);
 

@@ -45,6 +45,7 @@ struct Particles {
   double inv_m(std::size_t i) const { return motion[i].inv_m; }
   double inv_I(std::size_t i) const { return motion[i].inv_I; }
   double m(std::size_t i) const { return mass[i]; }
+  double TotalMass() const;
   Vec3& f(std::size_t i) { return load[i].f; }
   const Vec3& f(std::size_t i) const { return load[i].f; }
   Vec3& t(std::size_t i) { return load[i].t; }

@@ -1,0 +1,131 @@
+#include "protocol_outputs.h"
+
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include "plot.h"
+
+namespace agglofit::app {
+
+using namespace agglofit::engine;
+
+void WriteFileAtomically(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    out << text;
+    if (!out) throw std::runtime_error("cannot write " + tmp);
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw std::runtime_error("cannot rename " + tmp + " to " + path);
+}
+
+namespace {
+
+std::ostringstream Csv() {
+  std::ostringstream s;
+  s.precision(9);
+  return s;
+}
+
+}  // namespace
+
+void WriteCompactionCsv(const std::string& path, const ProtocolRecord& rec) {
+  std::ostringstream s = Csv();
+  s << "stage,step,time_s,piston_z_m,sigma_z_MPa,porosity,contacts_per_particle\n";
+  for (const CompactionRow& r : rec.compaction)
+    s << StageName(r.stage) << ',' << r.step << ',' << r.time << ',' << r.piston_z << ',' << r.sigma_z / 1e6 << ','
+      << r.porosity << ',' << r.coordination << '\n';
+  WriteFileAtomically(path, s.str());
+}
+
+void WriteCurveCsv(const std::string& path, const DiametralResult& d) {
+  std::ostringstream s = Csv();
+  s << "dLD,sigma1_MPa,force_top_N,force_bottom_N,bonds_intact,bonds_broken,tension_breaks,shear_breaks,"
+       "break_rate_norm,kinetic_energy_J,kinetic_energy_ratio,mean_abs_fn_N,CN,BCN,step,time_s\n";
+  for (const CurveRow& r : d.curve)
+    s << r.dLD << ',' << r.sigma1 / 1e6 << ',' << r.force_top << ',' << r.force_bottom << ',' << r.bonds_intact << ','
+      << r.bonds_broken << ',' << r.tension_breaks << ',' << r.shear_breaks << ',' << r.break_rate << ','
+      << r.kinetic_energy << ',' << r.kinetic_energy_ratio << ',' << r.mean_abs_fn << ',' << r.coordination << ','
+      << r.bond_coordination << ',' << r.step << ',' << r.time << '\n';
+  WriteFileAtomically(path, s.str());
+}
+
+void WriteProfileCsv(const std::string& path, const DiametralResult& d) {
+  std::ostringstream s = Csv();
+  s << "y_over_D,sigma_x_MPa,sigma_x_over_max\n";
+  for (const ProfilePoint& p : d.profile) s << p.y_over_D << ',' << p.sigma_x / 1e6 << ',' << p.normalised << '\n';
+  WriteFileAtomically(path, s.str());
+}
+
+nlohmann::json Summary(const ProtocolResult& r) {
+  const ProtocolRecord& rec = r.record;
+  const DiametralResult& d = r.diametral;
+  nlohmann::json j;
+  const bool have_curve = !d.curve.empty();
+  j["sigma_f_MPa"] = have_curve ? d.curve[d.peak_row].sigma1 / 1e6 : 0.0;
+  j["dLD_at_peak"] = have_curve ? d.curve[d.peak_row].dLD : 0.0;
+  j["sigma_z_reached_MPa"] = rec.sigma_z_reached / 1e6;
+  j["porosity_in_die"] = rec.porosity_in_die;
+  j["porosity_after_unloading"] = rec.porosity_unloaded;
+  j["CN_in_die"] = rec.coordination_in_die;
+  j["CN_relaxed"] = rec.coordination_relaxed;
+  j["BCN_initial"] = d.bond_coordination_initial;
+  j["rb_um"] = d.formation.radius * 1e6;
+  j["bond_area_um2"] = kPi * d.formation.radius * d.formation.radius * 1e12;
+  j["mean_delta_n0_um"] = d.formation.mean_overlap * 1e6;
+  j["mean_delta_n0_over_r"] = d.mean_overlap_over_r;
+  j["mean_radius_um"] = rec.mean_radius * 1e6;
+  j["tablet_radius_m"] = rec.tablet_radius;
+  j["tablet_thickness_m"] = rec.tablet_thickness;
+  j["tablet_thickness_over_diameter"] = rec.tablet_radius > 0 ? rec.tablet_thickness / (2.0 * rec.tablet_radius) : 0.0;
+  j["tablet_diameter_over_mean_particle_diameter"] = rec.mean_radius > 0 ? rec.tablet_radius / rec.mean_radius : 0.0;
+  j["die_diameter_m"] = 2.0 * rec.die_radius;
+  j["particles"] = r.scenario.at("sample").at("particles");
+  j["bonds_initial"] = d.formation.bonds;
+  j["bonds_broken"] = d.bonds_broken;
+  j["tension_vs_shear_breaks"] = {{"tension", d.tension_breaks}, {"shear", d.shear_breaks}};
+  j["bond_shear_to_normal_force_ratio_at_peak"] = d.shear_to_normal_at_peak;
+  j["diametral_stop"] = d.stop;
+  j["curve_rows"] = d.curve.size();
+  nlohmann::json stages = nlohmann::json::array();
+  double total = 0.0;
+  std::int64_t steps = 0;
+  for (const StageRecord& s : rec.stages) {
+    stages.push_back({{"stage", s.name}, {"steps", s.steps}, {"wall_seconds", s.wall_seconds}, {"stop", s.stop}});
+    total += s.wall_seconds;
+    steps += s.steps;
+  }
+  j["stages"] = stages;
+  j["steps_total"] = steps;
+  j["wall_seconds_total"] = total;
+  j["scenario"] = r.scenario;
+  return j;
+}
+
+std::string WritePlots(const std::string& dir, const ProtocolResult& r) {
+  std::string problems;
+  auto note = [&](const std::string& why) {
+    if (!why.empty()) problems += (problems.empty() ? "" : "; ") + why;
+  };
+  const DiametralResult& d = r.diametral;
+  std::ostringstream sigma;
+  sigma.precision(6);
+  const double sf = d.curve.empty() ? 0.0 : d.curve[d.peak_row].sigma1 / 1e6;
+  const double at = d.curve.empty() ? 0.0 : d.curve[d.peak_row].dLD;
+  sigma << "set title 'Diametral compression: tension stress sigma_1 = P/(pi R t)'\n"
+        << "set xlabel 'dL/D [-]'\nset ylabel 'sigma_1 [MPa]'\nset key top right\n"
+        << "set label 1 sprintf('sigma_f = %.3f MPa at dL/D = %.4f', " << sf << ", " << at << ") at " << at
+        << ", " << sf << " offset 1,0.5\n"
+        << "plot 'curve.csv' using 1:2 with lines lw 2 title 'agglofit', '+' using (" << at << "):(" << sf
+        << ") every ::0::0 with points pt 7 ps 1.5 title 'peak'\n";
+  note(RenderGnuplot(dir, "sigma1", sigma.str()));
+  std::ostringstream comp;
+  comp << "set title 'Compaction in the die and unloading'\nset xlabel 'porosity [-]'\nset ylabel 'sigma_z [MPa]'\n"
+       << "set logscale y\nplot 'compaction.csv' using 6:($5 > 0 ? $5 : 1/0) with lines lw 2 title 'sigma_z'\n";
+  note(RenderGnuplot(dir, "compaction", comp.str()));
+  return problems;
+}
+
+}  // namespace agglofit::app

@@ -1,0 +1,139 @@
+// `agglofit simulate [CONFIG] --out DIR [--from CHECKPOINT] [--set path=value]...`: the paper's
+// five-stage tablet protocol (filling, compaction, unloading, relaxation, diametral compression) with
+// a checkpoint after every stage, the measured curves, a summary and pictures.
+#include <omp.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+
+#include "agglofit/engine/protocol/protocol.h"
+#include "agglofit/engine/vtk_writer.h"
+#include "commands.h"
+#include "protocol_outputs.h"
+
+namespace agglofit::app {
+
+namespace {
+
+using namespace agglofit::engine;
+
+struct SimulateOptions {
+  std::string config;  // empty: the default scenario (or, with --from, the checkpoint's)
+  std::string out = "out/simulate";
+  std::string from;
+  std::vector<std::string> sets;
+  int threads = 0;
+  bool vtk = true;
+  bool quiet = false;
+};
+
+// A progress line on stderr: redrawn in place on a terminal, a plain line every 10 s in a log.
+ProtocolOptions::Progress MakeProgress(bool tty) {
+  return [tty](const ProgressInfo& p) {
+    std::string eta;
+    if (p.fraction > 0.0 && p.steps_per_second > 0.0) {
+      const double elapsed = static_cast<double>(p.stage_steps) / p.steps_per_second;
+      eta = "  ETA " + std::to_string(static_cast<long long>(elapsed * (1.0 - p.fraction) / p.fraction)) + " s";
+    }
+    std::fprintf(stderr, "%s%-11s step %9lld  %s  %.0f steps/s%s%s", tty ? "\r\033[K" : "", p.stage,
+                 static_cast<long long>(p.stage_steps), p.quantity.c_str(), p.steps_per_second, eta.c_str(),
+                 tty ? "" : "\n");
+  };
+}
+
+Scenario ResolveScenario(const SimulateOptions& o, const ProtocolCheckpoint* from) {
+  nlohmann::json j = nlohmann::json::object();
+  std::string where = "$";
+  if (!o.config.empty()) {
+    j = ReadJsonFile(o.config);
+    where = o.config + ": $";
+  } else if (from) {
+    j = from->scenario;
+    where = o.from + " (its scenario): $";
+  }
+  for (const std::string& s : o.sets) ApplyOverride(j, s);
+  return ParseScenario(j, where);
+}
+
+void RunSimulate(const SimulateOptions& o) {
+  if (o.threads > 0) omp_set_num_threads(o.threads);
+  namespace fs = std::filesystem;
+  fs::create_directories(o.out);
+  std::optional<ProtocolCheckpoint> from;
+  if (!o.from.empty()) from = ReadProtocolCheckpoint(o.from);
+  const Scenario sc = ResolveScenario(o, from ? &*from : nullptr);
+  WriteFileAtomically(o.out + "/scenario.json", sc.resolved.dump(2) + "\n");
+
+  const bool tty = isatty(fileno(stderr));
+  ProtocolOptions opt;
+  opt.checkpoint_dir = o.out + "/checkpoints";
+  opt.progress_seconds = tty ? 0.5 : 10.0;
+  if (!o.quiet) opt.progress = MakeProgress(tty);
+  if (o.vtk) fs::create_directories(o.out + "/vtk");
+  opt.on_stage_end = [&](Stage s, const Simulation& sim, const ProtocolRecord& rec) {
+    const StageRecord& done = rec.stages.back();
+    if (!o.quiet)
+      std::fprintf(stderr, "%s%-11s done: %lld steps in %.1f s; %s\n", tty ? "\r\033[K" : "", done.name.c_str(),
+                   static_cast<long long>(done.steps), done.wall_seconds, done.stop.c_str());
+    if (o.vtk)
+      WriteVtkSnapshot(o.out + "/vtk/" + std::to_string(static_cast<int>(s) + 1) + "_" + StageName(s), sim.state());
+    if (s == Stage::kCompaction || s == Stage::kUnloading) WriteCompactionCsv(o.out + "/compaction.csv", rec);
+  };
+  if (!o.quiet)
+    std::fprintf(stderr, "agglofit simulate: %zu particles, die diameter %.3f mm, sigma_z %.0f MPa, E_b %.0f MPa, "
+                 "sigma_c %.1f MPa, %d threads%s\n", sc.sample.particles, sc.sample.die_diameter * 1e3,
+                 sc.compaction.sigma_z / 1e6, sc.engine.model.bond.E_b / 1e6, sc.engine.model.bond.sigma_c / 1e6,
+                 omp_get_max_threads(), from ? (", from " + o.from).c_str() : "");
+  ProtocolResult r;
+  try {
+    r = RunProtocol(sc, opt, std::move(from));
+  } catch (const ProtocolError& e) {
+    std::string kept;
+    for (int k = 0; k < kStageCount; ++k)
+      if (fs::exists(CheckpointPath(opt.checkpoint_dir, static_cast<Stage>(k))))
+        kept += "\n  " + CheckpointPath(opt.checkpoint_dir, static_cast<Stage>(k));
+    throw std::runtime_error(std::string(e.what()) + (kept.empty() ? "" : "\ncheckpoints kept:" + kept));
+  }
+  WriteCompactionCsv(o.out + "/compaction.csv", r.record);
+  WriteCurveCsv(o.out + "/curve.csv", r.diametral);
+  WriteProfileCsv(o.out + "/profile_sigma_x.csv", r.diametral);
+  if (o.vtk) WriteVtkSnapshot(o.out + "/vtk/peak", r.diametral.peak_state);
+  const nlohmann::json summary = Summary(r);
+  WriteFileAtomically(o.out + "/summary.json", summary.dump(2) + "\n");
+  const std::string plot_problems = WritePlots(o.out, r);
+  std::printf("sigma_f = %.4f MPa at dL/D = %.4f (%s)\n", summary["sigma_f_MPa"].get<double>(),
+              summary["dLD_at_peak"].get<double>(), r.diametral.stop.c_str());
+  std::printf("in-die porosity %.3f at %.1f MPa; CN relaxed %.2f; BCN %.2f; rb %.2f um; tablet D %.3f mm, t %.3f mm\n",
+              r.record.porosity_in_die, r.record.sigma_z_reached / 1e6, r.record.coordination_relaxed,
+              r.diametral.bond_coordination_initial, r.diametral.formation.radius * 1e6, 2e3 * r.record.tablet_radius,
+              1e3 * r.record.tablet_thickness);
+  std::printf("bonds %zu, broken %zu (tension %zu, shear %zu); %lld steps in %.1f s\n", r.diametral.formation.bonds,
+              r.diametral.bonds_broken, r.diametral.tension_breaks, r.diametral.shear_breaks,
+              static_cast<long long>(summary["steps_total"].get<std::int64_t>()),
+              summary["wall_seconds_total"].get<double>());
+  std::printf("outputs in %s: curve.csv, compaction.csv, profile_sigma_x.csv, summary.json, sigma1.png, "
+              "compaction.png, vtk/ (ParaView), checkpoints/\n", o.out.c_str());
+  if (!plot_problems.empty()) std::fprintf(stderr, "agglofit simulate: warning: no PNG: %s\n", plot_problems.c_str());
+}
+
+}  // namespace
+
+void RegisterSimulate(CLI::App& app) {
+  auto o = std::make_shared<SimulateOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "simulate", "the five-stage tablet protocol: fill, compact, unload, relax, diametral compression");
+  cmd->add_option("config", o->config, "scenario JSON (protocol/scenario.h); default: plain potato starch at 153 MPa, "
+                  "E_b = 220 MPa, sigma_c = tau_c = 12 MPa")->check(CLI::ExistingFile);
+  cmd->add_option("--out", o->out, "output folder")->capture_default_str();
+  cmd->add_option("--from", o->from, "start after the stage of this checkpoint (e.g. DIR/checkpoints/4_relaxation.ckpt)")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--set", o->sets, "override a setting, e.g. --set engine.bond.E_b_Pa=400e6 (repeatable)");
+  cmd->add_option("--threads", o->threads, "OpenMP threads (default: all cores)")->check(CLI::Range(1, 1024));
+  cmd->add_flag("!--no-vtk", o->vtk, "do not write VTK snapshots");
+  cmd->add_flag("--quiet", o->quiet, "no progress line");
+  cmd->callback([o] { RunSimulate(*o); });
+}
+
+}  // namespace agglofit::app

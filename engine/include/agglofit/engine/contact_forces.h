@@ -1,0 +1,25 @@
+#pragma once
+// The forces of the current contacts and bonds, for measurements (Eq. 12 stress, mean |f_n|,
+// coordination numbers). Contact forces are evaluated by the model's law on a copy of each history,
+// so measuring never changes the state or the trajectory.
+#include <functional>
+
+#include "agglofit/engine/model.h"
+#include "agglofit/engine/state.h"
+
+namespace agglofit::engine {
+
+struct PairForce {
+  std::uint32_t i, j;  // particle indices
+  Vec3 branch;         // x_j (periodic image) - x_i [m]
+  Vec3 point;          // contact point, or bond centre [m]
+  Vec3 force_on_j;     // [N]; the force on i is its negative
+  double fn;           // normal component along i -> j, > 0 compression [N]
+};
+
+// Every touching particle pair, with the force the law gives for the current positions and velocities.
+void VisitContactForces(const Model& model, const State& state, const std::function<void(const PairForce&)>& visit);
+// Every intact bond, with the force of its last evaluation.
+void VisitBondForces(const State& state, const std::function<void(const PairForce&)>& visit);
+
+}  // namespace agglofit::engine

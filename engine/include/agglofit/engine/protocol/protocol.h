@@ -1,0 +1,148 @@
+#pragma once
+// The paper's five-stage protocol (Sec. 3, Fig. 3) as a list of stages over one Simulation:
+//   filling -> compaction -> unloading -> relaxation -> diametral compression.
+// Each stage is a small object with its own stop condition (stages.h). The runner times the stages,
+// writes a checkpoint after each one (its metadata holds the resolved scenario and everything measured
+// so far), and can resume from any of them, e.g. to rerun the diametral stage with other bond
+// parameters on the same compacted tablet. Failures (a pressure the piston cannot reach, a relaxation
+// that never settles, platens that never touch) end the run with a ProtocolError; the checkpoints
+// written before stay.
+#include <nlohmann/json.hpp>
+
+#include <functional>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "agglofit/engine/protocol/scenario.h"
+#include "agglofit/engine/simulation.h"
+
+namespace agglofit::engine {
+
+enum class Stage : int { kFilling = 0, kCompaction = 1, kUnloading = 2, kRelaxation = 3, kDiametral = 4 };
+inline constexpr int kStageCount = 5;
+const char* StageName(Stage s);
+
+class ProtocolError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// One row of compaction.csv (compaction and unloading).
+struct CompactionRow {
+  Stage stage;
+  std::int64_t step;
+  double time;               // [s]
+  double piston_z;           // [m], the floor is at z = 0
+  double sigma_z;            // F_piston / (pi R^2) [Pa]
+  double porosity;           // 1 - solid volume / (pi R^2 piston_z)
+  double coordination;       // contacts per particle
+};
+
+// One row of curve.csv: the diametral stage, per output interval (forces are interval means).
+struct CurveRow {
+  std::int64_t step;
+  double time;                 // [s], since the start of the stage
+  double dLD;                  // diametral deformation dL/D [-]
+  double sigma1;               // P / (pi R t), Eq. 1 [Pa]
+  double force_top, force_bottom;  // platen forces [N]
+  std::size_t bonds_intact, bonds_broken;
+  std::size_t tension_breaks, shear_breaks;  // cumulative
+  double break_rate;           // (dN / d(dL/D)) / N0, Fig. 11c
+  double kinetic_energy;       // [J]
+  double kinetic_energy_ratio; // E_k / E_k at the start of the stage, Fig. 11d
+  double mean_abs_fn;          // [N], Fig. 11a
+  double coordination;         // CN
+  double bond_coordination;    // BCN = 2 intact bonds / particles
+};
+
+struct StageRecord {
+  std::string name;
+  std::int64_t steps = 0;
+  double wall_seconds = 0.0;
+  std::string stop;  // why the stage ended
+};
+
+// Everything the stages have measured; it travels in each checkpoint, so a resumed run reports it all.
+struct ProtocolRecord {
+  int completed = 0;  // number of stages done
+  std::vector<StageRecord> stages;
+  // filling
+  double die_radius = 0.0, fill_height = 0.0, solid_volume = 0.0, mean_radius = 0.0;
+  std::size_t die_wall = 0, floor_wall = 0, piston_wall = 0;
+  // compaction and unloading
+  std::vector<CompactionRow> compaction;
+  double sigma_z_reached = 0.0, porosity_in_die = 0.0, coordination_in_die = 0.0, porosity_unloaded = 0.0;
+  // relaxation
+  double tablet_radius = 0.0, tablet_thickness = 0.0, tablet_y_min = 0.0, tablet_y_max = 0.0;
+  Vec3 tablet_centre = Vec3::Zero();
+  double coordination_relaxed = 0.0, relaxation_ke_peak = 0.0, relaxation_ke_end = 0.0;
+  double relaxation_drift_speed = 0.0;  // mean velocity removed at the end [m/s]
+  std::size_t detached_particles = 0;   // touching no other particle after relaxation
+
+  nlohmann::json ToJson() const;
+  static ProtocolRecord FromJson(const nlohmann::json& j);
+};
+
+struct ProfilePoint {
+  double y_over_D;       // RVE centre relative to the tablet centre, over D
+  double sigma_x;        // Eq. 12 sigma_xx, tension positive as in Fig. 11b [Pa]
+  double normalised;     // sigma_x / max sigma_x of the profile
+};
+
+struct DiametralResult {
+  std::vector<CurveRow> curve;
+  std::size_t peak_row = 0;
+  std::vector<ProfilePoint> profile;  // at the peak
+  BondFormation formation;
+  double bond_coordination_initial = 0.0;
+  double mean_overlap_over_r = 0.0;   // mean delta_n of the bonded pairs / mean radius
+  double shear_to_normal_at_peak = 0.0;
+  std::size_t bonds_broken = 0, tension_breaks = 0, shear_breaks = 0;
+  std::string stop;
+  State peak_state;  // the state at the peak row (for the crack-pattern snapshot)
+};
+
+struct ProtocolResult {
+  ProtocolRecord record;
+  DiametralResult diametral;
+  nlohmann::json scenario;  // resolved
+};
+
+struct ProgressInfo {
+  const char* stage;
+  std::int64_t stage_steps;
+  std::string quantity;      // e.g. "sigma_z 12.3 MPa" or "dL/D 0.0123"
+  double fraction;           // estimated progress of the stage in [0, 1], < 0 when unknown
+  double steps_per_second;
+};
+
+struct ProtocolOptions {
+  using Progress = std::function<void(const ProgressInfo&)>;
+  std::string checkpoint_dir;  // empty: no checkpoints
+  double progress_seconds = 1.0;
+  Progress progress;
+  // After each stage (after its checkpoint): snapshots, tests of the stop conditions.
+  std::function<void(Stage, const Simulation&, const ProtocolRecord&)> on_stage_end;
+};
+
+// The checkpoint a stage leaves: <dir>/<k>_<stage>.ckpt, k = 1..5.
+std::string CheckpointPath(const std::string& dir, Stage s);
+
+struct ProtocolCheckpoint {
+  nlohmann::json scenario;  // the resolved scenario of the run that wrote it
+  ProtocolRecord record;
+  State state;
+};
+// Throws CheckpointError (damaged file) or ProtocolError (not a protocol checkpoint).
+ProtocolCheckpoint ReadProtocolCheckpoint(const std::string& path);
+
+// Throws ProtocolError when `scenario` changes a setting that a stage completed in `from` used.
+void CheckResumable(const nlohmann::json& from_scenario, int completed, const nlohmann::json& scenario);
+
+// Runs every stage, or (with `from`) the stages after the checkpoint's.
+ProtocolResult RunProtocol(const Scenario& scenario, const ProtocolOptions& options,
+                           std::optional<ProtocolCheckpoint> from = std::nullopt);
+
+}  // namespace agglofit::engine

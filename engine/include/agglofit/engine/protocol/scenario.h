@@ -1,0 +1,91 @@
+#pragma once
+// A tablet scenario: the engine configuration plus the five stages of the paper's protocol
+// (Sec. 3, Fig. 3; SPEC "Walls and stages"). JSON, every key optional, defaults Table 1 and SPEC.md:
+//
+// {
+//   "engine": { ... model_config.h ... },
+//   "sample": {"particles": 5000, "seed": 1,
+//              "die_diameter_m": 2.5e-3 (N/120000)^(1/3)   (SPEC "Particles": the die scales with N),
+//              "fill_solid_fraction": 0.30},                 random insertion at this solid fraction
+//   "compaction": {"sigma_z_Pa": 153e6, "piston_speed_m_s": 1e-3,
+//                  "approach_speed_m_s": 1e-2, "approach_until_sigma_z_Pa": 0.2e6,
+//                  "record_every_steps": 500, "max_steps": 20000000},
+//   "unloading": {"piston_speed_m_s": <compaction piston speed>, "max_steps": 5000000},
+//   "relaxation": {"kinetic_energy_ratio": 0.01, "min_steps": 2000, "max_steps": 1000000,
+//                  "check_every_steps": 50},
+//   "diametral": {"platen_speed_m_s": 1e-3, "stop_fraction_of_peak": 0.3, "min_dLD_for_stop": 0.005,
+//                 "max_dLD": 0.1, "output_every_dLD": 3.92e-5, "initial_gap_m": 0,
+//                 "rve_fraction_of_D": 0.1, "profile_points": 19}
+// }
+//
+// Filling: the paper lets the inserted particles settle under gravity. With the density scaled by
+// 1e6 and gravity divided by it, settling would take ~1e7 steps, so the piston instead approaches
+// at approach_speed until sigma_z first reaches approach_until_sigma_z (documented in SPEC.md as
+// allowed); from there it moves at piston_speed. platen_speed is the closing speed of the gap
+// between the two platens (each moves at half of it), so dL/D grows at platen_speed / D.
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <string>
+
+#include "agglofit/engine/model_config.h"
+
+namespace agglofit::engine {
+
+struct SampleSpec {
+  std::size_t particles = 5000;
+  std::uint64_t seed = 1;
+  double die_diameter = 0.0;         // [m]
+  double fill_solid_fraction = 0.30;  // [-]
+};
+
+struct CompactionSpec {
+  double sigma_z = 153e6;              // target axial stress F/(pi R^2) [Pa]
+  double piston_speed = 1e-3;          // [m/s], Sec. 3
+  double approach_speed = 1e-2;        // [m/s], before sigma_z first reaches approach_until
+  double approach_until = 0.2e6;       // [Pa]
+  std::int64_t record_every = 500;     // steps between rows of compaction.csv
+  std::int64_t max_steps = 20000000;
+};
+
+struct UnloadingSpec {
+  double piston_speed = 1e-3;  // [m/s]
+  std::int64_t max_steps = 5000000;
+};
+
+struct RelaxationSpec {
+  double kinetic_energy_ratio = 0.01;  // stop when E_k <= ratio x the peak E_k of the stage
+  std::int64_t min_steps = 2000;
+  std::int64_t max_steps = 1000000;
+  std::int64_t check_every = 50;
+};
+
+struct DiametralSpec {
+  double platen_speed = 1e-3;          // closing speed of the platen gap [m/s]
+  double stop_fraction = 0.3;          // stop once sigma_1 < this x its peak, past the peak
+  double min_dLD_for_stop = 0.005;     // ... and not before this dL/D (start-up noise)
+  double max_dLD = 0.1;                // stop here in any case
+  double output_every_dLD = 3.92e-5;   // one curve row per this increment (Fig. 11c's Delta L0 / D)
+  double initial_gap = 0.0;            // gap between each platen and the tablet at the start [m]
+  double rve_fraction = 0.1;           // RVE of Eq. 12: (this x D)^2 x t
+  int profile_points = 19;             // RVE centres along y for the sigma_x profile
+};
+
+struct Scenario {
+  EngineConfig engine;
+  SampleSpec sample;
+  CompactionSpec compaction;
+  UnloadingSpec unloading;
+  RelaxationSpec relaxation;
+  DiametralSpec diametral;
+  nlohmann::json resolved;  // the whole configuration with every default filled in
+};
+
+// Parses and validates (ConfigError names the JSON path, value, unit and expectation).
+Scenario ParseScenario(const nlohmann::json& j, const std::string& path = "$");
+
+// Applies "a.b.c=value" to a JSON document; value is parsed as JSON, or taken as a string if it is
+// not valid JSON. Throws ConfigError for a malformed assignment.
+void ApplyOverride(nlohmann::json& j, const std::string& assignment);
+
+}  // namespace agglofit::engine

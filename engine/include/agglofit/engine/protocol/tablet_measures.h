@@ -1,0 +1,51 @@
+#pragma once
+// What the paper measures on a tablet (SPEC "What is measured"): its size after relaxation, the
+// Eq. 12 stress in a representative volume, mean contact force, coordination numbers.
+#include <vector>
+
+#include "agglofit/engine/model.h"
+#include "agglofit/engine/state.h"
+
+namespace agglofit::engine {
+
+struct TabletGeometry {
+  Vec3 centre = Vec3::Zero();  // mean particle position [m]
+  double radius = 0.0;         // largest distance of a sphere's surface from the axis through centre (z) [m]
+  double thickness = 0.0;      // extent of the spheres along z [m]
+  double y_min = 0.0, y_max = 0.0;  // extent of the spheres along y [m] (where the platens go)
+  std::size_t detached = 0;         // particles touching no other (left out of the measures)
+};
+
+// The caliper measures of a tablet whose axis is z, over the particles that touch another one (a
+// particle knocked off the surface and flying away is not part of the tablet).
+TabletGeometry MeasureTablet(const State& s);
+// Kinetic energy of the motion relative to the centre of mass (translation and spin) [J].
+double InternalKineticEnergy(const Particles& p);
+// Sum of the sphere volumes [m^3] (overlaps counted twice, as a mass / solid density would).
+double SolidVolume(const Particles& p);
+
+// An axis-aligned box.
+struct Box {
+  Vec3 lo, hi;
+  bool Contains(const Vec3& x) const {
+    return (x.array() >= lo.array()).all() && (x.array() < hi.array()).all();
+  }
+  double Volume() const { return (hi - lo).prod(); }
+};
+
+// Eq. 12 (Christoffersen et al.): sigma_ij = (1/V) sum over contacts and bonds whose contact point
+// (bond centre) lies in the box of l_i f_j, with l = x_j - x_i and f the force on j. Compression
+// is positive, as for the contact forces.
+Eigen::Matrix3d AverageStress(const Model& model, const State& state, const Box& box);
+
+struct ContactStatistics {
+  std::size_t contacts = 0;       // touching particle pairs
+  double mean_abs_fn = 0.0;       // mean |f_n| over them [N]
+  double coordination = 0.0;      // CN = 2 contacts / particles
+};
+ContactStatistics MeasureContacts(const Model& model, const State& state);
+
+// Mean |F_t| over mean |F_n| of the intact bonds (0 without bonds): how much of the bond load is shear.
+double BondShearToNormalRatio(const Bonds& bonds);
+
+}  // namespace agglofit::engine

@@ -1,0 +1,148 @@
+// Filling, compaction and unloading: the sample in the die (Sec. 3, Fig. 3a-c).
+#include <cmath>
+#include <sstream>
+
+#include "agglofit/engine/observables.h"
+#include "agglofit/engine/packing.h"
+#include "agglofit/engine/protocol/tablet_measures.h"
+#include "stages.h"
+
+namespace agglofit::engine::detail {
+
+double PistonStress(const StageContext& c) {
+  const double area = kPi * c.record.die_radius * c.record.die_radius;
+  return c.sim->state().walls[c.record.piston_wall].force.z() / area;
+}
+
+double InDiePorosity(const StageContext& c) {
+  const double area = kPi * c.record.die_radius * c.record.die_radius;
+  return 1.0 - c.record.solid_volume / (area * c.sim->state().walls[c.record.piston_wall].point.z());
+}
+
+namespace {
+
+std::string Mpa(double pa) {
+  std::ostringstream s;
+  s.precision(4);
+  s << pa / 1e6 << " MPa";
+  return s.str();
+}
+
+void RecordRow(StageContext& c, Stage stage) {
+  const State& s = c.sim->state();
+  c.record.compaction.push_back({stage, s.step, s.time, s.walls[c.record.piston_wall].point.z(), PistonStress(c),
+                                 InDiePorosity(c), ContactsPerParticle(s)});
+}
+
+// Random non-overlapping insertion in the die at the fill solid fraction; die wall, floor and piston.
+class Filling final : public StageRunner {
+ public:
+  Stage id() const override { return Stage::kFilling; }
+  std::string Run(StageContext& c) override {
+    const Scenario& sc = c.scenario;
+    Rng rng(sc.sample.seed);
+    const std::vector<double> radii = SampleRadii(sc.engine.material.psd, sc.sample.particles, rng);
+    ProtocolRecord& rec = c.record;
+    rec.die_radius = 0.5 * sc.sample.die_diameter;
+    State s;
+    for (double r : radii) rec.mean_radius += r;
+    rec.mean_radius /= static_cast<double>(radii.size());
+    for (double r : radii) rec.solid_volume += 4.0 / 3.0 * kPi * r * r * r;
+    rec.fill_height = rec.solid_volume / (sc.sample.fill_solid_fraction * kPi * rec.die_radius * rec.die_radius);
+    InsertionRegion region;
+    region.lo = Vec3(-rec.die_radius, -rec.die_radius, 0.0);
+    region.hi = Vec3(rec.die_radius, rec.die_radius, rec.fill_height);
+    region.cylinder = true;
+    const std::vector<Vec3> pos = RandomSequentialAddition(radii, region, rng);
+    for (std::size_t i = 0; i < radii.size(); ++i)
+      s.particles.Add(pos[i], radii[i], sc.engine.material.Density(), static_cast<std::int64_t>(i));
+    c.sim.emplace(sc.engine.model, std::move(s));
+    rec.die_wall = c.sim->AddWall(Wall::Cylinder("die", Vec3::Zero(), Vec3::UnitZ(), rec.die_radius));
+    rec.floor_wall = c.sim->AddWall(Wall::Plane("floor", Vec3::Zero(), Vec3::UnitZ()));
+    rec.piston_wall = c.sim->AddWall(Wall::Plane("piston", Vec3(0, 0, rec.fill_height), -Vec3::UnitZ()));
+    std::ostringstream why;
+    why << radii.size() << " particles inserted at random in a die of diameter " << sc.sample.die_diameter
+        << " m, up to " << rec.fill_height << " m (solid fraction " << sc.sample.fill_solid_fraction << ")";
+    return why.str();
+  }
+};
+
+// The piston approaches fast until sigma_z first reaches approach_until, then moves at the piston
+// speed until sigma_z reaches the target.
+class Compaction final : public StageRunner {
+ public:
+  Stage id() const override { return Stage::kCompaction; }
+  std::string Run(StageContext& c) override {
+    const CompactionSpec& spec = c.scenario.compaction;
+    Wall& piston = c.sim->mutable_state().walls[c.record.piston_wall];
+    bool approaching = spec.approach_until > 0.0;
+    piston.velocity = Vec3(0, 0, -(approaching ? spec.approach_speed : spec.piston_speed));
+    RecordRow(c, Stage::kCompaction);
+    while (true) {
+      c.Step("compaction");
+      const double sigma = PistonStress(c);
+      if (c.stage_steps % spec.record_every == 0) RecordRow(c, Stage::kCompaction);
+      if (sigma >= spec.sigma_z) break;
+      if (approaching && sigma >= spec.approach_until) {
+        approaching = false;
+        c.sim->mutable_state().walls[c.record.piston_wall].velocity = Vec3(0, 0, -spec.piston_speed);
+      }
+      const double porosity = InDiePorosity(c);
+      if (porosity <= 0.0 || c.stage_steps >= spec.max_steps) {
+        std::ostringstream m;
+        m << "compaction: the target sigma_z = " << Mpa(spec.sigma_z) << " was not reached: "
+          << (porosity <= 0.0 ? "the piston has pressed the sample to zero porosity"
+                              : "compaction.max_steps = " + std::to_string(spec.max_steps) + " steps are used up")
+          << " at sigma_z = " << Mpa(sigma) << " (in-die porosity " << porosity << ")";
+        throw ProtocolError(m.str());
+      }
+      c.Progress("compaction", [&](ProgressInfo& p) {
+        p.quantity = "sigma_z " + Mpa(sigma) + (approaching ? " (approach)" : "") + ", porosity " +
+                     std::to_string(porosity).substr(0, 5);
+        // sigma_z grows roughly exponentially with the piston travel: progress on a log scale.
+        p.fraction = sigma > spec.approach_until && !approaching
+                         ? std::log(sigma / spec.approach_until) / std::log(spec.sigma_z / spec.approach_until)
+                         : -1.0;
+      });
+    }
+    if (c.record.compaction.back().step != c.sim->state().step) RecordRow(c, Stage::kCompaction);
+    c.record.sigma_z_reached = PistonStress(c);
+    c.record.porosity_in_die = InDiePorosity(c);
+    c.record.coordination_in_die = ContactsPerParticle(c.sim->state());
+    return "sigma_z reached " + Mpa(c.record.sigma_z_reached) + " (target " + Mpa(spec.sigma_z) + ")";
+  }
+};
+
+// The piston moves back at the unloading speed until the particles exert no force on it.
+class Unloading final : public StageRunner {
+ public:
+  Stage id() const override { return Stage::kUnloading; }
+  std::string Run(StageContext& c) override {
+    const UnloadingSpec& spec = c.scenario.unloading;
+    c.sim->mutable_state().walls[c.record.piston_wall].velocity = Vec3(0, 0, spec.piston_speed);
+    const double start = PistonStress(c);
+    while (PistonStress(c) > 0.0) {
+      c.Step("unloading");
+      if (c.stage_steps % c.scenario.compaction.record_every == 0) RecordRow(c, Stage::kUnloading);
+      if (c.stage_steps >= spec.max_steps)
+        throw ProtocolError("unloading: the piston force is still " + Mpa(PistonStress(c)) + " after unloading.max_steps = " +
+                            std::to_string(spec.max_steps) + " steps");
+      c.Progress("unloading", [&](ProgressInfo& p) {
+        p.quantity = "sigma_z " + Mpa(PistonStress(c));
+        p.fraction = start > 0.0 ? 1.0 - PistonStress(c) / start : -1.0;
+      });
+    }
+    RecordRow(c, Stage::kUnloading);
+    c.sim->mutable_state().walls[c.record.piston_wall].velocity.setZero();
+    c.record.porosity_unloaded = InDiePorosity(c);
+    return "the piston force is zero";
+  }
+};
+
+}  // namespace
+
+std::unique_ptr<StageRunner> MakeFilling() { return std::make_unique<Filling>(); }
+std::unique_ptr<StageRunner> MakeCompaction() { return std::make_unique<Compaction>(); }
+std::unique_ptr<StageRunner> MakeUnloading() { return std::make_unique<Unloading>(); }
+
+}  // namespace agglofit::engine::detail

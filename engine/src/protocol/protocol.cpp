@@ -1,0 +1,189 @@
+#include "agglofit/engine/protocol/protocol.h"
+
+#include <filesystem>
+#include <sstream>
+
+#include "agglofit/engine/checkpoint.h"
+#include "stages.h"
+
+namespace agglofit::engine {
+
+namespace {
+
+constexpr const char* kFormat = "agglofit-protocol-1";
+constexpr const char* kStageNames[kStageCount] = {"filling", "compaction", "unloading", "relaxation", "diametral"};
+
+nlohmann::json VecJson(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
+Vec3 JsonVec(const nlohmann::json& j) { return Vec3(j.at(0).get<double>(), j.at(1).get<double>(), j.at(2).get<double>()); }
+
+// The settings of the scenario that a completed stage has used, as (JSON pointer, first stage).
+// engine.bond is only read when the bonds form, at the start of the diametral stage.
+bool UsedBefore(const std::string& pointer, int completed) {
+  auto under = [&](const char* prefix) {
+    const std::string p(prefix);
+    return pointer == p || pointer.rfind(p + "/", 0) == 0;
+  };
+  if (under("/engine/bond") || under("/diametral")) return false;
+  if (under("/engine") || under("/sample")) return completed > static_cast<int>(Stage::kFilling);
+  if (under("/compaction")) return completed > static_cast<int>(Stage::kCompaction);
+  if (under("/unloading")) return completed > static_cast<int>(Stage::kUnloading);
+  if (under("/relaxation")) return completed > static_cast<int>(Stage::kRelaxation);
+  return true;
+}
+
+std::vector<std::unique_ptr<detail::StageRunner>> Stages() {
+  std::vector<std::unique_ptr<detail::StageRunner>> s;
+  s.push_back(detail::MakeFilling());
+  s.push_back(detail::MakeCompaction());
+  s.push_back(detail::MakeUnloading());
+  s.push_back(detail::MakeRelaxation());
+  s.push_back(detail::MakeDiametral());
+  return s;
+}
+
+}  // namespace
+
+const char* StageName(Stage s) { return kStageNames[static_cast<int>(s)]; }
+
+std::string CheckpointPath(const std::string& dir, Stage s) {
+  return dir + "/" + std::to_string(static_cast<int>(s) + 1) + "_" + StageName(s) + ".ckpt";
+}
+
+nlohmann::json ProtocolRecord::ToJson() const {
+  nlohmann::json j;
+  j["completed"] = completed;
+  j["stages"] = nlohmann::json::array();
+  for (const StageRecord& s : stages)
+    j["stages"].push_back({{"name", s.name}, {"steps", s.steps}, {"wall_seconds", s.wall_seconds}, {"stop", s.stop}});
+  j["die_radius_m"] = die_radius;
+  j["fill_height_m"] = fill_height;
+  j["solid_volume_m3"] = solid_volume;
+  j["mean_radius_m"] = mean_radius;
+  j["walls"] = {die_wall, floor_wall, piston_wall};
+  nlohmann::json rows = nlohmann::json::array();
+  for (const CompactionRow& r : compaction)
+    rows.push_back({static_cast<int>(r.stage), r.step, r.time, r.piston_z, r.sigma_z, r.porosity, r.coordination});
+  j["compaction_rows"] = std::move(rows);
+  j["sigma_z_reached_Pa"] = sigma_z_reached;
+  j["porosity_in_die"] = porosity_in_die;
+  j["coordination_in_die"] = coordination_in_die;
+  j["porosity_unloaded"] = porosity_unloaded;
+  j["tablet_radius_m"] = tablet_radius;
+  j["tablet_thickness_m"] = tablet_thickness;
+  j["tablet_y_range_m"] = {tablet_y_min, tablet_y_max};
+  j["tablet_centre_m"] = VecJson(tablet_centre);
+  j["coordination_relaxed"] = coordination_relaxed;
+  j["relaxation_ke_J"] = {relaxation_ke_peak, relaxation_ke_end};
+  j["relaxation_drift_speed_m_s"] = relaxation_drift_speed;
+  j["detached_particles"] = detached_particles;
+  return j;
+}
+
+ProtocolRecord ProtocolRecord::FromJson(const nlohmann::json& j) {
+  ProtocolRecord r;
+  r.completed = j.at("completed").get<int>();
+  for (const auto& s : j.at("stages"))
+    r.stages.push_back({s.at("name").get<std::string>(), s.at("steps").get<std::int64_t>(),
+                        s.at("wall_seconds").get<double>(), s.at("stop").get<std::string>()});
+  r.die_radius = j.at("die_radius_m").get<double>();
+  r.fill_height = j.at("fill_height_m").get<double>();
+  r.solid_volume = j.at("solid_volume_m3").get<double>();
+  r.mean_radius = j.at("mean_radius_m").get<double>();
+  r.die_wall = j.at("walls").at(0).get<std::size_t>();
+  r.floor_wall = j.at("walls").at(1).get<std::size_t>();
+  r.piston_wall = j.at("walls").at(2).get<std::size_t>();
+  for (const auto& a : j.at("compaction_rows"))
+    r.compaction.push_back({static_cast<Stage>(a.at(0).get<int>()), a.at(1).get<std::int64_t>(), a.at(2).get<double>(),
+                            a.at(3).get<double>(), a.at(4).get<double>(), a.at(5).get<double>(), a.at(6).get<double>()});
+  r.sigma_z_reached = j.at("sigma_z_reached_Pa").get<double>();
+  r.porosity_in_die = j.at("porosity_in_die").get<double>();
+  r.coordination_in_die = j.at("coordination_in_die").get<double>();
+  r.porosity_unloaded = j.at("porosity_unloaded").get<double>();
+  r.tablet_radius = j.at("tablet_radius_m").get<double>();
+  r.tablet_thickness = j.at("tablet_thickness_m").get<double>();
+  r.tablet_y_min = j.at("tablet_y_range_m").at(0).get<double>();
+  r.tablet_y_max = j.at("tablet_y_range_m").at(1).get<double>();
+  r.tablet_centre = JsonVec(j.at("tablet_centre_m"));
+  r.coordination_relaxed = j.at("coordination_relaxed").get<double>();
+  r.relaxation_ke_peak = j.at("relaxation_ke_J").at(0).get<double>();
+  r.relaxation_ke_end = j.at("relaxation_ke_J").at(1).get<double>();
+  r.relaxation_drift_speed = j.at("relaxation_drift_speed_m_s").get<double>();
+  r.detached_particles = j.at("detached_particles").get<std::size_t>();
+  return r;
+}
+
+ProtocolCheckpoint ReadProtocolCheckpoint(const std::string& path) {
+  LoadedCheckpoint loaded = LoadCheckpoint(path);
+  ProtocolCheckpoint c;
+  try {
+    const nlohmann::json meta = nlohmann::json::parse(loaded.metadata);
+    if (meta.value("format", "") != kFormat) throw ProtocolError(path + ": not a checkpoint of the tablet protocol");
+    c.scenario = meta.at("scenario");
+    c.record = ProtocolRecord::FromJson(meta.at("record"));
+  } catch (const nlohmann::json::exception& e) {
+    throw ProtocolError(path + ": the checkpoint's protocol record is unreadable (" + e.what() + ")");
+  }
+  c.state = std::move(loaded.state);
+  return c;
+}
+
+void CheckResumable(const nlohmann::json& from, int completed, const nlohmann::json& scenario) {
+  if (completed >= kStageCount) throw ProtocolError("the checkpoint is after the last stage: there is nothing left to run");
+  std::string conflicts;
+  for (const auto& op : nlohmann::json::diff(from, scenario)) {
+    const std::string pointer = op.at("path").get<std::string>();
+    if (!UsedBefore(pointer, completed)) continue;
+    const nlohmann::json::json_pointer ptr(pointer);
+    std::string path = "$" + pointer;
+    for (char& ch : path) if (ch == '/') ch = '.';
+    conflicts += "\n  " + path + ": " + (from.contains(ptr) ? from.at(ptr).dump() : "(absent)") + " in the checkpoint, " +
+                 (scenario.contains(ptr) ? scenario.at(ptr).dump() : "(absent)") + " now";
+  }
+  if (!conflicts.empty())
+    throw ProtocolError("the checkpoint is after the " + std::string(kStageNames[completed - 1]) +
+                        " stage, which used other settings than the ones given; change only settings of the later "
+                        "stages, or start from an earlier checkpoint:" + conflicts);
+}
+
+ProtocolResult RunProtocol(const Scenario& scenario, const ProtocolOptions& options, std::optional<ProtocolCheckpoint> from) {
+  detail::StageContext c(scenario, options);
+  if (from) {
+    CheckResumable(from->scenario, from->record.completed, scenario.resolved);
+    c.record = std::move(from->record);
+    c.sim.emplace(scenario.engine.model, std::move(from->state));
+  }
+  if (!options.checkpoint_dir.empty()) std::filesystem::create_directories(options.checkpoint_dir);
+  const auto stages = Stages();
+  for (int k = c.record.completed; k < kStageCount; ++k) {
+    detail::StageRunner& stage = *stages[k];
+    c.BeginStage();
+    const std::string stop = stage.Run(c);
+    const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - c.stage_start).count();
+    c.record.stages.push_back({StageName(stage.id()), c.stage_steps, secs, stop});
+    c.record.completed = k + 1;
+    if (!options.checkpoint_dir.empty()) {
+      const nlohmann::json meta = {{"format", kFormat}, {"stage", StageName(stage.id())},
+                                   {"scenario", scenario.resolved}, {"record", c.record.ToJson()}};
+      SaveCheckpoint(CheckpointPath(options.checkpoint_dir, stage.id()), c.sim->state(), meta.dump());
+    }
+    if (options.on_stage_end) options.on_stage_end(stage.id(), *c.sim, c.record);
+  }
+  return {std::move(c.record), std::move(c.diametral), scenario.resolved};
+}
+
+namespace detail {
+
+void StageContext::BeginStage() {
+  stage_steps = 0;
+  stage_start = last_report = std::chrono::steady_clock::now();
+}
+
+void StageContext::Step(const char* stage) {
+  const StepStatus st = sim->Step();
+  ++stage_steps;
+  if (!st.ok()) throw ProtocolError(std::string(stage) + ": " + st.message);
+}
+
+}  // namespace detail
+
+}  // namespace agglofit::engine

@@ -1,0 +1,123 @@
+#include "agglofit/engine/protocol/scenario.h"
+
+#include <cmath>
+#include <sstream>
+
+namespace agglofit::engine {
+
+namespace {
+
+constexpr double kPaperParticles = 120000.0;
+constexpr double kPaperDieDiameter = 2.5e-3;  // [m], Sec. 3
+
+SampleSpec ParseSample(JsonReader r) {
+  SampleSpec s;
+  s.particles = static_cast<std::size_t>(r.Integer("particles", 10, 10000000, 5000));
+  s.seed = static_cast<std::uint64_t>(r.Integer("seed", 0, std::numeric_limits<std::int64_t>::max(), 1));
+  const double scaled = kPaperDieDiameter * std::cbrt(static_cast<double>(s.particles) / kPaperParticles);
+  s.die_diameter = r.Number("die_diameter_m", "m", Range::Positive(), scaled);
+  s.fill_solid_fraction = r.Number("fill_solid_fraction", "-", {0.0, 0.45, true, false}, 0.30);
+  r.Finish();
+  return s;
+}
+
+CompactionSpec ParseCompaction(JsonReader r) {
+  CompactionSpec c;
+  c.sigma_z = r.Number("sigma_z_Pa", "Pa", Range::Positive(), 153e6);
+  c.piston_speed = r.Number("piston_speed_m_s", "m/s", Range::Positive(), 1e-3);
+  c.approach_speed = r.Number("approach_speed_m_s", "m/s", Range::Positive(), 1e-2);
+  c.approach_until = r.Number("approach_until_sigma_z_Pa", "Pa", Range::NonNegative(), 0.2e6);
+  if (c.approach_until >= c.sigma_z) {
+    std::ostringstream m;
+    m << "got " << c.approach_until << " Pa; expected below the target sigma_z_Pa = " << c.sigma_z
+      << " Pa (the fast approach must end before the target)";
+    r.Fail("approach_until_sigma_z_Pa", m.str());
+  }
+  c.record_every = r.Integer("record_every_steps", 1, 100000000, 500);
+  c.max_steps = r.Integer("max_steps", 1, std::numeric_limits<std::int64_t>::max(), 20000000);
+  r.Finish();
+  return c;
+}
+
+UnloadingSpec ParseUnloading(JsonReader r, double piston_speed) {
+  UnloadingSpec u;
+  u.piston_speed = r.Number("piston_speed_m_s", "m/s", Range::Positive(), piston_speed);
+  u.max_steps = r.Integer("max_steps", 1, std::numeric_limits<std::int64_t>::max(), 5000000);
+  r.Finish();
+  return u;
+}
+
+RelaxationSpec ParseRelaxation(JsonReader r) {
+  RelaxationSpec x;
+  x.kinetic_energy_ratio = r.Number("kinetic_energy_ratio", "-", {0.0, 1.0, true, true}, 0.01);
+  x.min_steps = r.Integer("min_steps", 0, std::numeric_limits<std::int64_t>::max(), 2000);
+  x.max_steps = r.Integer("max_steps", 1, std::numeric_limits<std::int64_t>::max(), 1000000);
+  if (x.max_steps < x.min_steps) r.Fail("max_steps", "must not be below min_steps = " + std::to_string(x.min_steps));
+  x.check_every = r.Integer("check_every_steps", 1, 1000000, 50);
+  r.Finish();
+  return x;
+}
+
+DiametralSpec ParseDiametral(JsonReader r) {
+  DiametralSpec d;
+  d.platen_speed = r.Number("platen_speed_m_s", "m/s", Range::Positive(), 1e-3);
+  d.stop_fraction = r.Number("stop_fraction_of_peak", "-", {0.0, 1.0, false, true}, 0.3);
+  d.min_dLD_for_stop = r.Number("min_dLD_for_stop", "-", Range::NonNegative(), 0.005);
+  d.max_dLD = r.Number("max_dLD", "-", {0.0, 1.0, true, true}, 0.1);
+  d.output_every_dLD = r.Number("output_every_dLD", "-", {0.0, 0.1, true, false}, 3.92e-5);
+  d.initial_gap = r.Number("initial_gap_m", "m", Range::NonNegative(), 0.0);
+  d.rve_fraction = r.Number("rve_fraction_of_D", "-", {0.0, 1.0, true, false}, 0.1);
+  d.profile_points = static_cast<int>(r.Integer("profile_points", 3, 1001, 19));
+  r.Finish();
+  return d;
+}
+
+}  // namespace
+
+Scenario ParseScenario(const nlohmann::json& j, const std::string& path) {
+  Scenario s;
+  s.resolved = nlohmann::json::object();
+  JsonReader r(j, path, &s.resolved);
+  {
+    const nlohmann::json* e = r.Raw("engine");
+    if (e && !e->is_object()) r.Fail("engine", "got " + e->dump() + "; expected an object");
+    s.engine = ParseEngineConfig(e ? *e : nlohmann::json::object(), r.PathOf("engine"), &s.resolved["engine"]);
+  }
+  s.sample = ParseSample(r.Object("sample"));
+  s.compaction = ParseCompaction(r.Object("compaction"));
+  s.unloading = ParseUnloading(r.Object("unloading"), s.compaction.piston_speed);
+  s.relaxation = ParseRelaxation(r.Object("relaxation"));
+  s.diametral = ParseDiametral(r.Object("diametral"));
+  r.Finish();
+  return s;
+}
+
+void ApplyOverride(nlohmann::json& j, const std::string& assignment) {
+  const std::size_t eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw ConfigError("--set " + assignment + ": expected path=value, e.g. engine.bond.E_b_Pa=200e6");
+  const std::string key = assignment.substr(0, eq), text = assignment.substr(eq + 1);
+  nlohmann::json value;
+  try {
+    value = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error&) {
+    value = text;  // a bare word: a string such as a law name
+  }
+  nlohmann::json* node = &j;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t dot = key.find('.', start);
+    const std::string part = key.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+    if (part.empty()) throw ConfigError("--set " + assignment + ": empty name in the path '" + key + "'");
+    if (!node->is_object()) {
+      if (!node->is_null()) throw ConfigError("--set " + assignment + ": '" + part + "' is inside a value that is not an object");
+      *node = nlohmann::json::object();
+    }
+    node = &(*node)[part];
+    if (dot == std::string::npos) break;
+    start = dot + 1;
+  }
+  *node = value;
+}
+
+}  // namespace agglofit::engine

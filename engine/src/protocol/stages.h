@@ -1,0 +1,61 @@
+#pragma once
+// The stages of the protocol (protocol.h): small objects over the same Simulation::Step(), each with
+// its own stop condition, sharing a StageContext that holds the simulation and the record.
+#include <chrono>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "agglofit/engine/protocol/protocol.h"
+
+namespace agglofit::engine::detail {
+
+struct StageContext {
+  StageContext(const Scenario& s, const ProtocolOptions& o) : scenario(s), options(o) {}
+  const Scenario& scenario;
+  const ProtocolOptions& options;
+  std::optional<Simulation> sim;
+  ProtocolRecord record;
+  DiametralResult diametral;
+
+  // Advances one step; a failed step ends the stage with a ProtocolError naming it.
+  void Step(const char* stage);
+  // Calls options.progress about every progress_seconds; `describe` fills quantity and fraction.
+  template <class Describe>
+  void Progress(const char* stage, Describe&& describe) {
+    if (!options.progress || (stage_steps & 31) != 0) return;
+    const auto now = std::chrono::steady_clock::now();
+    if (std::chrono::duration<double>(now - last_report).count() < options.progress_seconds) return;
+    last_report = now;
+    ProgressInfo info{stage, stage_steps, "", -1.0, 0.0};
+    describe(info);
+    const double secs = std::chrono::duration<double>(now - stage_start).count();
+    info.steps_per_second = secs > 0.0 ? static_cast<double>(stage_steps) / secs : 0.0;
+    options.progress(info);
+  }
+  void BeginStage();
+  Simulation& Sim() { return *sim; }
+
+  std::int64_t stage_steps = 0;
+  std::chrono::steady_clock::time_point stage_start, last_report;
+};
+
+class StageRunner {
+ public:
+  virtual ~StageRunner() = default;
+  virtual Stage id() const = 0;
+  // Runs the stage to its stop condition; returns why it stopped (a sentence for the summary).
+  virtual std::string Run(StageContext& c) = 0;
+};
+
+std::unique_ptr<StageRunner> MakeFilling();
+std::unique_ptr<StageRunner> MakeCompaction();
+std::unique_ptr<StageRunner> MakeUnloading();
+std::unique_ptr<StageRunner> MakeRelaxation();
+std::unique_ptr<StageRunner> MakeDiametral();
+
+// The axial stress on the piston and the in-die porosity of the current state.
+double PistonStress(const StageContext& c);
+double InDiePorosity(const StageContext& c);
+
+}  // namespace agglofit::engine::detail

@@ -1,0 +1,90 @@
+#include "agglofit/engine/protocol/tablet_measures.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "agglofit/engine/contact_forces.h"
+#include "agglofit/engine/observables.h"
+
+namespace agglofit::engine {
+
+TabletGeometry MeasureTablet(const State& s) {
+  const Particles& p = s.particles;
+  TabletGeometry g;
+  std::vector<std::uint8_t> touching(p.size(), 0);
+  for (std::size_t k = 0; k < s.pairs.size(); ++k) {
+    const std::uint32_t i = s.pairs.first[k], j = s.pairs.second[k];
+    if ((p.x(j) - p.x(i)).squaredNorm() < (p.r(i) + p.r(j)) * (p.r(i) + p.r(j))) touching[i] = touching[j] = 1;
+  }
+  std::size_t members = 0;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (touching[i]) {
+      g.centre += p.x(i);
+      ++members;
+    }
+  g.detached = p.size() - members;
+  if (members == 0) return g;
+  g.centre /= static_cast<double>(members);
+  double z_lo = std::numeric_limits<double>::max(), z_hi = -z_lo;
+  g.y_min = z_lo;
+  g.y_max = z_hi;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (!touching[i]) continue;
+    const Vec3 x = p.x(i);
+    const double r = p.r(i);
+    g.radius = std::max(g.radius, std::hypot(x.x() - g.centre.x(), x.y() - g.centre.y()) + r);
+    z_lo = std::min(z_lo, x.z() - r);
+    z_hi = std::max(z_hi, x.z() + r);
+    g.y_min = std::min(g.y_min, x.y() - r);
+    g.y_max = std::max(g.y_max, x.y() + r);
+  }
+  g.thickness = z_hi - z_lo;
+  return g;
+}
+
+double InternalKineticEnergy(const Particles& p) {
+  const KineticEnergy k = ComputeKineticEnergy(p);
+  const double m = p.TotalMass();
+  return m > 0.0 ? k.total() - 0.5 * TotalMomentum(p).squaredNorm() / m : 0.0;
+}
+
+double SolidVolume(const Particles& p) {
+  double v = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) v += 4.0 / 3.0 * kPi * p.r(i) * p.r(i) * p.r(i);
+  return v;
+}
+
+Eigen::Matrix3d AverageStress(const Model& model, const State& state, const Box& box) {
+  Eigen::Matrix3d sum = Eigen::Matrix3d::Zero();
+  auto add = [&](const PairForce& c) {
+    if (box.Contains(c.point)) sum += c.branch * c.force_on_j.transpose();
+  };
+  VisitContactForces(model, state, add);
+  VisitBondForces(state, add);
+  return sum / box.Volume();
+}
+
+ContactStatistics MeasureContacts(const Model& model, const State& state) {
+  ContactStatistics s;
+  double sum = 0.0;
+  VisitContactForces(model, state, [&](const PairForce& c) {
+    ++s.contacts;
+    sum += std::abs(c.fn);
+  });
+  if (s.contacts) s.mean_abs_fn = sum / static_cast<double>(s.contacts);
+  if (state.particles.size()) s.coordination = 2.0 * static_cast<double>(s.contacts) / static_cast<double>(state.particles.size());
+  return s;
+}
+
+double BondShearToNormalRatio(const Bonds& b) {
+  double fn = 0.0, ft = 0.0;
+  for (std::size_t k = 0; k < b.size(); ++k) {
+    if (!b.intact[k]) continue;
+    fn += std::abs(b.state[k].fn);
+    ft += b.state[k].ft.norm();
+  }
+  return fn > 0.0 ? ft / fn : 0.0;
+}
+
+}  // namespace agglofit::engine

@@ -1,0 +1,195 @@
+// Relaxation and diametral compression: the tablet out of the die (Sec. 3, Fig. 3d-e).
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "agglofit/engine/observables.h"
+#include "agglofit/engine/protocol/tablet_measures.h"
+#include "stages.h"
+
+namespace agglofit::engine::detail {
+
+namespace {
+
+std::string Num(double v, int precision = 4) {
+  std::ostringstream s;
+  s.precision(precision);
+  s << v;
+  return s.str();
+}
+
+// The die, its floor and the piston are removed; the tablet relaxes until the kinetic energy of its
+// internal motion (about its centre of mass) has decayed below a fraction of the stage's peak. The
+// elastic recovery at unloading sends the free tablet off as a whole (nothing holds it: the scaled
+// gravity is 1e-6 g), so at the end the tablet is placed at rest: its mean velocity is subtracted,
+// which leaves the internal state untouched.
+class Relaxation final : public StageRunner {
+ public:
+  Stage id() const override { return Stage::kRelaxation; }
+  std::string Run(StageContext& c) override {
+    const RelaxationSpec& spec = c.scenario.relaxation;
+    ProtocolRecord& rec = c.record;
+    for (std::size_t w : {rec.die_wall, rec.floor_wall, rec.piston_wall}) c.sim->RemoveWall(w);
+    double peak = InternalKineticEnergy(c.sim->state().particles);
+    double ke = peak;
+    while (true) {
+      c.Step("relaxation");
+      if (c.stage_steps % spec.check_every == 0) {
+        ke = InternalKineticEnergy(c.sim->state().particles);
+        peak = std::max(peak, ke);
+        if (c.stage_steps >= spec.min_steps && ke <= spec.kinetic_energy_ratio * peak) break;
+      }
+      if (c.stage_steps >= spec.max_steps)
+        throw ProtocolError("relaxation: the tablet did not settle: E_k / E_k,peak = " + Num(peak > 0 ? ke / peak : 0.0) +
+                            " after relaxation.max_steps = " + std::to_string(spec.max_steps) +
+                            " steps (threshold relaxation.kinetic_energy_ratio = " + Num(spec.kinetic_energy_ratio) + ")");
+      c.Progress("relaxation", [&](ProgressInfo& p) {
+        p.quantity = "E_k/E_k,peak " + Num(peak > 0 ? ke / peak : 0.0, 3);
+        p.fraction = c.stage_steps < spec.min_steps || !(ke > 0.0) || !(peak > ke)
+                         ? -1.0
+                         : std::clamp(std::log(ke / peak) / std::log(spec.kinetic_energy_ratio), 0.0, 1.0);
+      });
+    }
+    Particles& p = c.sim->mutable_state().particles;
+    const Vec3 drift = TotalMomentum(p) / p.TotalMass();
+    for (std::size_t i = 0; i < p.size(); ++i) p.v(i) -= drift;
+    // Relative velocities do not change, so the forces of the last step stay valid (no walls are active).
+    const TabletGeometry g = MeasureTablet(c.sim->state());
+    rec.tablet_centre = g.centre;
+    rec.tablet_radius = g.radius;
+    rec.tablet_thickness = g.thickness;
+    rec.tablet_y_min = g.y_min;
+    rec.tablet_y_max = g.y_max;
+    rec.coordination_relaxed = ContactsPerParticle(c.sim->state());
+    rec.relaxation_ke_peak = peak;
+    rec.relaxation_ke_end = ke;
+    rec.detached_particles = g.detached;
+    rec.relaxation_drift_speed = drift.norm();
+    return "E_k fell to " + Num(peak > 0 ? ke / peak : 0.0, 3) + " of its peak " + Num(peak, 3) +
+           " J; the tablet, drifting at " + Num(drift.norm(), 3) + " m/s, was placed at rest";
+  }
+};
+
+// Bonds form between the overlapping pairs; two platens normal to y close on the tablet at the platen
+// speed until sigma_1 has fallen below a fraction of its peak, or dL/D reaches its limit.
+class Diametral final : public StageRunner {
+ public:
+  Stage id() const override { return Stage::kDiametral; }
+  std::string Run(StageContext& c) override {
+    const DiametralSpec& spec = c.scenario.diametral;
+    const ProtocolRecord& rec = c.record;
+    DiametralResult& out = c.diametral;
+    Simulation& sim = c.Sim();
+    const std::size_t n = sim.state().particles.size();
+    out.formation = sim.FormBonds();
+    const double n0 = static_cast<double>(out.formation.bonds);
+    out.bond_coordination_initial = 2.0 * n0 / static_cast<double>(n);
+    out.mean_overlap_over_r = out.formation.mean_overlap / rec.mean_radius;
+
+    const double D = 2.0 * rec.tablet_radius, area = kPi * rec.tablet_radius * rec.tablet_thickness;
+    const Vec3 centre = rec.tablet_centre;
+    const double y_mid = 0.5 * (rec.tablet_y_min + rec.tablet_y_max);
+    const std::size_t bottom = sim.AddWall(
+        Wall::Plane("platen_bottom", Vec3(centre.x(), rec.tablet_y_min - spec.initial_gap, centre.z()), Vec3::UnitY()));
+    const std::size_t top = sim.AddWall(
+        Wall::Plane("platen_top", Vec3(centre.x(), rec.tablet_y_max + spec.initial_gap, centre.z()), -Vec3::UnitY()));
+    sim.mutable_state().walls[bottom].velocity = Vec3(0, 0.5 * spec.platen_speed, 0);
+    sim.mutable_state().walls[top].velocity = Vec3(0, -0.5 * spec.platen_speed, 0);
+    const double dt = sim.model().dt;
+    const auto steps_per_row =
+        std::max<std::int64_t>(1, std::llround(spec.output_every_dLD * D / (spec.platen_speed * dt)));
+    const double ke0 = ComputeKineticEnergy(sim.state().particles).total();
+
+    double f_top = 0.0, f_bottom = 0.0, peak = 0.0, dLD_prev = 0.0;
+    std::size_t broken_prev = 0;
+    std::string stop;
+    while (stop.empty()) {
+      c.Step("diametral");
+      const State& s = sim.state();
+      f_top += s.walls[top].force.y();
+      f_bottom -= s.walls[bottom].force.y();
+      if (c.stage_steps % steps_per_row != 0) continue;
+      const double t = static_cast<double>(c.stage_steps) * dt;
+      const double dLD = (spec.platen_speed * t - 2.0 * spec.initial_gap) / D;
+      const double rows = static_cast<double>(steps_per_row);
+      CurveRow row{};
+      row.step = s.step;
+      row.time = t;
+      row.dLD = dLD;
+      row.force_top = f_top / rows;
+      row.force_bottom = f_bottom / rows;
+      f_top = f_bottom = 0.0;
+      if (dLD >= 0.0) {
+        row.sigma1 = 0.5 * (row.force_top + row.force_bottom) / area;
+        row.bonds_intact = s.bonds.CountIntact();
+        row.bonds_broken = s.bonds.size() - row.bonds_intact;
+        for (const BondBreakEvent& e : s.bonds.breaks) (e.mode == BondBreak::kTension ? row.tension_breaks : row.shear_breaks)++;
+        row.break_rate = n0 > 0 && dLD > dLD_prev
+                             ? static_cast<double>(row.bonds_broken - broken_prev) / (dLD - dLD_prev) / n0
+                             : 0.0;
+        row.kinetic_energy = ComputeKineticEnergy(s.particles).total();
+        row.kinetic_energy_ratio = ke0 > 0.0 ? row.kinetic_energy / ke0 : 0.0;
+        const ContactStatistics cs = MeasureContacts(sim.model(), s);
+        row.mean_abs_fn = cs.mean_abs_fn;
+        row.coordination = cs.coordination;
+        row.bond_coordination = 2.0 * static_cast<double>(row.bonds_intact) / static_cast<double>(n);
+        broken_prev = row.bonds_broken;
+        dLD_prev = dLD;
+        out.curve.push_back(row);
+        if (row.sigma1 > peak) {
+          peak = row.sigma1;
+          out.peak_row = out.curve.size() - 1;
+          out.peak_state = s;
+        }
+        if (peak > 0.0 && dLD >= spec.min_dLD_for_stop && row.sigma1 < spec.stop_fraction * peak)
+          stop = "sigma_1 fell below " + Num(spec.stop_fraction) + " of its peak";
+      }
+      if (dLD >= spec.max_dLD) {
+        if (!(peak > 0.0))
+          throw ProtocolError("diametral: the platens never touched the tablet (no platen force up to dL/D = " +
+                              Num(dLD) + "; diametral.initial_gap_m = " + Num(spec.initial_gap) + " m)");
+        if (stop.empty()) stop = "dL/D reached diametral.max_dLD = " + Num(spec.max_dLD);
+      }
+      c.Progress("diametral", [&](ProgressInfo& p) {
+        p.quantity = "dL/D " + Num(dLD, 3) + ", sigma_1 " + Num(row.sigma1 / 1e6, 3) + " MPa (peak " + Num(peak / 1e6, 3) + ")";
+        p.fraction = std::clamp(dLD / spec.max_dLD, 0.0, 1.0);  // an upper bound: the drop may stop it sooner
+      });
+    }
+    const State& s = sim.state();
+    out.bonds_broken = s.bonds.size() - s.bonds.CountIntact();
+    for (const BondBreakEvent& e : s.bonds.breaks) (e.mode == BondBreak::kTension ? out.tension_breaks : out.shear_breaks)++;
+    out.shear_to_normal_at_peak = BondShearToNormalRatio(out.peak_state.bonds);
+    out.profile = SigmaXProfile(sim.model(), out.peak_state, Vec3(centre.x(), y_mid, centre.z()), D,
+                                rec.tablet_thickness, spec.rve_fraction, spec.profile_points);
+    out.stop = stop;
+    return stop;
+  }
+
+ private:
+  // Eq. 12 sigma_xx in RVEs (f D) x (f D) x t centred on the tablet axis plane, moved along y.
+  static std::vector<ProfilePoint> SigmaXProfile(const Model& model, const State& s, const Vec3& centre, double D,
+                                                 double t, double f, int points) {
+    std::vector<ProfilePoint> prof;
+    const double half = 0.5 * f * D, span = 0.5 - 0.5 * f;
+    double top = 0.0;
+    for (int k = 0; k < points; ++k) {
+      const double y = -span + 2.0 * span * k / (points - 1);
+      const Vec3 mid = centre + Vec3(0, y * D, 0);
+      const Box box{mid - Vec3(half, half, t), mid + Vec3(half, half, t)};  // the whole thickness
+      const double sx = -AverageStress(model, s, box)(0, 0);  // tension positive
+      prof.push_back({y, sx, 0.0});
+      top = std::max(top, sx);
+    }
+    if (!(top > 0.0))
+      for (const ProfilePoint& q : prof) top = std::max(top, std::abs(q.sigma_x));
+    for (ProfilePoint& q : prof) q.normalised = top > 0.0 ? q.sigma_x / top : 0.0;
+    return prof;
+  }
+};
+
+}  // namespace
+
+std::unique_ptr<StageRunner> MakeRelaxation() { return std::make_unique<Relaxation>(); }
+std::unique_ptr<StageRunner> MakeDiametral() { return std::make_unique<Diametral>(); }
+
+}  // namespace agglofit::engine::detail
