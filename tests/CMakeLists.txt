@@ -15,6 +15,9 @@ add_executable(agglofit_engine_tests
   engine/model_config_test.cpp
   engine/lammps_data_test.cpp
   engine/vtk_writer_test.cpp
+  protocol/scenario_test.cpp
+  protocol/tablet_measures_test.cpp
+  protocol/protocol_test.cpp
 )
 target_include_directories(agglofit_engine_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(agglofit_engine_tests PRIVATE agglofit::engine GTest::gtest_main)

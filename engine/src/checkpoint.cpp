@@ -110,6 +110,7 @@ std::string Serialise(const State& s, const std::string& metadata) {
     w.Put(wall.normal);
     w.Put(wall.radius);
     w.Put(wall.velocity);
+    w.Put(wall.radial_speed);
     w.Put<std::uint8_t>(wall.active);
     w.Put(wall.force);
     w.PutArray(wall.history);
@@ -157,6 +158,7 @@ State Deserialise(Reader& r, std::string& metadata) {
     wall.normal = r.GetVec3("wall");
     wall.radius = r.Get<double>("wall");
     wall.velocity = r.GetVec3("wall");
+    wall.radial_speed = r.Get<double>("wall");
     wall.active = r.Get<std::uint8_t>("wall") != 0;
     wall.force = r.GetVec3("wall");
     r.GetArray(wall.history, "wall");

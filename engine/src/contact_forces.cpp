@@ -6,6 +6,21 @@
 
 namespace agglofit::engine {
 
+namespace {
+
+// A contact point across a periodic boundary lies outside the box by less than a radius: wrap it.
+Vec3 Wrapped(const Domain& d, Vec3 x) {
+  for (int a = 0; a < 3; ++a) {
+    if (!d.periodic[a]) continue;
+    const double len = d.hi[a] - d.lo[a];
+    if (x[a] < d.lo[a]) x[a] += len;
+    else if (x[a] >= d.hi[a]) x[a] -= len;
+  }
+  return x;
+}
+
+}  // namespace
+
 void VisitContactForces(const Model& model, const State& s, const std::function<void(const PairForce&)>& visit) {
   const Particles& p = s.particles;
   const PairList& list = s.pairs;
@@ -21,7 +36,7 @@ void VisitContactForces(const Model& model, const State& s, const std::function<
           const ContactGeometry g = detail::PairGeometry(p, i, j, d, dist, model.dt);
           ContactHistory h = list.history[k];
           const ContactResult c = law.Evaluate(g, h);
-          visit({i, j, d, p.x(i) + (p.r(i) - 0.5 * g.delta) * g.n, c.force_on_j, c.force_on_j.dot(g.n)});
+          visit({i, j, d, Wrapped(s.domain, p.x(i) + (p.r(i) - 0.5 * g.delta) * g.n), c.force_on_j, c.force_on_j.dot(g.n)});
         }
       },
       model.particle_contact);
@@ -36,7 +51,7 @@ void VisitBondForces(const State& s, const std::function<void(const PairForce&)>
     if (!b.intact[k]) continue;
     const std::uint32_t i = b.first[k], j = b.second[k];
     const Vec3 d = p.x(j) + shifts[b.image[k]] - p.x(i);
-    visit({i, j, d, p.x(i) + 0.5 * d, b.force_on_j[k], b.force_on_j[k].dot(d.normalized())});
+    visit({i, j, d, Wrapped(s.domain, p.x(i) + 0.5 * d), b.force_on_j[k], b.force_on_j[k].dot(d.normalized())});
   }
 }
 

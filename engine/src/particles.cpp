@@ -26,7 +26,7 @@ std::vector<double> Particles::Radii() const {
 namespace {
 template <class T>
 void PermuteArray(std::vector<T>& a, const std::vector<std::uint32_t>& order) {
-  std::vector<T> out(a.size());
+  std::vector<T> out(order.size());
   for (std::size_t k = 0; k < order.size(); ++k) out[k] = a[order[k]];
   a.swap(out);
 }

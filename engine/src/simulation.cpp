@@ -166,7 +166,8 @@ std::uint32_t ParticleForces(const WallLaw& wall_law, const Model& model, State&
         continue;
       }
       if (g.delta > frac * p.r(i)) bad = std::min(bad, i);
-      g.v_rel = wall.velocity - p.v(i) - p.r(i) * p.w(i).cross(g.n);
+      // A widening cylinder's surface moves along the outward normal g.n.
+      g.v_rel = wall.velocity + wall.radial_speed * g.n - p.v(i) - p.r(i) * p.w(i).cross(g.n);
       g.w_rel = p.w(i);
       g.r_i = p.r(i);
       g.r_j = 0.0;
@@ -289,6 +290,36 @@ void Simulation::ReorderParticles() {
   if (state_.bonds.size()) state_.bonds.Remap(new_index_of_old, p.size());
 }
 
+std::size_t Simulation::RemoveParticles(const std::vector<std::uint8_t>& remove) {
+  if (state_.bonds.formed) throw std::logic_error("particles cannot be removed once bonds exist");
+  Particles& p = state_.particles;
+  std::vector<std::uint32_t> order, new_index_of_old(p.size(), kNone);
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (!remove[i]) {
+      new_index_of_old[i] = static_cast<std::uint32_t>(order.size());
+      order.push_back(static_cast<std::uint32_t>(i));
+    }
+  const std::size_t removed = p.size() - order.size();
+  if (removed == 0) return 0;
+  if (state_.x_at_build.size() == p.size()) state_.pairs.LiveHistories(live_);
+  else live_.clear();
+  std::erase_if(live_, [&](const KeyedHistory& h) { return remove[h.i] || remove[h.j]; });
+  RemapHistories(live_, new_index_of_old);  // the renumbering keeps the order, so i < j stays
+  p.Permute(order);
+  for (Wall& w : state_.walls) {
+    std::vector<ContactHistory> h(order.size());
+    for (std::size_t k = 0; k < order.size(); ++k) h[k] = w.history[order[k]];
+    w.history.swap(h);
+  }
+  BuildPairList(p, state_.domain, model_.skin, live_, state_.pairs);
+  state_.x_at_build = p.Positions();
+  ++state_.list_builds;
+  state_.steps_since_build = 0;
+  // forces_valid stays: the removed particles touched nothing, so the others' forces are unchanged
+  // (re-evaluating them would advance their tangential springs a second time).
+  return removed;
+}
+
 void Simulation::RebuildNeighbours() {
   Particles& p = state_.particles;
   WrapPositions(p, state_.domain);
@@ -395,7 +426,10 @@ StepStatus Simulation::Step() {
     max_d2 = std::max(max_d2, (p.x(i) - state_.x_at_build[i]).squaredNorm());
   }
   for (Wall& w : state_.walls)
-    if (w.active) w.point += dt * w.velocity;
+    if (w.active) {
+      w.point += dt * w.velocity;
+      w.radius += dt * w.radial_speed;
+    }
   state_.time += dt;
   ++state_.step;
   ++state_.steps_since_build;

@@ -67,8 +67,8 @@ class Filling final : public StageRunner {
   }
 };
 
-// The piston approaches fast until sigma_z first reaches approach_until, then moves at the piston
-// speed until sigma_z reaches the target.
+// The piston approaches fast until sigma_z has stayed above approach_until for approach_confirm steps,
+// then moves at the piston speed until sigma_z reaches the target.
 class Compaction final : public StageRunner {
  public:
   Stage id() const override { return Stage::kCompaction; }
@@ -76,6 +76,7 @@ class Compaction final : public StageRunner {
     const CompactionSpec& spec = c.scenario.compaction;
     Wall& piston = c.sim->mutable_state().walls[c.record.piston_wall];
     bool approaching = spec.approach_until > 0.0;
+    std::int64_t above = 0;  // consecutive steps with sigma_z >= approach_until
     piston.velocity = Vec3(0, 0, -(approaching ? spec.approach_speed : spec.piston_speed));
     RecordRow(c, Stage::kCompaction);
     while (true) {
@@ -83,7 +84,8 @@ class Compaction final : public StageRunner {
       const double sigma = PistonStress(c);
       if (c.stage_steps % spec.record_every == 0) RecordRow(c, Stage::kCompaction);
       if (sigma >= spec.sigma_z) break;
-      if (approaching && sigma >= spec.approach_until) {
+      above = sigma >= spec.approach_until ? above + 1 : 0;
+      if (approaching && above >= spec.approach_confirm) {
         approaching = false;
         c.sim->mutable_state().walls[c.record.piston_wall].velocity = Vec3(0, 0, -spec.piston_speed);
       }

@@ -75,7 +75,7 @@ nlohmann::json ProtocolRecord::ToJson() const {
   j["coordination_relaxed"] = coordination_relaxed;
   j["relaxation_ke_J"] = {relaxation_ke_peak, relaxation_ke_end};
   j["relaxation_drift_speed_m_s"] = relaxation_drift_speed;
-  j["detached_particles"] = detached_particles;
+  j["removed_particles"] = removed_particles;
   return j;
 }
 
@@ -108,7 +108,7 @@ ProtocolRecord ProtocolRecord::FromJson(const nlohmann::json& j) {
   r.relaxation_ke_peak = j.at("relaxation_ke_J").at(0).get<double>();
   r.relaxation_ke_end = j.at("relaxation_ke_J").at(1).get<double>();
   r.relaxation_drift_speed = j.at("relaxation_drift_speed_m_s").get<double>();
-  r.detached_particles = j.at("detached_particles").get<std::size_t>();
+  r.removed_particles = j.at("removed_particles").get<std::size_t>();
   return r;
 }
 
@@ -152,7 +152,12 @@ ProtocolResult RunProtocol(const Scenario& scenario, const ProtocolOptions& opti
     c.record = std::move(from->record);
     c.sim.emplace(scenario.engine.model, std::move(from->state));
   }
-  if (!options.checkpoint_dir.empty()) std::filesystem::create_directories(options.checkpoint_dir);
+  if (!options.checkpoint_dir.empty()) {
+    std::filesystem::create_directories(options.checkpoint_dir);
+    // Checkpoints of the stages still to run are from an older run: they must not be taken for this one's.
+    for (int k = c.record.completed; k < kStageCount; ++k)
+      std::filesystem::remove(CheckpointPath(options.checkpoint_dir, static_cast<Stage>(k)));
+  }
   const auto stages = Stages();
   for (int k = c.record.completed; k < kStageCount; ++k) {
     detail::StageRunner& stage = *stages[k];

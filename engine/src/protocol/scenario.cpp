@@ -33,6 +33,7 @@ CompactionSpec ParseCompaction(JsonReader r) {
       << " Pa (the fast approach must end before the target)";
     r.Fail("approach_until_sigma_z_Pa", m.str());
   }
+  c.approach_confirm = r.Integer("approach_confirm_steps", 1, 100000000, 100);
   c.record_every = r.Integer("record_every_steps", 1, 100000000, 500);
   c.max_steps = r.Integer("max_steps", 1, std::numeric_limits<std::int64_t>::max(), 20000000);
   r.Finish();
@@ -47,8 +48,9 @@ UnloadingSpec ParseUnloading(JsonReader r, double piston_speed) {
   return u;
 }
 
-RelaxationSpec ParseRelaxation(JsonReader r) {
+RelaxationSpec ParseRelaxation(JsonReader r, double unloading_speed) {
   RelaxationSpec x;
+  x.die_release_speed = r.Number("die_release_speed_m_s", "m/s", Range::Positive(), unloading_speed);
   x.kinetic_energy_ratio = r.Number("kinetic_energy_ratio", "-", {0.0, 1.0, true, true}, 0.01);
   x.min_steps = r.Integer("min_steps", 0, std::numeric_limits<std::int64_t>::max(), 2000);
   x.max_steps = r.Integer("max_steps", 1, std::numeric_limits<std::int64_t>::max(), 1000000);
@@ -63,6 +65,7 @@ DiametralSpec ParseDiametral(JsonReader r) {
   d.platen_speed = r.Number("platen_speed_m_s", "m/s", Range::Positive(), 1e-3);
   d.stop_fraction = r.Number("stop_fraction_of_peak", "-", {0.0, 1.0, false, true}, 0.3);
   d.min_dLD_for_stop = r.Number("min_dLD_for_stop", "-", Range::NonNegative(), 0.005);
+  d.min_broken_fraction = r.Number("min_broken_fraction", "-", {0.0, 1.0, false, false}, 0.01);
   d.max_dLD = r.Number("max_dLD", "-", {0.0, 1.0, true, true}, 0.1);
   d.output_every_dLD = r.Number("output_every_dLD", "-", {0.0, 0.1, true, false}, 3.92e-5);
   d.initial_gap = r.Number("initial_gap_m", "m", Range::NonNegative(), 0.0);
@@ -86,7 +89,7 @@ Scenario ParseScenario(const nlohmann::json& j, const std::string& path) {
   s.sample = ParseSample(r.Object("sample"));
   s.compaction = ParseCompaction(r.Object("compaction"));
   s.unloading = ParseUnloading(r.Object("unloading"), s.compaction.piston_speed);
-  s.relaxation = ParseRelaxation(r.Object("relaxation"));
+  s.relaxation = ParseRelaxation(r.Object("relaxation"), s.unloading.piston_speed);
   s.diametral = ParseDiametral(r.Object("diametral"));
   r.Finish();
   return s;

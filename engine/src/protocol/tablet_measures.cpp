@@ -9,14 +9,23 @@
 
 namespace agglofit::engine {
 
+std::vector<std::uint8_t> InContact(const State& s) {
+  const Particles& p = s.particles;
+  std::vector<std::uint8_t> touching(p.size(), 0);
+  Vec3 shifts[27];
+  ImageShifts(s.domain, shifts);
+  for (std::size_t k = 0; k < s.pairs.size(); ++k) {
+    const std::uint32_t i = s.pairs.first[k], j = s.pairs.second[k];
+    const double rs = p.r(i) + p.r(j);
+    if ((p.x(j) + shifts[s.pairs.image[k]] - p.x(i)).squaredNorm() < rs * rs) touching[i] = touching[j] = 1;
+  }
+  return touching;
+}
+
 TabletGeometry MeasureTablet(const State& s) {
   const Particles& p = s.particles;
   TabletGeometry g;
-  std::vector<std::uint8_t> touching(p.size(), 0);
-  for (std::size_t k = 0; k < s.pairs.size(); ++k) {
-    const std::uint32_t i = s.pairs.first[k], j = s.pairs.second[k];
-    if ((p.x(j) - p.x(i)).squaredNorm() < (p.r(i) + p.r(j)) * (p.r(i) + p.r(j))) touching[i] = touching[j] = 1;
-  }
+  const std::vector<std::uint8_t> touching = InContact(s);
   std::size_t members = 0;
   for (std::size_t i = 0; i < p.size(); ++i)
     if (touching[i]) {
@@ -43,10 +52,18 @@ TabletGeometry MeasureTablet(const State& s) {
   return g;
 }
 
-double InternalKineticEnergy(const Particles& p) {
-  const KineticEnergy k = ComputeKineticEnergy(p);
-  const double m = p.TotalMass();
-  return m > 0.0 ? k.total() - 0.5 * TotalMomentum(p).squaredNorm() / m : 0.0;
+double InternalKineticEnergy(const State& s) {
+  const Particles& p = s.particles;
+  const std::vector<std::uint8_t> member = InContact(s);
+  double m = 0.0, ke = 0.0;
+  Vec3 momentum = Vec3::Zero();
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (!member[i]) continue;
+    m += p.m(i);
+    momentum += p.m(i) * p.v(i);
+    ke += 0.5 * p.m(i) * p.v(i).squaredNorm() + 0.5 * p.w(i).squaredNorm() / p.inv_I(i);
+  }
+  return m > 0.0 ? ke - 0.5 * momentum.squaredNorm() / m : 0.0;
 }
 
 double SolidVolume(const Particles& p) {

@@ -18,26 +18,51 @@ std::string Num(double v, int precision = 4) {
   return s.str();
 }
 
-// The die, its floor and the piston are removed; the tablet relaxes until the kinetic energy of its
-// internal motion (about its centre of mass) has decayed below a fraction of the stage's peak. The
-// elastic recovery at unloading sends the free tablet off as a whole (nothing holds it: the scaled
-// gravity is 1e-6 g), so at the end the tablet is placed at rest: its mean velocity is subtracted,
-// which leaves the internal state untouched.
+// The piston is removed and the die widens at the release speed until no particle touches it: the
+// radial stress is released as gently as the axial one was at unloading (removing the die at once
+// launches the outer particles off the tablet). Then the die and its floor go, and the tablet relaxes
+// until the kinetic energy of its internal motion (about its centre of mass) has decayed below a
+// fraction of the stage's peak. The free tablet may drift as a whole (nothing holds it: the scaled
+// gravity is 1e-6 g), so at the end it is placed at rest: its mean velocity is subtracted, which
+// leaves its internal state untouched. Particles that touch no other one are removed (recorded).
+bool TouchesWall(const State& s, std::size_t wall) {
+  const Wall& w = s.walls[wall];
+  double delta;
+  Vec3 n;
+  for (std::size_t i = 0; i < s.particles.size(); ++i)
+    if (WallOverlap(w, s.particles.x(i), s.particles.r(i), delta, n)) return true;
+  return false;
+}
+
 class Relaxation final : public StageRunner {
  public:
   Stage id() const override { return Stage::kRelaxation; }
   std::string Run(StageContext& c) override {
     const RelaxationSpec& spec = c.scenario.relaxation;
+    std::int64_t release_steps = 0;
     ProtocolRecord& rec = c.record;
-    for (std::size_t w : {rec.die_wall, rec.floor_wall, rec.piston_wall}) c.sim->RemoveWall(w);
-    double peak = InternalKineticEnergy(c.sim->state().particles);
+    c.sim->RemoveWall(rec.piston_wall);
+    c.sim->mutable_state().walls[rec.die_wall].radial_speed = spec.die_release_speed;
+    while (TouchesWall(c.sim->state(), rec.die_wall)) {
+      for (int k = 0; k < 10; ++k) c.Step("relaxation");
+      if (c.stage_steps >= spec.max_steps)
+        throw ProtocolError("relaxation: the die still touches the tablet after relaxation.max_steps = " +
+                            std::to_string(spec.max_steps) + " steps of widening");
+      c.Progress("relaxation", [&](ProgressInfo& p) {
+        p.quantity = "die release, radius " + Num(c.sim->state().walls[rec.die_wall].radius * 1e3) + " mm";
+      });
+    }
+    release_steps = c.stage_steps;
+    c.sim->RemoveWall(rec.die_wall);
+    c.sim->RemoveWall(rec.floor_wall);
+    double peak = InternalKineticEnergy(c.sim->state());
     double ke = peak;
     while (true) {
       c.Step("relaxation");
       if (c.stage_steps % spec.check_every == 0) {
-        ke = InternalKineticEnergy(c.sim->state().particles);
+        ke = InternalKineticEnergy(c.sim->state());
         peak = std::max(peak, ke);
-        if (c.stage_steps >= spec.min_steps && ke <= spec.kinetic_energy_ratio * peak) break;
+        if (c.stage_steps - release_steps >= spec.min_steps && ke <= spec.kinetic_energy_ratio * peak) break;
       }
       if (c.stage_steps >= spec.max_steps)
         throw ProtocolError("relaxation: the tablet did not settle: E_k / E_k,peak = " + Num(peak > 0 ? ke / peak : 0.0) +
@@ -45,15 +70,28 @@ class Relaxation final : public StageRunner {
                             " steps (threshold relaxation.kinetic_energy_ratio = " + Num(spec.kinetic_energy_ratio) + ")");
       c.Progress("relaxation", [&](ProgressInfo& p) {
         p.quantity = "E_k/E_k,peak " + Num(peak > 0 ? ke / peak : 0.0, 3);
-        p.fraction = c.stage_steps < spec.min_steps || !(ke > 0.0) || !(peak > ke)
+        p.fraction = c.stage_steps - release_steps < spec.min_steps || !(ke > 0.0) || !(peak > ke)
                          ? -1.0
                          : std::clamp(std::log(ke / peak) / std::log(spec.kinetic_energy_ratio), 0.0, 1.0);
       });
     }
     Particles& p = c.sim->mutable_state().particles;
-    const Vec3 drift = TotalMomentum(p) / p.TotalMass();
+    const std::vector<std::uint8_t> member = InContact(c.sim->state());
+    Vec3 momentum = Vec3::Zero();
+    double mass = 0.0;
+    for (std::size_t i = 0; i < p.size(); ++i)
+      if (member[i]) {
+        momentum += p.m(i) * p.v(i);
+        mass += p.m(i);
+      }
+    const Vec3 drift = mass > 0.0 ? Vec3(momentum / mass) : Vec3::Zero();
     for (std::size_t i = 0; i < p.size(); ++i) p.v(i) -= drift;
     // Relative velocities do not change, so the forces of the last step stay valid (no walls are active).
+    // Particles touching no other one (knocked off the surface, or rattlers in a pore) carry no load;
+    // they go, so that none sits where a platen will be placed.
+    std::vector<std::uint8_t> detached(member.size());
+    for (std::size_t i = 0; i < member.size(); ++i) detached[i] = !member[i];
+    rec.removed_particles = c.sim->RemoveParticles(detached);
     const TabletGeometry g = MeasureTablet(c.sim->state());
     rec.tablet_centre = g.centre;
     rec.tablet_radius = g.radius;
@@ -63,10 +101,10 @@ class Relaxation final : public StageRunner {
     rec.coordination_relaxed = ContactsPerParticle(c.sim->state());
     rec.relaxation_ke_peak = peak;
     rec.relaxation_ke_end = ke;
-    rec.detached_particles = g.detached;
     rec.relaxation_drift_speed = drift.norm();
-    return "E_k fell to " + Num(peak > 0 ? ke / peak : 0.0, 3) + " of its peak " + Num(peak, 3) +
-           " J; the tablet, drifting at " + Num(drift.norm(), 3) + " m/s, was placed at rest";
+    return "the die released the tablet in " + std::to_string(release_steps) + " steps; E_k fell to " +
+           Num(peak > 0 ? ke / peak : 0.0, 3) + " of its peak " + Num(peak, 3) + " J; " +
+           std::to_string(rec.removed_particles) + " particles touching no other were removed; the tablet, drifting at " + Num(drift.norm(), 3) + " m/s, was placed at rest";
   }
 };
 
@@ -141,7 +179,10 @@ class Diametral final : public StageRunner {
           out.peak_row = out.curve.size() - 1;
           out.peak_state = s;
         }
-        if (peak > 0.0 && dLD >= spec.min_dLD_for_stop && row.sigma1 < spec.stop_fraction * peak)
+        // A drop only counts once bonds break: the first touches of single protruding particles make
+        // small early peaks that are not the tablet's failure.
+        if (peak > 0.0 && dLD >= spec.min_dLD_for_stop && row.sigma1 < spec.stop_fraction * peak &&
+            static_cast<double>(row.bonds_broken) >= spec.min_broken_fraction * n0)
           stop = "sigma_1 fell below " + Num(spec.stop_fraction) + " of its peak";
       }
       if (dLD >= spec.max_dLD) {

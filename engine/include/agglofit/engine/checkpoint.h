@@ -14,7 +14,7 @@
 
 namespace agglofit::engine {
 
-inline constexpr std::uint32_t kCheckpointVersion = 1;
+inline constexpr std::uint32_t kCheckpointVersion = 2;  // 2: walls carry radial_speed
 
 class CheckpointError : public std::runtime_error {
  public:

@@ -56,7 +56,8 @@ struct Particles {
 
   // Adds a solid sphere of the given density at rest.
   void Add(const Vec3& position, double radius, double density, std::int64_t identifier);
-  // Re-orders every array: new index k holds the particle formerly at order[k].
+  // Re-orders every array: new index k holds the particle formerly at order[k]; an order shorter
+  // than size() keeps only the particles it names.
   void Permute(const std::vector<std::uint32_t>& order);
 };
 

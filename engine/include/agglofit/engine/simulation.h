@@ -44,6 +44,10 @@ class Simulation {
   BondFormation FormBonds();
   // Discards contact histories of a wall and deactivates it.
   void RemoveWall(std::size_t wall);
+  // Removes the marked particles (remove[i] != 0), which must touch nothing, before bonds exist;
+  // keeps the contact histories of the others; returns how many went. For particles that have
+  // left a tablet.
+  std::size_t RemoveParticles(const std::vector<std::uint8_t>& remove);
   // Adds a wall (its history is sized to the particles).
   std::size_t AddWall(Wall w);
 

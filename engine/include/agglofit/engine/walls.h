@@ -2,7 +2,8 @@
 // Rigid walls with a prescribed velocity: planes (piston, platens, die bottom) and the inside of a
 // cylinder (the die). A wall acts on a sphere through the particle-wall contact law (the particle law
 // with r* = r, m* = m, the wall friction and no adhesion) and reports the total force the particles
-// exert on it. Removing a wall (the die before relaxation) just deactivates it.
+// exert on it. A cylinder can also widen (the die releasing the tablet). Removing a wall just
+// deactivates it.
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -20,6 +21,7 @@ struct Wall {
   Vec3 normal = Vec3::UnitZ();        // plane: unit normal towards the particles; cylinder: unit axis
   double radius = 0.0;                // cylinder radius [m]; particles stay inside
   Vec3 velocity = Vec3::Zero();       // prescribed [m/s]
+  double radial_speed = 0.0;          // cylinder: prescribed growth of the radius [m/s]
   bool active = true;
   Vec3 force = Vec3::Zero();          // force of the particles on the wall in the last step [N]
   std::vector<ContactHistory> history;  // per particle

@@ -9,19 +9,22 @@
 //              "fill_solid_fraction": 0.30},                 random insertion at this solid fraction
 //   "compaction": {"sigma_z_Pa": 153e6, "piston_speed_m_s": 1e-3,
 //                  "approach_speed_m_s": 1e-2, "approach_until_sigma_z_Pa": 0.2e6,
+//                  "approach_confirm_steps": 100,
 //                  "record_every_steps": 500, "max_steps": 20000000},
 //   "unloading": {"piston_speed_m_s": <compaction piston speed>, "max_steps": 5000000},
-//   "relaxation": {"kinetic_energy_ratio": 0.01, "min_steps": 2000, "max_steps": 1000000,
-//                  "check_every_steps": 50},
+//   "relaxation": {"die_release_speed_m_s": <unloading piston speed>, "kinetic_energy_ratio": 0.01,
+//                  "min_steps": 2000, "max_steps": 1000000, "check_every_steps": 50},
 //   "diametral": {"platen_speed_m_s": 1e-3, "stop_fraction_of_peak": 0.3, "min_dLD_for_stop": 0.005,
+//                 "min_broken_fraction": 0.01,
 //                 "max_dLD": 0.1, "output_every_dLD": 3.92e-5, "initial_gap_m": 0,
 //                 "rve_fraction_of_D": 0.1, "profile_points": 19}
 // }
 //
 // Filling: the paper lets the inserted particles settle under gravity. With the density scaled by
 // 1e6 and gravity divided by it, settling would take ~1e7 steps, so the piston instead approaches
-// at approach_speed until sigma_z first reaches approach_until_sigma_z (documented in SPEC.md as
-// allowed); from there it moves at piston_speed. platen_speed is the closing speed of the gap
+// at approach_speed until sigma_z has stayed above approach_until_sigma_z for approach_confirm_steps
+// (SPEC.md allows this); from there it moves at piston_speed. The paper does not say how the die is
+// removed; here it widens at the unloading speed until the tablet is free (relaxation stage). platen_speed is the closing speed of the gap
 // between the two platens (each moves at half of it), so dL/D grows at platen_speed / D.
 #include <nlohmann/json.hpp>
 
@@ -44,6 +47,8 @@ struct CompactionSpec {
   double piston_speed = 1e-3;          // [m/s], Sec. 3
   double approach_speed = 1e-2;        // [m/s], before sigma_z first reaches approach_until
   double approach_until = 0.2e6;       // [Pa]
+  std::int64_t approach_confirm = 100;  // sigma_z must stay above approach_until this many steps
+                                        // (a jammed sample, not one particle's impact)
   std::int64_t record_every = 500;     // steps between rows of compaction.csv
   std::int64_t max_steps = 20000000;
 };
@@ -54,6 +59,7 @@ struct UnloadingSpec {
 };
 
 struct RelaxationSpec {
+  double die_release_speed = 1e-3;     // the die radius grows at this speed until it is free [m/s]
   double kinetic_energy_ratio = 0.01;  // stop when E_k <= ratio x the peak E_k of the stage
   std::int64_t min_steps = 2000;
   std::int64_t max_steps = 1000000;
@@ -64,6 +70,7 @@ struct DiametralSpec {
   double platen_speed = 1e-3;          // closing speed of the platen gap [m/s]
   double stop_fraction = 0.3;          // stop once sigma_1 < this x its peak, past the peak
   double min_dLD_for_stop = 0.005;     // ... and not before this dL/D (start-up noise)
+  double min_broken_fraction = 0.01;   // ... and not before this fraction of the bonds has broken
   double max_dLD = 0.1;                // stop here in any case
   double output_every_dLD = 3.92e-5;   // one curve row per this increment (Fig. 11c's Delta L0 / D)
   double initial_gap = 0.0;            // gap between each platen and the tablet at the start [m]

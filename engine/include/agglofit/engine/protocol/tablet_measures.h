@@ -19,8 +19,11 @@ struct TabletGeometry {
 // The caliper measures of a tablet whose axis is z, over the particles that touch another one (a
 // particle knocked off the surface and flying away is not part of the tablet).
 TabletGeometry MeasureTablet(const State& s);
-// Kinetic energy of the motion relative to the centre of mass (translation and spin) [J].
-double InternalKineticEnergy(const Particles& p);
+// 1 for each particle touching another one.
+std::vector<std::uint8_t> InContact(const State& s);
+// Kinetic energy of the particles that touch another one, relative to their centre of mass
+// (translation and spin) [J]: the tablet's internal motion, without particles flying off it.
+double InternalKineticEnergy(const State& s);
 // Sum of the sphere volumes [m^3] (overlaps counted twice, as a mass / solid density would).
 double SolidVolume(const Particles& p);
 

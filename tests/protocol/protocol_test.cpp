@@ -1,0 +1,243 @@
+// The five-stage protocol on a small, coarse tablet: stop conditions, conservation, bond formation,
+// restarts, and the failures that must end a run with a message instead of a hang.
+#include <cstring>
+#include <filesystem>
+#include <map>
+#include <set>
+
+#include <unistd.h>
+
+#include "agglofit/engine/observables.h"
+#include "agglofit/engine/protocol/protocol.h"
+#include "agglofit/engine/protocol/tablet_measures.h"
+#include "test_util.h"
+
+namespace agglofit::testing {
+namespace {
+
+// 300 particles at 38 MPa, fast walls: the whole protocol in a few seconds.
+nlohmann::json SmallTablet() {
+  return {{"sample", {{"particles", 300}, {"seed", 7}}},
+          {"compaction", {{"sigma_z_Pa", 38e6}, {"piston_speed_m_s", 4e-3}, {"record_every_steps", 200}}},
+          {"relaxation", {{"kinetic_energy_ratio", 0.05}, {"min_steps", 500}}},
+          {"diametral", {{"platen_speed_m_s", 4e-3}, {"max_dLD", 0.06}, {"output_every_dLD", 2e-4}}}};
+}
+
+// A folder of this test process (ctest runs the tests of this file side by side).
+std::string ScratchDir(const std::string& name) {
+  return ::testing::TempDir() + "agglofit_protocol_" + name + "_" + std::to_string(getpid());
+}
+
+struct StageSnapshot {
+  std::size_t particles = 0;
+  double mass = 0.0;
+  State state;
+};
+
+struct FullRun {
+  Scenario scenario;
+  ProtocolResult result;
+  std::map<Stage, StageSnapshot> at_end;
+  std::string dir;
+};
+
+// One full run shared by the tests below (it writes checkpoints for the restart test).
+const FullRun& SharedRun() {
+  static FullRun* run = [] {
+    auto* r = new FullRun{ParseScenario(SmallTablet()), {}, {}, ScratchDir("ckpt")};
+    std::filesystem::remove_all(r->dir);
+    ProtocolOptions opt;
+    opt.checkpoint_dir = r->dir;
+    opt.on_stage_end = [r](Stage s, const Simulation& sim, const ProtocolRecord&) {
+      r->at_end[s] = {sim.state().particles.size(), sim.state().particles.TotalMass(), sim.state()};
+    };
+    r->result = RunProtocol(r->scenario, opt);
+    return r;
+  }();
+  return *run;
+}
+
+double PistonStress(const State& s, const ProtocolRecord& rec) {
+  return s.walls[rec.piston_wall].force.z() / (kPi * rec.die_radius * rec.die_radius);
+}
+
+TEST(TabletProtocol, CompactionStopsAtTheFirstStepAboveTheTarget) {
+  const FullRun& r = SharedRun();
+  const double target = r.scenario.compaction.sigma_z;
+  EXPECT_GE(PistonStress(r.at_end.at(Stage::kCompaction).state, r.result.record), target);
+  for (const CompactionRow& row : r.result.record.compaction) {
+    if (row.stage != Stage::kCompaction || row.step == r.at_end.at(Stage::kCompaction).state.step) continue;
+    EXPECT_LT(row.sigma_z, target) << "row at step " << row.step << " is above the target before the stop";
+  }
+  ExpectRelNear(target, r.result.record.sigma_z_reached, 0.2, "sigma_z at the stop (one step's overshoot)");
+}
+
+TEST(TabletProtocol, UnloadingStopsAtTheFirstStepWithoutPistonForce) {
+  const FullRun& r = SharedRun();
+  const State& s = r.at_end.at(Stage::kUnloading).state;
+  EXPECT_LE(s.walls[r.result.record.piston_wall].force.z(), 0.0);
+  // Until then the piston was loaded (particles may still overlap it by less than their plastic
+  // overlap, where the hysteretic law gives no force).
+  std::size_t rows = 0;
+  for (const CompactionRow& row : r.result.record.compaction)
+    if (row.stage == Stage::kUnloading && row.step != s.step) {
+      EXPECT_GT(row.sigma_z, 0.0) << "unloading went on after the force vanished, at step " << row.step;
+      ++rows;
+    }
+  EXPECT_GT(rows, 0u);
+  EXPECT_LE(r.result.record.compaction.back().sigma_z, 0.0);
+}
+
+TEST(TabletProtocol, RelaxationEndsFreeOfTheDieAndSettled) {
+  const FullRun& r = SharedRun();
+  const State& s = r.at_end.at(Stage::kRelaxation).state;
+  for (const Wall& w : s.walls) EXPECT_FALSE(w.active) << w.name << " is still active after relaxation";
+  const ProtocolRecord& rec = r.result.record;
+  EXPECT_LE(rec.relaxation_ke_end, r.scenario.relaxation.kinetic_energy_ratio * rec.relaxation_ke_peak);
+  // The tablet was placed at rest: its momentum is zero up to round-off.
+  EXPECT_LT(TotalMomentum(s.particles).norm(), 1e-9 * s.particles.TotalMass() * 1e-3);
+  // Its measures are those of the particles left.
+  const TabletGeometry g = MeasureTablet(s);
+  EXPECT_EQ(g.detached, 0u);
+  EXPECT_DOUBLE_EQ(g.radius, rec.tablet_radius);
+  EXPECT_DOUBLE_EQ(g.thickness, rec.tablet_thickness);
+}
+
+TEST(TabletProtocol, DiametralStopsPastThePeakOrAtTheLimit) {
+  const FullRun& r = SharedRun();
+  const DiametralResult& d = r.result.diametral;
+  ASSERT_FALSE(d.curve.empty());
+  const CurveRow& last = d.curve.back();
+  const double peak = d.curve[d.peak_row].sigma1;
+  for (const CurveRow& row : d.curve) EXPECT_LE(row.sigma1, peak);
+  const DiametralSpec& spec = r.scenario.diametral;
+  const bool dropped = last.sigma1 < spec.stop_fraction * peak && last.dLD >= spec.min_dLD_for_stop;
+  const bool at_limit = last.dLD >= spec.max_dLD;
+  EXPECT_TRUE(dropped || at_limit) << "stopped at dL/D " << last.dLD << " with sigma_1 " << last.sigma1 << " (peak " << peak << ")";
+  EXPECT_GT(peak, 0.0);
+  // sigma_1 is Eq. 1 of the mean platen force over the relaxed tablet's R and t.
+  const ProtocolRecord& rec = r.result.record;
+  ExpectRelNear(0.5 * (last.force_top + last.force_bottom) / (kPi * rec.tablet_radius * rec.tablet_thickness), last.sigma1,
+                1e-12, "sigma_1 = P / (pi R t)");
+  // dL/D grows at the closing speed of the platens over D.
+  ExpectRelNear(spec.platen_speed * last.time / (2.0 * rec.tablet_radius), last.dLD, 1e-12, "dL/D");
+}
+
+TEST(TabletProtocol, ParticlesAndMassAreConservedUntilTheDetachedOnesAreRemoved) {
+  const FullRun& r = SharedRun();
+  const std::size_t n = r.scenario.sample.particles;
+  const double density = r.scenario.engine.material.Density();
+  const double mass = density * r.result.record.solid_volume;
+  for (Stage s : {Stage::kFilling, Stage::kCompaction, Stage::kUnloading}) {
+    EXPECT_EQ(r.at_end.at(s).particles, n) << StageName(s);
+    ExpectRelNear(mass, r.at_end.at(s).mass, 1e-12, std::string("mass after ") + StageName(s));
+  }
+  const std::size_t removed = r.result.record.removed_particles;
+  EXPECT_EQ(r.at_end.at(Stage::kRelaxation).particles, n - removed);
+  EXPECT_EQ(r.at_end.at(Stage::kDiametral).particles, n - removed);
+  ExpectRelNear(r.at_end.at(Stage::kRelaxation).mass, r.at_end.at(Stage::kDiametral).mass, 1e-12,
+                "mass during diametral compression");
+}
+
+TEST(TabletProtocol, BondsFormBetweenTheOverlappingPairsOnlyAndNeverReform) {
+  const FullRun& r = SharedRun();
+  // Brute force over all pairs of the relaxed tablet: the pairs that overlap, by particle id.
+  const Particles& p = r.at_end.at(Stage::kRelaxation).state.particles;
+  std::set<std::pair<std::int64_t, std::int64_t>> overlapping;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    for (std::size_t j = i + 1; j < p.size(); ++j)
+      if ((p.x(i) - p.x(j)).norm() < p.r(i) + p.r(j))
+        overlapping.insert(std::minmax(p.id[i], p.id[j]));
+  const State& end = r.at_end.at(Stage::kDiametral).state;
+  std::set<std::pair<std::int64_t, std::int64_t>> bonded;
+  for (std::size_t k = 0; k < end.bonds.size(); ++k)
+    bonded.insert(std::minmax(end.particles.id[end.bonds.first[k]], end.particles.id[end.bonds.second[k]]));
+  EXPECT_EQ(bonded.size(), end.bonds.size()) << "a pair has two bonds";
+  EXPECT_EQ(bonded, overlapping);
+  const DiametralResult& d = r.result.diametral;
+  EXPECT_EQ(d.formation.bonds, overlapping.size());
+  for (std::size_t k = 1; k < d.curve.size(); ++k) {
+    EXPECT_LE(d.curve[k].bonds_intact, d.curve[k - 1].bonds_intact) << "a broken bond re-formed";
+    EXPECT_EQ(d.curve[k].bonds_intact + d.curve[k].bonds_broken, d.formation.bonds);
+  }
+  EXPECT_EQ(end.bonds.breaks.size(), d.bonds_broken) << "every break is logged once";
+}
+
+TEST(TabletProtocol, RestartFromEveryCheckpointGivesTheSameCurveBitForBit) {
+  const FullRun& r = SharedRun();
+  const std::vector<CurveRow>& ref = r.result.diametral.curve;
+  for (Stage s : {Stage::kFilling, Stage::kCompaction, Stage::kUnloading, Stage::kRelaxation}) {
+    ProtocolCheckpoint ck = ReadProtocolCheckpoint(CheckpointPath(r.dir, s));
+    EXPECT_EQ(ck.record.completed, static_cast<int>(s) + 1);
+    const ProtocolResult again = RunProtocol(r.scenario, ProtocolOptions{}, std::move(ck));
+    ASSERT_EQ(again.diametral.curve.size(), ref.size()) << "from " << StageName(s);
+    EXPECT_EQ(0, std::memcmp(again.diametral.curve.data(), ref.data(), ref.size() * sizeof(CurveRow)))
+        << "the curve differs when restarting after " << StageName(s);
+    EXPECT_EQ(again.record.porosity_in_die, r.result.record.porosity_in_die);
+  }
+}
+
+TEST(TabletProtocol, ResumingRefusesChangesToStagesAlreadyRun) {
+  const FullRun& r = SharedRun();
+  nlohmann::json changed = r.scenario.resolved;
+  changed["compaction"]["sigma_z_Pa"] = 76e6;
+  EXPECT_THROW(CheckResumable(r.scenario.resolved, 2, changed), ProtocolError);  // after compaction
+  EXPECT_NO_THROW(CheckResumable(r.scenario.resolved, 1, changed));             // after filling only
+  nlohmann::json bonds = r.scenario.resolved;
+  bonds["engine"]["bond"]["E_b_Pa"] = 400e6;
+  bonds["diametral"]["platen_speed_m_s"] = 1e-3;
+  EXPECT_NO_THROW(CheckResumable(r.scenario.resolved, 4, bonds));
+  EXPECT_THROW(CheckResumable(r.scenario.resolved, 5, bonds), ProtocolError);  // nothing left to run
+  try {
+    CheckResumable(r.scenario.resolved, 4, changed);
+    FAIL() << "no error";
+  } catch (const ProtocolError& e) {
+    EXPECT_NE(std::string(e.what()).find("$.compaction.sigma_z_Pa"), std::string::npos) << e.what();
+  }
+}
+
+// Expects RunProtocol to fail with a message containing `text`, keeping the checkpoints before.
+void ExpectFailure(nlohmann::json config, const std::string& text, Stage kept) {
+  const std::string dir = ScratchDir("fail");
+  std::filesystem::remove_all(dir);
+  ProtocolOptions opt;
+  opt.checkpoint_dir = dir;
+  try {
+    RunProtocol(ParseScenario(config), opt);
+    FAIL() << "no error; expected one containing '" << text << "'";
+  } catch (const ProtocolError& e) {
+    EXPECT_NE(std::string(e.what()).find(text), std::string::npos) << e.what();
+  }
+  EXPECT_TRUE(std::filesystem::exists(CheckpointPath(dir, kept))) << "checkpoint " << StageName(kept) << " lost";
+}
+
+TEST(TabletProtocol, UnreachablePressureEndsTheRunWithAMessage) {
+  nlohmann::json c = SmallTablet();
+  c["compaction"]["sigma_z_Pa"] = 1e12;  // far beyond what the contacts can carry
+  c["compaction"]["max_steps"] = 400000;
+  ExpectFailure(c, "compaction", Stage::kFilling);
+}
+
+TEST(TabletProtocol, RelaxationThatNeverSettlesEndsTheRunWithAMessage) {
+  nlohmann::json c = SmallTablet();
+  c["relaxation"] = {{"kinetic_energy_ratio", 1e-14}, {"min_steps", 0}, {"max_steps", 3000}};
+  ExpectFailure(c, "did not settle", Stage::kUnloading);
+}
+
+TEST(TabletProtocol, PlatensThatNeverTouchEndTheRunWithAMessage) {
+  // A relaxed tablet whose recorded extent along y is 1 mm too wide on each side: the platens start
+  // there and close by max_dLD x D (< 1 mm) without reaching it.
+  const FullRun& r = SharedRun();
+  ProtocolCheckpoint ck = ReadProtocolCheckpoint(CheckpointPath(r.dir, Stage::kRelaxation));
+  ck.record.tablet_y_min -= 1e-3;
+  ck.record.tablet_y_max += 1e-3;
+  try {
+    RunProtocol(r.scenario, ProtocolOptions{}, std::move(ck));
+    FAIL() << "no error";
+  } catch (const ProtocolError& e) {
+    EXPECT_NE(std::string(e.what()).find("never touched"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace agglofit::testing

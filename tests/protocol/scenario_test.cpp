@@ -1,0 +1,65 @@
+// The scenario configuration: defaults from the paper and SPEC.md, errors that name the JSON path.
+#include <cmath>
+
+#include "agglofit/engine/protocol/scenario.h"
+#include "test_util.h"
+
+namespace agglofit::testing {
+namespace {
+
+TEST(Scenario, DefaultsAreThePapersPlainStarchAt153MPa) {
+  const Scenario s = ParseScenario(nlohmann::json::object());
+  EXPECT_EQ(s.compaction.sigma_z, 153e6);
+  EXPECT_EQ(s.compaction.piston_speed, 1e-3);  // Sec. 3
+  EXPECT_EQ(s.engine.model.bond.E_b, 220e6);   // Sec. 4.2.2, constant fit
+  EXPECT_EQ(s.engine.model.bond.sigma_c, 12e6);
+  EXPECT_EQ(s.engine.model.bond.tau_c, 12e6);
+  EXPECT_EQ(s.unloading.piston_speed, s.compaction.piston_speed);  // "with the same velocity"
+}
+
+TEST(Scenario, DieDiameterScalesWithTheCubeRootOfTheParticleCount) {
+  // SPEC "Particles": 2.5 mm for 120,000 particles; D ~ N^(1/3).
+  ExpectRelNear(2.5e-3, ParseScenario({{"sample", {{"particles", 120000}}}}).sample.die_diameter, 1e-15, "paper die");
+  ExpectRelNear(1.25e-3, ParseScenario({{"sample", {{"particles", 15000}}}}).sample.die_diameter, 1e-12, "N / 8");
+  EXPECT_EQ(ParseScenario({{"sample", {{"die_diameter_m", 1e-3}}}}).sample.die_diameter, 1e-3);
+}
+
+TEST(Scenario, ResolvedConfigurationHoldsEveryDefaultAndParsesBackToTheSame) {
+  const Scenario s = ParseScenario({{"compaction", {{"sigma_z_Pa", 76e6}}}});
+  EXPECT_EQ(s.resolved["compaction"]["sigma_z_Pa"], 76e6);
+  EXPECT_EQ(s.resolved["diametral"]["stop_fraction_of_peak"], 0.3);
+  EXPECT_EQ(s.resolved["engine"]["contact"]["k1_N_m"], 3e4);  // Table 1
+  EXPECT_EQ(s.resolved["engine"]["bond"]["radius_rule"], "mean_overlap");
+  EXPECT_EQ(ParseScenario(s.resolved).resolved, s.resolved);
+}
+
+TEST(Scenario, ErrorsNameThePathTheValueAndTheExpectation) {
+  auto message = [](const nlohmann::json& j) {
+    try {
+      ParseScenario(j);
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message({{"compaction", {{"sigma_z_Pa", -1}}}}).find("$.compaction.sigma_z_Pa: got -1 Pa"), std::string::npos);
+  EXPECT_NE(message({{"diametral", {{"platen_sped_m_s", 1e-3}}}}).find("$.diametral.platen_sped_m_s: unknown key"),
+            std::string::npos);
+  EXPECT_NE(message({{"compaction", {{"sigma_z_Pa", 1e6}, {"approach_until_sigma_z_Pa", 2e6}}}})
+                .find("approach_until_sigma_z_Pa"), std::string::npos);
+  EXPECT_NE(message({{"engine", {{"bond", {{"E_b_Pa", "soft"}}}}}}).find("$.engine.bond.E_b_Pa"), std::string::npos);
+}
+
+TEST(Scenario, OverridesSetNestedValuesFromTheCommandLine) {
+  nlohmann::json j = nlohmann::json::object();
+  ApplyOverride(j, "engine.bond.E_b_Pa=400e6");
+  ApplyOverride(j, "engine.bond.radius_rule=fixed");
+  EXPECT_EQ(j["engine"]["bond"]["E_b_Pa"], 400e6);
+  EXPECT_EQ(j["engine"]["bond"]["radius_rule"], "fixed");
+  EXPECT_THROW(ApplyOverride(j, "no_value"), ConfigError);
+  EXPECT_THROW(ApplyOverride(j, "engine..bond=1"), ConfigError);
+  EXPECT_THROW(ApplyOverride(j, "engine.bond.E_b_Pa.x=1"), ConfigError);  // inside a number
+}
+
+}  // namespace
+}  // namespace agglofit::testing
