@@ -5,7 +5,6 @@
 namespace agglofit::app {
 
 void RegisterBench(CLI::App& app);
-void RegisterDemo(CLI::App& app);
 void RegisterSimulate(CLI::App& app);
 
 }  // namespace agglofit::app

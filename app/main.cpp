@@ -10,7 +10,6 @@ int main(int argc, char** argv) {
   CLI::App app{"agglofit: bonded-particle DEM of tablets (Horabik et al. 2020) and its calibration"};
   app.require_subcommand(1);
   agglofit::app::RegisterBench(app);
-  agglofit::app::RegisterDemo(app);
   agglofit::app::RegisterSimulate(app);
   try {
     app.parse(argc, argv);

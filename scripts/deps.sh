@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Installs the Debian packages agglofit builds with, when any is missing (needs root or sudo).
 set -euo pipefail
-packages=(g++ cmake make libeigen3-dev libnlopt-cxx-dev libceres-dev nlohmann-json3-dev libgtest-dev libcli11-dev)
+packages=(g++ cmake make libeigen3-dev libnlopt-cxx-dev libceres-dev nlohmann-json3-dev libgtest-dev libcli11-dev gnuplot-nox)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -1,0 +1,67 @@
+"""Collects the runs of protocol_validation.sh into validation.md and validation.json."""
+import csv, json, math, sys
+
+out, pressures = sys.argv[1], [float(p) for p in sys.argv[2:]]
+paper_bcn = {1: 4.9, 21: 5.3, 38: 5.6, 57: 5.8, 76: 6.1, 95: 6.3, 116: 6.5, 134: 6.7, 153: 6.8}
+paper_rb = {1: 1, 21: 3.8, 38: 4.8, 57: 5.7, 76: 6.4, 95: 6.9, 116: 7.4, 134: 7.8, 153: 8.2}
+load = lambda d: json.load(open(f"{out}/{d}/summary.json"))
+
+
+def exponent(xs, ys):
+    """Slope of log(y - y0) against log(x - x0) over the points after the first (Eq. 14-15's Delta)."""
+    pts = [(math.log(x - xs[0]), math.log(y - ys[0])) for x, y in zip(xs[1:], ys[1:]) if y > ys[0]]
+    if len(pts) < 2:
+        return float("nan")
+    mx = sum(p[0] for p in pts) / len(pts); my = sum(p[1] for p in pts) / len(pts)
+    return sum((p[0] - mx) * (p[1] - my) for p in pts) / sum((p[0] - mx) ** 2 for p in pts)
+
+
+def curve(d):
+    rows = list(csv.DictReader(open(f"{out}/{d}/curve.csv")))
+    x = [float(r["dLD"]) for r in rows]; y = [float(r["sigma1_MPa"]) for r in rows]
+    k = max(range(len(y)), key=y.__getitem__)
+    # drop of sigma_1 within 0.005 of dL/D after the peak, relative to the peak
+    after = [y[i] for i in range(k, len(y)) if x[i] <= x[k] + 0.005]
+    return {"sigma_f_MPa": y[k], "dLD_at_peak": x[k], "drop_within_0.005": 1 - min(after) / y[k], "end_dLD": x[-1]}
+
+
+res = {"pressures": [], "fig11": {}, "velocity": {}}
+for p in pressures:
+    s = load(f"p{p:g}")
+    res["pressures"].append({"sigma_z_MPa": p, "porosity_in_die": s["porosity_in_die"], "BCN": s["BCN_initial"],
+                             "rb_um": s["rb_um"], "bond_area_um2": s["bond_area_um2"], "CN_relaxed": s["CN_relaxed"],
+                             "paper_BCN": paper_bcn.get(int(p)), "paper_rb_um": paper_rb.get(int(p))})
+xs = [r["sigma_z_MPa"] for r in res["pressures"]]
+res["alpha_bond_area"] = exponent(xs, [r["bond_area_um2"] for r in res["pressures"]])
+res["beta_BCN"] = exponent(xs, [r["BCN"] for r in res["pressures"]])
+for m in ["brittle", "semi_brittle", "ductile"]:
+    res["fig11"][m] = curve(m)
+    prof = list(csv.DictReader(open(f"{out}/{m}/profile_sigma_x.csv")))
+    centre = [float(r["sigma_x_MPa"]) for r in prof if abs(float(r["y_over_D"])) <= 0.1]
+    edge = [float(r["sigma_x_MPa"]) for r in prof if abs(float(r["y_over_D"])) >= 0.4]
+    res["fig11"][m]["sigma_x_centre_MPa"] = sum(centre) / len(centre)
+    res["fig11"][m]["sigma_x_near_platens_MPa"] = sum(edge) / len(edge)
+for v in ["v1e-4", "v1e-3"]:
+    res["velocity"][v] = load(v)["sigma_f_MPa"]
+res["velocity"]["increase"] = res["velocity"]["v1e-3"] / res["velocity"]["v1e-4"] - 1
+res["base"] = {k: v for k, v in load("p153").items() if k != "scenario"}
+json.dump(res, open(f"{out}/validation.json", "w"), indent=2)
+
+L = ["| quantity | paper | agglofit |", "|---|---|---|"]
+for r in res["pressures"]:
+    L.append(f"| sigma_z = {r['sigma_z_MPa']:g} MPa: in-die porosity / BCN / rb (um) | "
+             f"{'< 0.1' if r['sigma_z_MPa'] == 153 else '-'} / {r['paper_BCN']} / {r['paper_rb_um']} | "
+             f"{r['porosity_in_die']:.3f} / {r['BCN']:.2f} / {r['rb_um']:.2f} |")
+L.append(f"| Eq. 14 exponent of Delta A^b | 0.794 | {res['alpha_bond_area']:.3f} |")
+L.append(f"| Eq. 15 exponent of Delta BCN | 0.725 | {res['beta_BCN']:.3f} |")
+for m, shape in [("brittle", "sharp post-peak drop"), ("semi_brittle", "round peak"), ("ductile", "plateau")]:
+    c = res["fig11"][m]
+    L.append(f"| Fig. 11 {m}: {shape} | - | sigma_f {c['sigma_f_MPa']:.3f} MPa at dL/D {c['dLD_at_peak']:.4f}; "
+             f"drop {100 * c['drop_within_0.005']:.0f} % within 0.005 after the peak; "
+             f"sigma_x centre {c['sigma_x_centre_MPa']:+.3f}, near platens {c['sigma_x_near_platens_MPa']:+.3f} MPa |")
+L.append(f"| sigma_f at 1e-3 vs 1e-4 m/s (sigma_c 10, E_b 200 MPa) | +4 % (vs 1e-5) | "
+         f"{100 * res['velocity']['increase']:+.1f} % ({res['velocity']['v1e-4']:.3f} -> {res['velocity']['v1e-3']:.3f} MPa) |")
+b = res["base"]
+L.append(f"| default scenario (PS, 153 MPa, E_b 220, sigma_c 12 MPa): sigma_f | 0.84 +- 0.10 (lab) | {b['sigma_f_MPa']:.3f} MPa |")
+open(f"{out}/validation.md", "w").write("\n".join(L) + "\n")
+print("\n".join(L))
