@@ -17,6 +17,6 @@ t1=$(date +%s.%N)
 ./build/app/agglofit simulate --from "$out/full/checkpoints/4_relaxation.ckpt" --out "$out/diametral" \
   --threads "$threads" --quiet --no-vtk >/dev/null
 t2=$(date +%s.%N)
-echo "whole protocol: $(echo "$t1 - $t0" | bc) s wall on $threads threads"
+echo "whole protocol: $(awk "BEGIN{print $t1 - $t0}") s wall on $threads threads"
 echo "  $(stage_times "$out/full/summary.json")"
-echo "diametral compression from the relaxation checkpoint: $(echo "$t2 - $t1" | bc) s wall"
+echo "diametral compression from the relaxation checkpoint: $(awk "BEGIN{print $t2 - $t1}") s wall"

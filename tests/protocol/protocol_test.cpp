@@ -94,11 +94,18 @@ TEST(TabletProtocol, RelaxationEndsFreeOfTheDieAndSettled) {
   for (const Wall& w : s.walls) EXPECT_FALSE(w.active) << w.name << " is still active after relaxation";
   const ProtocolRecord& rec = r.result.record;
   EXPECT_LE(rec.relaxation_ke_end, r.scenario.relaxation.kinetic_energy_ratio * rec.relaxation_ke_peak);
-  // The tablet was placed at rest: its momentum is zero up to round-off.
-  EXPECT_LT(TotalMomentum(s.particles).norm(), 1e-9 * s.particles.TotalMass() * 1e-3);
-  // Its measures are those of the particles left.
+  // The tablet (its particles in contact) was placed at rest: its momentum is zero up to round-off.
+  const std::vector<std::uint8_t> member = InContact(s);
+  Vec3 momentum = Vec3::Zero();
+  for (std::size_t i = 0; i < s.particles.size(); ++i)
+    if (member[i]) momentum += s.particles.m(i) * s.particles.v(i);
+  EXPECT_LT(momentum.norm(), 1e-9 * s.particles.TotalMass() * 1e-3);
+  // Its measures are those of the particles in contact, and no particle lies outside them.
   const TabletGeometry g = MeasureTablet(s);
-  EXPECT_EQ(g.detached, 0u);
+  for (std::size_t i = 0; i < s.particles.size(); ++i) {
+    EXPECT_GE(s.particles.x(i).y() - s.particles.r(i), g.y_min);
+    EXPECT_LE(s.particles.x(i).y() + s.particles.r(i), g.y_max);
+  }
   EXPECT_DOUBLE_EQ(g.radius, rec.tablet_radius);
   EXPECT_DOUBLE_EQ(g.thickness, rec.tablet_thickness);
 }
@@ -123,7 +130,7 @@ TEST(TabletProtocol, DiametralStopsPastThePeakOrAtTheLimit) {
   ExpectRelNear(spec.platen_speed * last.time / (2.0 * rec.tablet_radius), last.dLD, 1e-12, "dL/D");
 }
 
-TEST(TabletProtocol, ParticlesAndMassAreConservedUntilTheDetachedOnesAreRemoved) {
+TEST(TabletProtocol, ParticlesAndMassAreConservedUntilTheEscapedOnesAreRemoved) {
   const FullRun& r = SharedRun();
   const std::size_t n = r.scenario.sample.particles;
   const double density = r.scenario.engine.material.Density();

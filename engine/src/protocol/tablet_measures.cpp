@@ -49,6 +49,8 @@ TabletGeometry MeasureTablet(const State& s) {
     g.y_max = std::max(g.y_max, x.y() + r);
   }
   g.thickness = z_hi - z_lo;
+  g.z_min = z_lo;
+  g.z_max = z_hi;
   return g;
 }
 

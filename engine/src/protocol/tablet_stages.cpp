@@ -24,7 +24,7 @@ std::string Num(double v, int precision = 4) {
 // until the kinetic energy of its internal motion (about its centre of mass) has decayed below a
 // fraction of the stage's peak. The free tablet may drift as a whole (nothing holds it: the scaled
 // gravity is 1e-6 g), so at the end it is placed at rest: its mean velocity is subtracted, which
-// leaves its internal state untouched. Particles that touch no other one are removed (recorded).
+// leaves its internal state untouched. Particles that have flown off the tablet are removed (counted).
 bool TouchesWall(const State& s, std::size_t wall) {
   const Wall& w = s.walls[wall];
   double delta;
@@ -87,24 +87,31 @@ class Relaxation final : public StageRunner {
     const Vec3 drift = mass > 0.0 ? Vec3(momentum / mass) : Vec3::Zero();
     for (std::size_t i = 0; i < p.size(); ++i) p.v(i) -= drift;
     // Relative velocities do not change, so the forces of the last step stay valid (no walls are active).
-    // Particles touching no other one (knocked off the surface, or rattlers in a pore) carry no load;
-    // they go, so that none sits where a platen will be placed.
-    std::vector<std::uint8_t> detached(member.size());
-    for (std::size_t i = 0; i < member.size(); ++i) detached[i] = !member[i];
-    rec.removed_particles = c.sim->RemoveParticles(detached);
+    // Particles that touch no other one and lie outside the tablet (knocked off its surface) are
+    // removed, so that none sits where a platen will be placed; rattlers in its pores stay.
     const TabletGeometry g = MeasureTablet(c.sim->state());
+    rec.coordination_relaxed = ContactsPerParticle(c.sim->state());
+    std::vector<std::uint8_t> escaped(member.size(), 0);
+    for (std::size_t i = 0; i < member.size(); ++i) {
+      const Vec3 x = p.x(i);
+      const double r = p.r(i);
+      const bool inside = std::hypot(x.x() - g.centre.x(), x.y() - g.centre.y()) + r <= g.radius &&
+                          x.z() - r >= g.z_min && x.z() + r <= g.z_max &&
+                          x.y() - r >= g.y_min && x.y() + r <= g.y_max;
+      escaped[i] = !member[i] && !inside;
+    }
+    rec.removed_particles = c.sim->RemoveParticles(escaped);
     rec.tablet_centre = g.centre;
     rec.tablet_radius = g.radius;
     rec.tablet_thickness = g.thickness;
     rec.tablet_y_min = g.y_min;
     rec.tablet_y_max = g.y_max;
-    rec.coordination_relaxed = ContactsPerParticle(c.sim->state());
     rec.relaxation_ke_peak = peak;
     rec.relaxation_ke_end = ke;
     rec.relaxation_drift_speed = drift.norm();
     return "the die released the tablet in " + std::to_string(release_steps) + " steps; E_k fell to " +
            Num(peak > 0 ? ke / peak : 0.0, 3) + " of its peak " + Num(peak, 3) + " J; " +
-           std::to_string(rec.removed_particles) + " particles touching no other were removed; the tablet, drifting at " + Num(drift.norm(), 3) + " m/s, was placed at rest";
+           std::to_string(rec.removed_particles) + " particles off the tablet were removed; the tablet, drifting at " + Num(drift.norm(), 3) + " m/s, was placed at rest";
   }
 };
 

@@ -13,6 +13,7 @@ struct TabletGeometry {
   double radius = 0.0;         // largest distance of a sphere's surface from the axis through centre (z) [m]
   double thickness = 0.0;      // extent of the spheres along z [m]
   double y_min = 0.0, y_max = 0.0;  // extent of the spheres along y [m] (where the platens go)
+  double z_min = 0.0, z_max = 0.0;  // ... and along z [m]
   std::size_t detached = 0;         // particles touching no other (left out of the measures)
 };
 
@@ -30,6 +31,7 @@ double SolidVolume(const Particles& p);
 // An axis-aligned box.
 struct Box {
   Vec3 lo, hi;
+  // Half-open [lo, hi), so that boxes side by side count each point once.
   bool Contains(const Vec3& x) const {
     return (x.array() >= lo.array()).all() && (x.array() < hi.array()).all();
   }
