@@ -6,5 +6,7 @@ namespace agglofit::app {
 
 void RegisterBench(CLI::App& app);
 void RegisterSimulate(CLI::App& app);
+void RegisterSynth(CLI::App& app);
+void RegisterFit(CLI::App& app);
 
 }  // namespace agglofit::app

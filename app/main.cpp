@@ -11,6 +11,8 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   agglofit::app::RegisterBench(app);
   agglofit::app::RegisterSimulate(app);
+  agglofit::app::RegisterSynth(app);
+  agglofit::app::RegisterFit(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

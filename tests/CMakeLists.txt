@@ -18,8 +18,10 @@ add_executable(agglofit_engine_tests
   protocol/scenario_test.cpp
   protocol/tablet_measures_test.cpp
   protocol/protocol_test.cpp
+  calibration/curves_test.cpp
+  calibration/objective_test.cpp
 )
 target_include_directories(agglofit_engine_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(agglofit_engine_tests PRIVATE agglofit::engine GTest::gtest_main)
+target_link_libraries(agglofit_engine_tests PRIVATE agglofit::engine agglofit::calibration GTest::gtest_main)
 # ctest runs test processes side by side: threads that wait passively do not steal the cores.
 gtest_discover_tests(agglofit_engine_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT OMP_WAIT_POLICY=passive)

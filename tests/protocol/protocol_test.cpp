@@ -93,7 +93,11 @@ TEST(TabletProtocol, RelaxationEndsFreeOfTheDieAndSettled) {
   const State& s = r.at_end.at(Stage::kRelaxation).state;
   for (const Wall& w : s.walls) EXPECT_FALSE(w.active) << w.name << " is still active after relaxation";
   const ProtocolRecord& rec = r.result.record;
-  EXPECT_LE(rec.relaxation_ke_end, r.scenario.relaxation.kinetic_energy_ratio * rec.relaxation_ke_peak);
+  const RelaxationSpec& spec = r.scenario.relaxation;
+  const double rms = MeasureInternalMotion(s).RmsSpeed();
+  EXPECT_TRUE(rec.relaxation_ke_end <= spec.kinetic_energy_ratio * rec.relaxation_ke_peak ||
+              rms <= spec.rms_speed_fraction * spec.die_release_speed)
+      << "E_k " << rec.relaxation_ke_end << " of peak " << rec.relaxation_ke_peak << ", rms speed " << rms;
   // The tablet (its particles in contact) was placed at rest: its momentum is zero up to round-off.
   const std::vector<std::uint8_t> member = InContact(s);
   Vec3 momentum = Vec3::Zero();
@@ -227,7 +231,7 @@ TEST(TabletProtocol, UnreachablePressureEndsTheRunWithAMessage) {
 
 TEST(TabletProtocol, RelaxationThatNeverSettlesEndsTheRunWithAMessage) {
   nlohmann::json c = SmallTablet();
-  c["relaxation"] = {{"kinetic_energy_ratio", 1e-14}, {"min_steps", 0}, {"max_steps", 3000}};
+  c["relaxation"] = {{"kinetic_energy_ratio", 1e-14}, {"rms_speed_fraction", 0}, {"min_steps", 0}, {"max_steps", 3000}};
   ExpectFailure(c, "did not settle", Stage::kUnloading);
 }
 

@@ -61,9 +61,11 @@ TEST(TabletMeasures, InternalKineticEnergyIgnoresTheMotionOfTheWhole) {
   State s = TwoSpheres(r, r, 39e-6, Vec3(1e-3, 0, 0), Vec3(1e-3, 0, 0));
   Simulation sim(ModelFrom({}), std::move(s));
   sim.EvaluateForces();
-  EXPECT_NEAR(InternalKineticEnergy(sim.state()), 0.0, 1e-12 * m * 1e-6);
+  EXPECT_NEAR(MeasureInternalMotion(sim.state()).kinetic_energy, 0.0, 1e-12 * m * 1e-6);
   sim.mutable_state().particles.v(1) = Vec3(-1e-3, 0, 0);
-  ExpectRelNear(m * 1e-6, InternalKineticEnergy(sim.state()), 1e-12, "two halves at +-v: m v^2");
+  const InternalMotion motion = MeasureInternalMotion(sim.state());
+  ExpectRelNear(m * 1e-6, motion.kinetic_energy, 1e-12, "two halves at +-v: m v^2");
+  ExpectRelNear(1e-3, motion.RmsSpeed(), 1e-12, "rms speed");
 }
 
 }  // namespace

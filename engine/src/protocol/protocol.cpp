@@ -159,7 +159,7 @@ ProtocolResult RunProtocol(const Scenario& scenario, const ProtocolOptions& opti
       std::filesystem::remove(CheckpointPath(options.checkpoint_dir, static_cast<Stage>(k)));
   }
   const auto stages = Stages();
-  for (int k = c.record.completed; k < kStageCount; ++k) {
+  for (int k = c.record.completed; k <= static_cast<int>(options.last_stage); ++k) {
     detail::StageRunner& stage = *stages[k];
     c.BeginStage();
     const std::string stop = stage.Run(c);

@@ -52,6 +52,7 @@ RelaxationSpec ParseRelaxation(JsonReader r, double unloading_speed) {
   RelaxationSpec x;
   x.die_release_speed = r.Number("die_release_speed_m_s", "m/s", Range::Positive(), unloading_speed);
   x.kinetic_energy_ratio = r.Number("kinetic_energy_ratio", "-", {0.0, 1.0, true, true}, 0.01);
+  x.rms_speed_fraction = r.Number("rms_speed_fraction", "-", Range::NonNegative(), 0.01);
   x.min_steps = r.Integer("min_steps", 0, std::numeric_limits<std::int64_t>::max(), 2000);
   x.max_steps = r.Integer("max_steps", 1, std::numeric_limits<std::int64_t>::max(), 1000000);
   if (x.max_steps < x.min_steps) r.Fail("max_steps", "must not be below min_steps = " + std::to_string(x.min_steps));

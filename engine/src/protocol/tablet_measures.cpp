@@ -54,7 +54,7 @@ TabletGeometry MeasureTablet(const State& s) {
   return g;
 }
 
-double InternalKineticEnergy(const State& s) {
+InternalMotion MeasureInternalMotion(const State& s) {
   const Particles& p = s.particles;
   const std::vector<std::uint8_t> member = InContact(s);
   double m = 0.0, ke = 0.0;
@@ -65,7 +65,7 @@ double InternalKineticEnergy(const State& s) {
     momentum += p.m(i) * p.v(i);
     ke += 0.5 * p.m(i) * p.v(i).squaredNorm() + 0.5 * p.w(i).squaredNorm() / p.inv_I(i);
   }
-  return m > 0.0 ? ke - 0.5 * momentum.squaredNorm() / m : 0.0;
+  return {m > 0.0 ? ke - 0.5 * momentum.squaredNorm() / m : 0.0, m};
 }
 
 double SolidVolume(const Particles& p) {

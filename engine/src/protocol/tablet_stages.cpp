@@ -22,7 +22,7 @@ std::string Num(double v, int precision = 4) {
 // radial stress is released as gently as the axial one was at unloading (removing the die at once
 // launches the outer particles off the tablet). Then the die and its floor go, and the tablet relaxes
 // until the kinetic energy of its internal motion (about its centre of mass) has decayed below a
-// fraction of the stage's peak. The free tablet may drift as a whole (nothing holds it: the scaled
+// fraction of the stage's peak, or its rms speed below a fraction of the release speed. The free tablet may drift as a whole (nothing holds it: the scaled
 // gravity is 1e-6 g), so at the end it is placed at rest: its mean velocity is subtracted, which
 // leaves its internal state untouched. Particles that have flown off the tablet are removed (counted).
 bool TouchesWall(const State& s, std::size_t wall) {
@@ -55,19 +55,28 @@ class Relaxation final : public StageRunner {
     release_steps = c.stage_steps;
     c.sim->RemoveWall(rec.die_wall);
     c.sim->RemoveWall(rec.floor_wall);
-    double peak = InternalKineticEnergy(c.sim->state());
-    double ke = peak;
+    InternalMotion motion = MeasureInternalMotion(c.sim->state());
+    double peak = motion.kinetic_energy, ke = peak;
+    // Quasi-static: the internal motion is slow against the loading speeds of the protocol.
+    const double slow = spec.rms_speed_fraction * spec.die_release_speed;
+    std::string settled;
     while (true) {
       c.Step("relaxation");
       if (c.stage_steps % spec.check_every == 0) {
-        ke = InternalKineticEnergy(c.sim->state());
+        motion = MeasureInternalMotion(c.sim->state());
+        ke = motion.kinetic_energy;
         peak = std::max(peak, ke);
-        if (c.stage_steps - release_steps >= spec.min_steps && ke <= spec.kinetic_energy_ratio * peak) break;
+        if (c.stage_steps - release_steps >= spec.min_steps) {
+          if (ke <= spec.kinetic_energy_ratio * peak) settled = "E_k fell to " + Num(peak > 0 ? ke / peak : 0.0, 3) + " of its peak";
+          else if (motion.RmsSpeed() <= slow) settled = "the rms speed fell to " + Num(motion.RmsSpeed(), 3) + " m/s";
+          if (!settled.empty()) break;
+        }
       }
       if (c.stage_steps >= spec.max_steps)
         throw ProtocolError("relaxation: the tablet did not settle: E_k / E_k,peak = " + Num(peak > 0 ? ke / peak : 0.0) +
                             " after relaxation.max_steps = " + std::to_string(spec.max_steps) +
-                            " steps (threshold relaxation.kinetic_energy_ratio = " + Num(spec.kinetic_energy_ratio) + ")");
+                            " steps (thresholds: relaxation.kinetic_energy_ratio = " + Num(spec.kinetic_energy_ratio) +
+                            ", rms speed " + Num(slow) + " m/s; it is " + Num(motion.RmsSpeed()) + " m/s)");
       c.Progress("relaxation", [&](ProgressInfo& p) {
         p.quantity = "E_k/E_k,peak " + Num(peak > 0 ? ke / peak : 0.0, 3);
         p.fraction = c.stage_steps - release_steps < spec.min_steps || !(ke > 0.0) || !(peak > ke)
@@ -109,8 +118,8 @@ class Relaxation final : public StageRunner {
     rec.relaxation_ke_peak = peak;
     rec.relaxation_ke_end = ke;
     rec.relaxation_drift_speed = drift.norm();
-    return "the die released the tablet in " + std::to_string(release_steps) + " steps; E_k fell to " +
-           Num(peak > 0 ? ke / peak : 0.0, 3) + " of its peak " + Num(peak, 3) + " J; " +
+    return "the die released the tablet in " + std::to_string(release_steps) + " steps; " + settled + " (peak " +
+           Num(peak, 3) + " J); " +
            std::to_string(rec.removed_particles) + " particles off the tablet were removed; the tablet, drifting at " + Num(drift.norm(), 3) + " m/s, was placed at rest";
   }
 };

@@ -121,6 +121,7 @@ struct ProgressInfo {
 struct ProtocolOptions {
   using Progress = std::function<void(const ProgressInfo&)>;
   std::string checkpoint_dir;  // empty: no checkpoints
+  Stage last_stage = Stage::kDiametral;  // stop after this stage (e.g. prepare a relaxed tablet)
   double progress_seconds = 1.0;
   Progress progress;
   // After each stage (after its checkpoint): snapshots, tests of the stop conditions.

@@ -13,6 +13,7 @@
 //                  "record_every_steps": 500, "max_steps": 20000000},
 //   "unloading": {"piston_speed_m_s": <compaction piston speed>, "max_steps": 5000000},
 //   "relaxation": {"die_release_speed_m_s": <unloading piston speed>, "kinetic_energy_ratio": 0.01,
+//                  "rms_speed_fraction": 0.01,
 //                  "min_steps": 2000, "max_steps": 1000000, "check_every_steps": 50},
 //   "diametral": {"platen_speed_m_s": 1e-3, "stop_fraction_of_peak": 0.3, "min_dLD_for_stop": 0.005,
 //                 "min_broken_fraction": 0.01,
@@ -60,7 +61,8 @@ struct UnloadingSpec {
 
 struct RelaxationSpec {
   double die_release_speed = 1e-3;     // the die radius grows at this speed until it is free [m/s]
-  double kinetic_energy_ratio = 0.01;  // stop when E_k <= ratio x the peak E_k of the stage
+  double kinetic_energy_ratio = 0.01;  // stop when E_k <= ratio x the peak E_k of the stage,
+  double rms_speed_fraction = 0.01;    // ... or the rms speed <= this x die_release_speed
   std::int64_t min_steps = 2000;
   std::int64_t max_steps = 1000000;
   std::int64_t check_every = 50;

@@ -1,6 +1,7 @@
 #pragma once
 // What the paper measures on a tablet (SPEC "What is measured"): its size after relaxation, the
 // Eq. 12 stress in a representative volume, mean contact force, coordination numbers.
+#include <cmath>
 #include <vector>
 
 #include "agglofit/engine/model.h"
@@ -22,9 +23,14 @@ struct TabletGeometry {
 TabletGeometry MeasureTablet(const State& s);
 // 1 for each particle touching another one.
 std::vector<std::uint8_t> InContact(const State& s);
-// Kinetic energy of the particles that touch another one, relative to their centre of mass
-// (translation and spin) [J]: the tablet's internal motion, without particles flying off it.
-double InternalKineticEnergy(const State& s);
+// The tablet's internal motion: the particles that touch another one, relative to their centre of
+// mass (translation and spin), without particles flying off it.
+struct InternalMotion {
+  double kinetic_energy = 0.0;  // [J]
+  double mass = 0.0;            // of the particles in contact [kg]
+  double RmsSpeed() const { return mass > 0.0 ? std::sqrt(2.0 * kinetic_energy / mass) : 0.0; }
+};
+InternalMotion MeasureInternalMotion(const State& s);
 // Sum of the sphere volumes [m^3] (overlaps counted twice, as a mass / solid density would).
 double SolidVolume(const Particles& p);
 

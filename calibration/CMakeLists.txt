@@ -1,0 +1,14 @@
+add_library(agglofit_calibration
+  src/curves.cpp
+  src/parameter_space.cpp
+  src/objective.cpp
+  src/fitters.cpp
+)
+add_library(agglofit::calibration ALIAS agglofit_calibration)
+target_include_directories(agglofit_calibration PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+if(TARGET NLopt::nlopt_cxx)
+  set(AGGLOFIT_NLOPT NLopt::nlopt_cxx)
+else()
+  set(AGGLOFIT_NLOPT NLopt::nlopt)
+endif()
+target_link_libraries(agglofit_calibration PUBLIC agglofit::engine PRIVATE ${AGGLOFIT_NLOPT} Ceres::ceres)

@@ -1,0 +1,43 @@
+#pragma once
+// Two fitters on the same CurveObjective, in normalised coordinates u in [0, 1]^n:
+//  - NLopt: a small global stage (DIRECT-L) over the box, then BOBYQA (derivative-free, bounded)
+//    from the best point found, on the sum of squared residuals;
+//  - Ceres: Levenberg-Marquardt on the residual vector with forward differences whose step (in u,
+//    default 0.03, i.e. 3 % of the log range) is far above the simulator's round-off and event
+//    noise; the 1-sigma uncertainties come from ceres::Covariance at the solution.
+// Both stop at a budget of DEM evaluations and report it, the wall time and the reason they stopped.
+#include <nlohmann/json.hpp>
+
+#include <string>
+#include <vector>
+
+#include "agglofit/calibration/objective.h"
+
+namespace agglofit::calibration {
+
+struct FitOptions {
+  std::string method = "nlopt";        // "nlopt" | "ceres"
+  std::size_t max_evaluations = 20;    // distinct parameter points
+  std::size_t global_evaluations = 7;  // NLopt's DIRECT-L stage
+  double step = 0.03;                  // finite-difference step in u (Ceres, and the NLopt uncertainty)
+  std::vector<double> start;           // [unit]; empty: the centre of the box in u
+  double tolerance = 2e-3;             // on u: stop when the step is below it
+};
+
+struct FitResult {
+  std::vector<double> values, sigma;   // [unit], 1-sigma
+  std::vector<std::vector<double>> covariance;  // [unit^2]
+  double cost = 0.0;                   // sum of squared weighted residuals
+  double rms = 0.0;                    // RMS of the weighted residuals
+  double rms_pre_peak = 0.0, rms_post_peak = 0.0;  // split at the data's peak
+  std::size_t evaluations = 0;         // distinct points evaluated (log reloads included)
+  std::size_t simulations = 0;         // DEM runs made by this fit
+  std::size_t infeasible = 0;
+  double seconds = 0.0;
+  std::string method, termination;
+  nlohmann::json ToJson(const ParameterSpace& space) const;
+};
+
+FitResult Fit(CurveObjective& objective, const FitOptions& options);
+
+}  // namespace agglofit::calibration

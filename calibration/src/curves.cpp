@@ -1,0 +1,168 @@
+#include "agglofit/calibration/curves.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+namespace agglofit::calibration {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr std::size_t kMinPoints = 5;
+
+std::vector<std::string> SplitCsv(const std::string& line) {
+  std::vector<std::string> out;
+  std::string cell;
+  std::istringstream in(line);
+  while (std::getline(in, cell, ',')) {
+    const auto a = cell.find_first_not_of(" \t\r"), b = cell.find_last_not_of(" \t\r");
+    out.push_back(a == std::string::npos ? "" : cell.substr(a, b - a + 1));
+  }
+  if (!line.empty() && line.back() == ',') out.emplace_back();
+  return out;
+}
+
+std::string Where(const std::string& path, std::size_t line, const std::string& column) {
+  return path + ":" + std::to_string(line) + ": column '" + column + "'";
+}
+
+double ParseNumber(const std::string& text, const std::string& where) {
+  std::size_t used = 0;
+  double v = 0.0;
+  try {
+    v = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != text.size()) throw CurveError(where + ": '" + text + "' is not a number");
+  if (!std::isfinite(v)) throw CurveError(where + ": " + text + " is not a finite number");
+  return v;
+}
+
+void CheckCurve(const Curve& c, const std::string& path, std::vector<std::string>& warnings) {
+  if (c.dLD.size() < kMinPoints)
+    throw CurveError(c.source + ": " + std::to_string(c.dLD.size()) + " points; at least " + std::to_string(kMinPoints) +
+                     " are needed");
+  for (std::size_t k = 1; k < c.dLD.size(); ++k)
+    if (!(c.dLD[k] > c.dLD[k - 1])) {
+      std::ostringstream m;
+      m << c.source << ": dL/D is not increasing at point " << k + 1 << " (" << c.dLD[k - 1] << " then " << c.dLD[k]
+        << "); sort the rows or remove the unloading part";
+      throw CurveError(m.str());
+    }
+  const double peak = *std::max_element(c.sigma1.begin(), c.sigma1.end());
+  // Tablet strengths are of order 0.1-10 MPa: a peak of more than 1000 "MPa" is a unit slip.
+  if (peak > 1e9)
+    throw CurveError(c.source + ": peak sigma_1 " + std::to_string(peak / 1e6) +
+                     " MPa is not a tablet strength; is the column in Pa while its name says MPa?");
+  if (peak < 1e3) warnings.push_back(c.source + ": peak sigma_1 is only " + std::to_string(peak / 1e6) +
+                                     " MPa; is the column in MPa x 1e-6 (or kPa)?");
+  if (c.dLD.back() > 0.5) warnings.push_back(c.source + ": dL/D reaches " + std::to_string(c.dLD.back()) +
+                                             "; is it in percent rather than a fraction?");
+  (void)path;
+}
+
+}  // namespace
+
+double Interpolate(const std::vector<double>& xs, const std::vector<double>& ys, double x) {
+  if (xs.empty()) return 0.0;
+  if (x <= xs.front()) return ys.front();
+  if (x >= xs.back()) return ys.back();
+  const auto it = std::upper_bound(xs.begin(), xs.end(), x);
+  const std::size_t k = static_cast<std::size_t>(it - xs.begin());
+  const double t = (x - xs[k - 1]) / (xs[k] - xs[k - 1]);
+  return ys[k - 1] + t * (ys[k] - ys[k - 1]);
+}
+
+std::vector<Curve> ReadCurves(const std::string& path, const TabletSize& size, std::vector<std::string>& warnings) {
+  std::ifstream in(path);
+  if (!in) throw CurveError(path + ": cannot open");
+  std::string line;
+  std::size_t line_no = 0;
+  std::vector<std::string> header;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (line.empty() || line[0] == '#') continue;
+    header = SplitCsv(line);
+    break;
+  }
+  if (header.empty()) throw CurveError(path + ": no header line");
+  auto column = [&](const std::string& name) {
+    const auto it = std::find(header.begin(), header.end(), name);
+    return it == header.end() ? -1 : static_cast<int>(it - header.begin());
+  };
+  const int c_dld = column("dLD"), c_sig = column("sigma1_MPa"), c_disp = column("displacement_m"),
+            c_force = column("force_N"), c_rep = column("replicate");
+  const bool direct = c_dld >= 0 && c_sig >= 0;
+  const bool raw = c_disp >= 0 && c_force >= 0;
+  if (!direct && !raw)
+    throw CurveError(path + ":" + std::to_string(line_no) +
+                     ": expected columns dLD,sigma1_MPa or displacement_m,force_N (and optionally replicate); got '" +
+                     line + "'");
+  if (!direct && (size.radius_m <= 0.0 || size.thickness_m <= 0.0))
+    throw CurveError(path + ": displacement_m,force_N needs the tablet radius and thickness (Eq. 1)");
+  std::map<std::string, Curve> by_label;
+  std::vector<std::string> order;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (line.empty() || line[0] == '#' || line.find_first_not_of(" \t\r,") == std::string::npos) continue;
+    const std::vector<std::string> cells = SplitCsv(line);
+    if (cells.size() != header.size())
+      throw CurveError(path + ":" + std::to_string(line_no) + ": " + std::to_string(cells.size()) + " cells; the header has " +
+                       std::to_string(header.size()));
+    const std::string label = c_rep >= 0 ? cells[c_rep] : "";
+    double x, y;
+    if (direct) {
+      x = ParseNumber(cells[c_dld], Where(path, line_no, "dLD"));
+      y = 1e6 * ParseNumber(cells[c_sig], Where(path, line_no, "sigma1_MPa"));
+    } else {
+      x = ParseNumber(cells[c_disp], Where(path, line_no, "displacement_m")) / (2.0 * size.radius_m);
+      y = ParseNumber(cells[c_force], Where(path, line_no, "force_N")) / (kPi * size.radius_m * size.thickness_m);
+    }
+    if (!by_label.count(label)) {
+      order.push_back(label);
+      by_label[label].source = path + (label.empty() ? "" : " (replicate " + label + ")");
+    }
+    by_label[label].dLD.push_back(x);
+    by_label[label].sigma1.push_back(y);
+  }
+  std::vector<Curve> out;
+  for (const std::string& l : order) {
+    CheckCurve(by_label[l], path, warnings);
+    out.push_back(std::move(by_label[l]));
+  }
+  if (out.empty()) throw CurveError(path + ": no data rows");
+  return out;
+}
+
+CurveSet Resample(std::vector<Curve> replicates, std::size_t points) {
+  CurveSet s;
+  s.replicates = std::move(replicates);
+  if (s.replicates.empty()) throw CurveError("no curves given");
+  double lo = -1e300, hi = 1e300;
+  for (const Curve& c : s.replicates) {
+    lo = std::max(lo, c.dLD.front());
+    hi = std::min(hi, c.dLD.back());
+  }
+  if (!(hi > lo)) throw CurveError("the replicates share no dL/D range; they cannot be averaged");
+  for (std::size_t k = 0; k < points; ++k) {
+    const double x = lo + (hi - lo) * static_cast<double>(k) / static_cast<double>(points - 1);
+    double sum = 0.0, sum2 = 0.0;
+    for (const Curve& c : s.replicates) {
+      const double y = Interpolate(c.dLD, c.sigma1, x);
+      sum += y;
+      sum2 += y * y;
+    }
+    const double n = static_cast<double>(s.replicates.size());
+    const double mean = sum / n;
+    s.grid.push_back(x);
+    s.mean.push_back(mean);
+    s.sd.push_back(n > 1 ? std::sqrt(std::max(0.0, (sum2 - n * mean * mean) / (n - 1))) : 0.0);
+  }
+  return s;
+}
+
+}  // namespace agglofit::calibration

@@ -1,0 +1,292 @@
+#include "agglofit/calibration/fitters.h"
+
+#include <ceres/ceres.h>
+#include <nlopt.hpp>
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <stdexcept>
+
+namespace agglofit::calibration {
+
+namespace {
+
+// The budget is counted in distinct points; past it the objective answers infeasible.
+class Budget {
+ public:
+  Budget(CurveObjective& o, std::size_t max) : objective_(o), max_(max), start_(o.evaluations()) {}
+  const Evaluation* Evaluate(const std::vector<double>& u) {
+    std::vector<double> v = objective_.space().Values(Clamp(u));
+    if (objective_.evaluations() - start_ >= max_ && !objective_.Cached(v)) return nullptr;
+    const Evaluation& e = objective_.Evaluate(v);
+    if (!e.ok) ++infeasible_;
+    if (e.ok && (!best_ || e.cost < best_->cost)) best_ = &e;
+    return &e;
+  }
+  bool Exhausted() const { return objective_.evaluations() - start_ >= max_; }
+  const Evaluation* best() const { return best_; }
+  std::size_t infeasible() const { return infeasible_; }
+  static std::vector<double> Clamp(std::vector<double> u) {
+    for (double& x : u) x = std::clamp(x, 0.0, 1.0);
+    return u;
+  }
+
+ private:
+  CurveObjective& objective_;
+  std::size_t max_, start_;
+  const Evaluation* best_ = nullptr;
+  std::size_t infeasible_ = 0;
+};
+
+double Penalty(const CurveObjective& o) { return 1e6 * static_cast<double>(o.residual_count()); }
+
+// Forward-difference Jacobian of the residuals in u at `u` (steps go inwards at an upper bound).
+bool Jacobian(Budget& b, const std::vector<double>& u, const std::vector<double>& r0, double h,
+              Eigen::MatrixXd& J) {
+  const std::size_t n = u.size(), m = r0.size();
+  J.resize(static_cast<Eigen::Index>(m), static_cast<Eigen::Index>(n));
+  for (std::size_t k = 0; k < n; ++k) {
+    std::vector<double> up = u;
+    const double step = u[k] + h <= 1.0 ? h : -h;
+    up[k] += step;
+    const Evaluation* e = b.Evaluate(up);
+    if (!e || !e->ok) return false;
+    for (std::size_t i = 0; i < m; ++i) J(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(k)) = (e->residuals[i] - r0[i]) / step;
+  }
+  return true;
+}
+
+// Covariance in parameter units from a covariance in u: C = D C_u D with D = d value / d u.
+std::vector<std::vector<double>> ToUnits(const ParameterSpace& s, const std::vector<double>& u, const Eigen::MatrixXd& cu) {
+  const std::size_t n = u.size();
+  std::vector<std::vector<double>> c(n, std::vector<double>(n));
+  for (std::size_t a = 0; a < n; ++a)
+    for (std::size_t b = 0; b < n; ++b)
+      c[a][b] = s[a].DerivativeFromUnit(u[a]) * s[b].DerivativeFromUnit(u[b]) *
+                cu(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(b));
+  return c;
+}
+
+// (J^T J)^-1 scaled by the residual variance s^2 = cost / (m - n) (the weights' scale is estimated).
+Eigen::MatrixXd CovarianceU(const Eigen::MatrixXd& J, double cost) {
+  const auto m = J.rows(), n = J.cols();
+  const double s2 = m > n ? cost / static_cast<double>(m - n) : 1.0;
+  return (J.transpose() * J).completeOrthogonalDecomposition().pseudoInverse() * s2;
+}
+
+void Summarise(CurveObjective& o, const Evaluation& best, FitResult& r) {
+  r.values = best.values;
+  r.cost = best.cost;
+  const CurveSet& d = o.data();
+  const std::size_t peak = static_cast<std::size_t>(std::max_element(d.mean.begin(), d.mean.end()) - d.mean.begin());
+  double pre = 0, post = 0;
+  std::size_t npre = 0, npost = 0;
+  for (std::size_t i = 0; i < best.residuals.size(); ++i) {
+    const std::size_t k = i % d.grid.size();
+    (k <= peak ? pre : post) += best.residuals[i] * best.residuals[i];
+    ++(k <= peak ? npre : npost);
+  }
+  r.rms = std::sqrt(best.cost / std::max<std::size_t>(1, best.residuals.size()));
+  r.rms_pre_peak = npre ? std::sqrt(pre / npre) : 0.0;
+  r.rms_post_peak = npost ? std::sqrt(post / npost) : 0.0;
+  r.sigma.resize(r.values.size());
+  for (std::size_t k = 0; k < r.values.size(); ++k) r.sigma[k] = r.covariance.empty() ? 0.0 : std::sqrt(std::max(0.0, r.covariance[k][k]));
+}
+
+FitResult FitWithNlopt(CurveObjective& o, const FitOptions& opt) {
+  const std::size_t n = o.space().size();
+  Budget budget(o, opt.max_evaluations);
+  FitResult r;
+  r.method = "nlopt";
+  auto f = [](const std::vector<double>& u, std::vector<double>&, void* data) {
+    auto* ctx = static_cast<std::pair<Budget*, CurveObjective*>*>(data);
+    const Evaluation* e = ctx->first->Evaluate(u);
+    if (!e) throw nlopt::forced_stop();
+    return e->ok ? e->cost : Penalty(*ctx->second);
+  };
+  std::pair<Budget*, CurveObjective*> ctx{&budget, &o};
+  std::vector<double> u = opt.start.empty() ? std::vector<double>(n, 0.5) : o.space().Normalised(opt.start);
+  double value = 0.0;
+  r.termination = "";
+  try {
+    nlopt::opt global(nlopt::GN_DIRECT_L, static_cast<unsigned>(n));
+    global.set_lower_bounds(std::vector<double>(n, 0.0));
+    global.set_upper_bounds(std::vector<double>(n, 1.0));
+    global.set_min_objective(f, &ctx);
+    global.set_maxeval(static_cast<int>(opt.global_evaluations));
+    std::vector<double> g = u;
+    global.optimize(g, value);
+  } catch (const nlopt::forced_stop&) {
+    r.termination = "evaluation budget used up in the global stage";
+  } catch (const std::exception&) {
+    // DIRECT-L reports reaching maxeval as a result code, not an error; any other failure still
+    // leaves its best point for the local stage.
+  }
+  if (budget.best()) u = o.space().Normalised(budget.best()->values);
+  if (r.termination.empty()) {
+    try {
+      nlopt::opt local(nlopt::LN_BOBYQA, static_cast<unsigned>(n));
+      local.set_lower_bounds(std::vector<double>(n, 0.0));
+      local.set_upper_bounds(std::vector<double>(n, 1.0));
+      local.set_min_objective(f, &ctx);
+      local.set_xtol_abs(opt.tolerance);
+      local.set_initial_step(0.1);
+      local.set_maxeval(static_cast<int>(opt.max_evaluations));
+      const nlopt::result res = local.optimize(u, value);
+      r.termination = res == nlopt::XTOL_REACHED ? "BOBYQA: step below the tolerance on u"
+                      : res == nlopt::MAXEVAL_REACHED ? "BOBYQA: evaluation budget reached"
+                                                      : "BOBYQA: converged (code " + std::to_string(static_cast<int>(res)) + ")";
+    } catch (const nlopt::forced_stop&) {
+      r.termination = "evaluation budget used up in the local stage";
+    } catch (const std::exception& e) {
+      r.termination = std::string("BOBYQA stopped: ") + e.what();
+    }
+  }
+  if (!budget.best()) throw std::runtime_error("every evaluation was infeasible: " + r.termination);
+  const Evaluation best = *budget.best();
+  // The uncertainty from a forward-difference Jacobian at the optimum (n more DEM runs, outside the budget).
+  Budget extra(o, n);
+  Eigen::MatrixXd J;
+  const std::vector<double> ub = o.space().Normalised(best.values);
+  if (Jacobian(extra, ub, best.residuals, opt.step, J)) r.covariance = ToUnits(o.space(), ub, CovarianceU(J, best.cost));
+  r.infeasible = budget.infeasible() + extra.infeasible();
+  Summarise(o, best, r);
+  return r;
+}
+
+// Ceres cost: the objective's residuals with a forward-difference Jacobian of step h in u.
+class SimulatorCost : public ceres::CostFunction {
+ public:
+  SimulatorCost(Budget& b, CurveObjective& o, double h) : budget_(b), objective_(o), h_(h) {
+    set_num_residuals(static_cast<int>(o.residual_count()));
+    mutable_parameter_block_sizes()->push_back(static_cast<int>(o.space().size()));
+  }
+  bool Evaluate(double const* const* p, double* residuals, double** jacobians) const override {
+    const std::size_t n = objective_.space().size(), m = objective_.residual_count();
+    const std::vector<double> u(p[0], p[0] + n);
+    const Evaluation* e = budget_.Evaluate(u);
+    if (!e || !e->ok) return false;  // infeasible: Ceres shrinks the step
+    std::copy(e->residuals.begin(), e->residuals.end(), residuals);
+    if (jacobians && jacobians[0]) {
+      Eigen::MatrixXd J;
+      if (!Jacobian(budget_, u, e->residuals, h_, J)) return false;
+      for (std::size_t i = 0; i < m; ++i)
+        for (std::size_t k = 0; k < n; ++k) jacobians[0][i * n + k] = J(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(k));
+    }
+    return true;
+  }
+
+ private:
+  Budget& budget_;
+  CurveObjective& objective_;
+  double h_;
+};
+
+class StopAtBudget : public ceres::IterationCallback {
+ public:
+  explicit StopAtBudget(const Budget& b) : budget_(b) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary&) override {
+    return budget_.Exhausted() ? ceres::SOLVER_TERMINATE_SUCCESSFULLY : ceres::SOLVER_CONTINUE;
+  }
+
+ private:
+  const Budget& budget_;
+};
+
+FitResult FitWithCeres(CurveObjective& o, const FitOptions& opt) {
+  const std::size_t n = o.space().size();
+  Budget budget(o, opt.max_evaluations);
+  FitResult r;
+  r.method = "ceres";
+  std::vector<double> u = opt.start.empty() ? std::vector<double>(n, 0.5) : o.space().Normalised(opt.start);
+  ceres::Problem::Options popt;
+  popt.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem problem(popt);
+  SimulatorCost cost(budget, o, opt.step);
+  problem.AddResidualBlock(&cost, nullptr, u.data());
+  for (std::size_t k = 0; k < n; ++k) {
+    problem.SetParameterLowerBound(u.data(), static_cast<int>(k), 0.0);
+    problem.SetParameterUpperBound(u.data(), static_cast<int>(k), 1.0 - opt.step);  // room for the forward step
+  }
+  ceres::Solver::Options so;
+  so.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+  so.max_num_iterations = static_cast<int>(opt.max_evaluations);
+  so.parameter_tolerance = opt.tolerance;
+  so.function_tolerance = 1e-4;
+  so.logging_type = ceres::SILENT;
+  StopAtBudget stop(budget);
+  so.callbacks.push_back(&stop);
+  so.update_state_every_iteration = true;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, &problem, &summary);
+  r.termination = "Ceres: " + summary.message + (budget.Exhausted() ? " (evaluation budget reached)" : "");
+  if (!budget.best()) throw std::runtime_error("every evaluation was infeasible: " + r.termination);
+  const Evaluation best = *budget.best();
+  // Covariance at the best point: ceres::Covariance evaluates the Jacobian there (extra DEM runs).
+  std::vector<double> ub = o.space().Normalised(best.values);
+  std::copy(ub.begin(), ub.end(), u.begin());
+  Budget extra(o, n + 1);
+  SimulatorCost at_best(extra, o, opt.step);
+  ceres::Problem cov_problem(popt);
+  cov_problem.AddResidualBlock(&at_best, nullptr, u.data());
+  ceres::Covariance::Options copt;
+  copt.algorithm_type = ceres::DENSE_SVD;
+  copt.null_space_rank = -1;
+  ceres::Covariance covariance(copt);
+  std::vector<std::pair<const double*, const double*>> blocks{{u.data(), u.data()}};
+  if (covariance.Compute(blocks, &cov_problem)) {
+    Eigen::MatrixXd cu(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(n));
+    covariance.GetCovarianceBlock(u.data(), u.data(), cu.data());  // row-major n x n, symmetric
+    const double m = static_cast<double>(o.residual_count());
+    cu *= m > n ? best.cost / (m - static_cast<double>(n)) : 1.0;
+    r.covariance = ToUnits(o.space(), ub, cu);
+  }
+  r.infeasible = budget.infeasible() + extra.infeasible();
+  Summarise(o, best, r);
+  return r;
+}
+
+}  // namespace
+
+FitResult Fit(CurveObjective& objective, const FitOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::size_t before = objective.simulations();
+  FitResult r;
+  if (options.method == "nlopt") r = FitWithNlopt(objective, options);
+  else if (options.method == "ceres") r = FitWithCeres(objective, options);
+  else throw std::invalid_argument("unknown fit method '" + options.method + "'; expected nlopt or ceres");
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  r.simulations = objective.simulations() - before;
+  r.evaluations = objective.evaluations();
+  return r;
+}
+
+nlohmann::json FitResult::ToJson(const ParameterSpace& space) const {
+  nlohmann::json j;
+  nlohmann::json params = nlohmann::json::array();
+  for (std::size_t k = 0; k < values.size(); ++k) {
+    j[space[k].name + "_" + space[k].unit] = values[k];
+    j[space[k].name + "_" + space[k].unit + "_sigma"] = sigma[k];
+    params.push_back({{"name", space[k].name}, {"unit", space[k].unit}, {"value", values[k]}, {"sigma", sigma[k]},
+                      {"bounds", {space[k].lo, space[k].hi}}, {"log", space[k].log}, {"scenario_keys", space[k].paths}});
+  }
+  j["parameters"] = params;
+  j["covariance"] = covariance;
+  j["cost"] = cost;
+  j["residual_rms"] = rms;
+  j["residual_rms_pre_peak"] = rms_pre_peak;
+  j["residual_rms_post_peak"] = rms_post_peak;
+  j["evaluations"] = evaluations;
+  j["simulations"] = simulations;
+  j["infeasible"] = infeasible;
+  j["wall_seconds"] = seconds;
+  j["method"] = method;
+  j["termination"] = termination;
+  return j;
+}
+
+}  // namespace agglofit::calibration

@@ -1,0 +1,109 @@
+// The objective on a small tablet: zero at the parameters that made the data, an infeasible point
+// recorded without stopping anything, and an interrupted fit resumed from its log without reruns.
+#include <filesystem>
+
+#include <unistd.h>
+
+#include "agglofit/calibration/objective.h"
+#include "agglofit/calibration/parameter_space.h"
+#include "test_util.h"
+
+namespace agglofit::testing {
+namespace {
+
+using namespace agglofit::calibration;
+
+TEST(ParameterSpace, LogTransformMapsTheBoundsAndItsDerivativeIsExact) {
+  const ParameterSpace s = ParameterSpace::Default();
+  ASSERT_EQ(s.size(), 2u);
+  ExpectRelNear(10.0, s[0].FromUnit(0.0), 1e-15, "E_b lower bound [MPa]");
+  ExpectRelNear(3000.0, s[0].FromUnit(1.0), 1e-15, "E_b upper bound [MPa]");
+  ExpectRelNear(std::sqrt(10.0 * 3000.0), s[0].FromUnit(0.5), 1e-14, "geometric mean in the middle");
+  ExpectRelNear(0.5, s[0].ToUnit(std::sqrt(30000.0)), 1e-14, "inverse");
+  // d/du (lo (hi/lo)^u) = value ln(hi/lo)
+  ExpectRelNear(10.0 * std::log(100.0), s[1].DerivativeFromUnit(0.5), 1e-14, "sigma_c derivative at u = 0.5");
+  nlohmann::json j = nlohmann::json::object();
+  s.Apply({220.0, 12.0}, j);
+  EXPECT_EQ(j["engine"]["bond"]["E_b_Pa"], 220e6);
+  EXPECT_EQ(j["engine"]["bond"]["tau_c_Pa"], 12e6);  // tau_c follows sigma_c (Sec. 4.1.3)
+  EXPECT_THROW(ParameterSpace::Make({"Young"}), std::invalid_argument);
+}
+
+nlohmann::json SmallTablet() {
+  return {{"sample", {{"particles", 250}, {"seed", 3}}},
+          {"compaction", {{"sigma_z_Pa", 38e6}, {"piston_speed_m_s", 4e-3}}},
+          {"relaxation", {{"kinetic_energy_ratio", 0.05}, {"min_steps", 500}}},
+          {"diametral", {{"platen_speed_m_s", 4e-3}, {"max_dLD", 0.03}, {"output_every_dLD", 2e-4}}}};
+}
+
+std::string Scratch(const std::string& name) {
+  return ::testing::TempDir() + "agglofit_objective_" + name + "_" + std::to_string(getpid());
+}
+
+// Data made by the engine itself at E_b = 220, sigma_c = 12 MPa on the same tablet.
+CurveSet TwinData(const Tablet& t, const nlohmann::json& scenario) {
+  nlohmann::json j = t.state.scenario;
+  j["diametral"] = scenario["diametral"];
+  ApplyOverride(j, "engine.bond.E_b_Pa=220e6");
+  ApplyOverride(j, "engine.bond.sigma_c_Pa=12e6");
+  ApplyOverride(j, "engine.bond.tau_c_Pa=12e6");
+  const ProtocolResult r = RunProtocol(ParseScenario(j), ProtocolOptions{}, t.state);
+  Curve c{"twin", {}, {}};
+  for (const CurveRow& row : r.diametral.curve) {
+    c.dLD.push_back(row.dLD);
+    c.sigma1.push_back(row.sigma1);
+  }
+  return Resample({c}, 40);
+}
+
+TEST(CurveObjective, IsZeroAtTheParametersThatMadeTheDataAndPositiveElsewhere) {
+  const nlohmann::json sc = SmallTablet();
+  Tablet t = PrepareTablet(sc, 3, Scratch("cache"));
+  const CurveSet data = TwinData(t, sc);
+  CurveObjective o(sc, {t}, data, ParameterSpace::Default());
+  const Evaluation& at_truth = o.Evaluate({220.0, 12.0});
+  ASSERT_TRUE(at_truth.ok) << at_truth.failure;
+  EXPECT_EQ(at_truth.residuals.size(), 40u);
+  EXPECT_LT(at_truth.cost, 1e-20);  // the same simulation, bit for bit
+  const Evaluation& off = o.Evaluate({440.0, 12.0});
+  ASSERT_TRUE(off.ok);
+  EXPECT_GT(off.cost, 1.0);  // twice the stiffness: a visibly different curve
+  EXPECT_EQ(o.simulations(), 2u);
+  o.Evaluate({220.0, 12.0});
+  EXPECT_EQ(o.simulations(), 2u) << "a repeated point must come from the cache";
+  // The prepared tablet is reused, not made again.
+  const Tablet again = PrepareTablet(sc, 3, Scratch("cache"));
+  EXPECT_EQ(again.checkpoint, t.checkpoint);
+}
+
+TEST(CurveObjective, AnUnstablePointIsInfeasibleAndTheLogResumesWithoutReruns) {
+  const nlohmann::json sc = SmallTablet();
+  Tablet t = PrepareTablet(sc, 3, Scratch("cache"));
+  const CurveSet data = TwinData(t, sc);
+  ParameterSpace space = ParameterSpace::Default();
+  space[0].hi = 1e9;  // MPa: bonds so stiff that the time step guard refuses the run
+  ObjectiveOptions opt;
+  opt.log_path = Scratch("log") + ".jsonl";
+  std::filesystem::remove(opt.log_path);
+  {
+    CurveObjective o(sc, {t}, data, space, opt);
+    const Evaluation& bad = o.Evaluate({1e9, 12.0});
+    EXPECT_FALSE(bad.ok);
+    EXPECT_NE(bad.failure.find("time step"), std::string::npos) << bad.failure;
+    EXPECT_TRUE(o.Evaluate({220.0, 12.0}).ok);
+    EXPECT_EQ(o.simulations(), 2u);
+  }
+  CurveObjective resumed(sc, {t}, data, space, opt);
+  EXPECT_EQ(resumed.evaluations(), 2u);
+  EXPECT_FALSE(resumed.Evaluate({1e9, 12.0}).ok);
+  EXPECT_LT(resumed.Evaluate({220.0, 12.0}).cost, 1e-20);
+  EXPECT_EQ(resumed.simulations(), 0u) << "finished evaluations must not run again";
+  // Another data set does not pick up this log's entries.
+  CurveSet other = data;
+  other.mean[0] *= 1.5;
+  CurveObjective different(sc, {t}, other, space, opt);
+  EXPECT_EQ(different.evaluations(), 0u);
+}
+
+}  // namespace
+}  // namespace agglofit::testing
