@@ -175,6 +175,8 @@ void RegisterFit(CLI::App& app) {
   cmd->add_option("--method", o->fit.method, "nlopt or ceres")->check(CLI::IsMember({"nlopt", "ceres"}))->capture_default_str();
   cmd->add_option("--parameters", o->parameters, "parameters to fit: E_b sigma_c tau_c bond_radius")->delimiter(',');
   cmd->add_option("--max-evaluations", o->fit.max_evaluations, "DEM evaluation budget")->capture_default_str();
+  cmd->add_option("--global-evaluations", o->fit.global_evaluations, "NLopt: evaluations of the global stage")
+      ->capture_default_str();
   cmd->add_option("--tablet-seeds", o->tablet_seeds, "packing seeds of the tablets fitted at once")->delimiter(',');
   cmd->add_option("--radius-m", o->radius_m, "tablet radius, for displacement/force curves [m]");
   cmd->add_option("--thickness-m", o->thickness_m, "tablet thickness, for displacement/force curves [m]");

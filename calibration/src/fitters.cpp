@@ -112,7 +112,7 @@ FitResult FitWithNlopt(CurveObjective& o, const FitOptions& opt) {
   std::vector<double> u = opt.start.empty() ? std::vector<double>(n, 0.5) : o.space().Normalised(opt.start);
   double value = 0.0;
   r.termination = "";
-  try {
+  if (opt.global_evaluations > 0) try {
     nlopt::opt global(nlopt::GN_DIRECT_L, static_cast<unsigned>(n));
     global.set_lower_bounds(std::vector<double>(n, 0.0));
     global.set_upper_bounds(std::vector<double>(n, 1.0));

@@ -281,13 +281,18 @@ void Simulation::ReorderParticles() {
   std::vector<std::uint32_t> new_index_of_old(order.size());
   for (std::size_t k = 0; k < order.size(); ++k) new_index_of_old[order[k]] = static_cast<std::uint32_t>(k);
   p.Permute(order);
+  PermuteWallHistories(order);
+  RemapHistories(live_, new_index_of_old);
+  if (state_.bonds.size()) state_.bonds.Remap(new_index_of_old, p.size());
+}
+
+// The walls' per-particle histories follow a new order (or a selection) of the particles.
+void Simulation::PermuteWallHistories(const std::vector<std::uint32_t>& order) {
   for (Wall& w : state_.walls) {
-    std::vector<ContactHistory> h(w.history.size());
+    std::vector<ContactHistory> h(order.size());
     for (std::size_t k = 0; k < order.size(); ++k) h[k] = w.history[order[k]];
     w.history.swap(h);
   }
-  RemapHistories(live_, new_index_of_old);
-  if (state_.bonds.size()) state_.bonds.Remap(new_index_of_old, p.size());
 }
 
 std::size_t Simulation::RemoveParticles(const std::vector<std::uint8_t>& remove) {
@@ -306,11 +311,8 @@ std::size_t Simulation::RemoveParticles(const std::vector<std::uint8_t>& remove)
   std::erase_if(live_, [&](const KeyedHistory& h) { return remove[h.i] || remove[h.j]; });
   RemapHistories(live_, new_index_of_old);  // the renumbering keeps the order, so i < j stays
   p.Permute(order);
-  for (Wall& w : state_.walls) {
-    std::vector<ContactHistory> h(order.size());
-    for (std::size_t k = 0; k < order.size(); ++k) h[k] = w.history[order[k]];
-    w.history.swap(h);
-  }
+  PermuteWallHistories(order);
+  WrapPositions(p, state_.domain);
   BuildPairList(p, state_.domain, model_.skin, live_, state_.pairs);
   state_.x_at_build = p.Positions();
   ++state_.list_builds;

@@ -34,6 +34,27 @@ bool TouchesWall(const State& s, std::size_t wall) {
   return false;
 }
 
+// Particles that touch no other one and lie outside the tablet's extent (knocked off its surface).
+// Rattlers in its pores stay. Removing them keeps the grid small (a particle flying away would
+// stretch it) and keeps them from sitting where a platen will be placed.
+std::size_t RemoveEscapedParticles(Simulation& sim) {
+  const State& s = sim.state();
+  const std::vector<std::uint8_t> member = InContact(s);
+  const TabletGeometry g = MeasureTablet(s);
+  std::vector<std::uint8_t> escaped(member.size(), 0);
+  bool any = false;
+  for (std::size_t i = 0; i < member.size(); ++i) {
+    if (member[i]) continue;
+    const Vec3 x = s.particles.x(i);
+    const double r = s.particles.r(i);
+    const bool inside = std::hypot(x.x() - g.centre.x(), x.y() - g.centre.y()) + r <= g.radius &&
+                        x.z() - r >= g.z_min && x.z() + r <= g.z_max;
+    escaped[i] = !inside;
+    any = any || !inside;
+  }
+  return any ? sim.RemoveParticles(escaped) : 0;
+}
+
 class Relaxation final : public StageRunner {
  public:
   Stage id() const override { return Stage::kRelaxation; }
@@ -41,6 +62,7 @@ class Relaxation final : public StageRunner {
     const RelaxationSpec& spec = c.scenario.relaxation;
     std::int64_t release_steps = 0;
     ProtocolRecord& rec = c.record;
+    rec.removed_particles = 0;
     c.sim->RemoveWall(rec.piston_wall);
     c.sim->mutable_state().walls[rec.die_wall].radial_speed = spec.die_release_speed;
     while (TouchesWall(c.sim->state(), rec.die_wall)) {
@@ -63,6 +85,7 @@ class Relaxation final : public StageRunner {
     while (true) {
       c.Step("relaxation");
       if (c.stage_steps % spec.check_every == 0) {
+        rec.removed_particles += RemoveEscapedParticles(*c.sim);
         motion = MeasureInternalMotion(c.sim->state());
         ke = motion.kinetic_energy;
         peak = std::max(peak, ke);
@@ -96,20 +119,9 @@ class Relaxation final : public StageRunner {
     const Vec3 drift = mass > 0.0 ? Vec3(momentum / mass) : Vec3::Zero();
     for (std::size_t i = 0; i < p.size(); ++i) p.v(i) -= drift;
     // Relative velocities do not change, so the forces of the last step stay valid (no walls are active).
-    // Particles that touch no other one and lie outside the tablet (knocked off its surface) are
-    // removed, so that none sits where a platen will be placed; rattlers in its pores stay.
+    rec.removed_particles += RemoveEscapedParticles(*c.sim);
     const TabletGeometry g = MeasureTablet(c.sim->state());
     rec.coordination_relaxed = ContactsPerParticle(c.sim->state());
-    std::vector<std::uint8_t> escaped(member.size(), 0);
-    for (std::size_t i = 0; i < member.size(); ++i) {
-      const Vec3 x = p.x(i);
-      const double r = p.r(i);
-      const bool inside = std::hypot(x.x() - g.centre.x(), x.y() - g.centre.y()) + r <= g.radius &&
-                          x.z() - r >= g.z_min && x.z() + r <= g.z_max &&
-                          x.y() - r >= g.y_min && x.y() + r <= g.y_max;
-      escaped[i] = !member[i] && !inside;
-    }
-    rec.removed_particles = c.sim->RemoveParticles(escaped);
     rec.tablet_centre = g.centre;
     rec.tablet_radius = g.radius;
     rec.tablet_thickness = g.thickness;

@@ -64,6 +64,7 @@ class Simulation {
   bool NeedsRebuild(double max_displacement2) const;
   void RebuildNeighbours();
   void ReorderParticles();  // also renames the histories in live_
+  void PermuteWallHistories(const std::vector<std::uint32_t>& order);
   // Forces of the current positions, then the closing half kick `kick` [s] (0: none).
   StepStatus ComputeForces(double kick);
   void CheckModel() const;
