@@ -15,13 +15,14 @@ mkdir -p "$out"
 pressures=("$@")
 [ ${#pressures[@]} -eq 0 ] && pressures=(21 38 76 114 153)
 for p in "${pressures[@]}"; do
-  [ -f "$out/p$p/summary.json" ] && continue
+  [ -f "$out/p$p/summary.json" ] || [ -f "$out/p$p/failed.txt" ] && continue
   echo "== sigma_z = $p MPa" >&2
   # Only the bond formation is needed here: the diametral stage stops early, except at 153 MPa,
   # which is the default scenario and the base of the runs below.
   cut=(--set diametral.max_dLD=0.01)
   [ "$p" = 153 ] && cut=()
-  $bin simulate --out "$out/p$p" --quiet --no-vtk --set compaction.sigma_z_Pa="${p}e6" "${cut[@]}" >/dev/null
+  $bin simulate --out "$out/p$p" --quiet --no-vtk --set compaction.sigma_z_Pa="${p}e6" "${cut[@]}" >/dev/null \
+    2>"$out/p$p.log" || cp "$out/p$p.log" "$out/p$p/failed.txt"
 done
 base="$out/p153"
 [ -f "$base/summary.json" ] || $bin simulate --out "$base" --quiet >/dev/null

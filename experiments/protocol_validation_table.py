@@ -25,8 +25,12 @@ def curve(d):
     return {"sigma_f_MPa": y[k], "dLD_at_peak": x[k], "drop_within_0.005": 1 - min(after) / y[k], "end_dLD": x[-1]}
 
 
-res = {"pressures": [], "fig11": {}, "velocity": {}}
+import os
+res = {"pressures": [], "failed": {}, "fig11": {}, "velocity": {}}
 for p in pressures:
+    if os.path.exists(f"{out}/p{p:g}/failed.txt"):
+        res["failed"][f"{p:g}"] = open(f"{out}/p{p:g}/failed.txt").read().strip().splitlines()[0].replace("agglofit: error: ", "")
+        continue
     s = load(f"p{p:g}")
     res["pressures"].append({"sigma_z_MPa": p, "porosity_in_die": s["porosity_in_die"], "BCN": s["BCN_initial"],
                              "rb_um": s["rb_um"], "bond_area_um2": s["bond_area_um2"], "CN_relaxed": s["CN_relaxed"],
@@ -61,6 +65,8 @@ for m, shape in [("brittle", "sharp post-peak drop"), ("semi_brittle", "round pe
              f"sigma_x centre {c['sigma_x_centre_MPa']:+.3f}, near platens {c['sigma_x_near_platens_MPa']:+.3f} MPa |")
 L.append(f"| sigma_f at 1e-3 vs 1e-4 m/s (sigma_c 10, E_b 200 MPa) | +4 % (vs 1e-5) | "
          f"{100 * res['velocity']['increase']:+.1f} % ({res['velocity']['v1e-4']:.3f} -> {res['velocity']['v1e-3']:.3f} MPa) |")
+for p, why in res["failed"].items():
+    L.append(f"| sigma_z = {p} MPa | - | run failed: {why} |")
 b = res["base"]
 L.append(f"| default scenario (PS, 153 MPa, E_b 220, sigma_c 12 MPa): sigma_f | 0.84 +- 0.10 (lab) | {b['sigma_f_MPa']:.3f} MPa |")
 open(f"{out}/validation.md", "w").write("\n".join(L) + "\n")

@@ -47,8 +47,11 @@ std::size_t RemoveEscapedParticles(Simulation& sim) {
     if (member[i]) continue;
     const Vec3 x = s.particles.x(i);
     const double r = s.particles.r(i);
+    // Inside: within the radius and the z and y extents of the particles in contact (the platens
+    // are placed at the y extent, so a loose particle beyond it would start inside a platen).
     const bool inside = std::hypot(x.x() - g.centre.x(), x.y() - g.centre.y()) + r <= g.radius &&
-                        x.z() - r >= g.z_min && x.z() + r <= g.z_max;
+                        x.z() - r >= g.z_min && x.z() + r <= g.z_max && x.y() - r >= g.y_min &&
+                        x.y() + r <= g.y_max;
     escaped[i] = !inside;
     any = any || !inside;
   }
