@@ -20,9 +20,13 @@ def curve(d):
     rows = list(csv.DictReader(open(f"{out}/{d}/curve.csv")))
     x = [float(r["dLD"]) for r in rows]; y = [float(r["sigma1_MPa"]) for r in rows]
     k = max(range(len(y)), key=y.__getitem__)
-    # drop of sigma_1 within 0.005 of dL/D after the peak, relative to the peak
-    after = [y[i] for i in range(k, len(y)) if x[i] <= x[k] + 0.005]
-    return {"sigma_f_MPa": y[k], "dLD_at_peak": x[k], "drop_within_0.005": 1 - min(after) / y[k], "end_dLD": x[-1]}
+    # the steepest fall of sigma_1 over any 0.005 of dL/D after the peak, relative to the peak
+    steepest, j = 0.0, k
+    for i in range(k, len(y)):
+        while j < len(y) and x[j] <= x[i] + 0.005:
+            j += 1
+        steepest = max(steepest, (y[i] - min(y[i:j])) / y[k])
+    return {"sigma_f_MPa": y[k], "dLD_at_peak": x[k], "steepest_drop_per_0.005": steepest, "end_dLD": x[-1]}
 
 
 import os
@@ -61,7 +65,7 @@ L.append(f"| Eq. 15 exponent of Delta BCN | 0.725 | {res['beta_BCN']:.3f} |")
 for m, shape in [("brittle", "sharp post-peak drop"), ("semi_brittle", "round peak"), ("ductile", "plateau")]:
     c = res["fig11"][m]
     L.append(f"| Fig. 11 {m}: {shape} | - | sigma_f {c['sigma_f_MPa']:.3f} MPa at dL/D {c['dLD_at_peak']:.4f}; "
-             f"drop {100 * c['drop_within_0.005']:.0f} % within 0.005 after the peak; "
+             f"steepest fall {100 * c['steepest_drop_per_0.005']:.0f} % of the peak per 0.005 of dL/D; "
              f"sigma_x centre {c['sigma_x_centre_MPa']:+.3f}, near platens {c['sigma_x_near_platens_MPa']:+.3f} MPa |")
 L.append(f"| sigma_f at 1e-3 vs 1e-4 m/s (sigma_c 10, E_b 200 MPa) | +4 % (vs 1e-5) | "
          f"{100 * res['velocity']['increase']:+.1f} % ({res['velocity']['v1e-4']:.3f} -> {res['velocity']['v1e-3']:.3f} MPa) |")
