@@ -97,12 +97,10 @@ void CurveObjective::AppendLog(const Evaluation& e) const {
 }
 
 ProtocolResult CurveObjective::Simulate(const std::vector<double>& values, std::size_t tablet, double max_dLD) {
-  nlohmann::json j = tablets_[tablet].state.scenario;  // the tablet's own settings for stages 1-4
-  for (const auto& [key, value] : scenario_.items())
-    if (key == "diametral" || key == "engine") {
-      if (key == "engine" && value.contains("bond")) j["engine"]["bond"] = value["bond"];
-      if (key == "diametral") j["diametral"] = value;
-    }
+  // The tablet's own settings for stages 1-4; the bonds and the platens from the fit's scenario.
+  nlohmann::json j = tablets_[tablet].state.scenario;
+  if (scenario_.contains("engine") && scenario_["engine"].contains("bond")) j["engine"]["bond"] = scenario_["engine"]["bond"];
+  if (scenario_.contains("diametral")) j["diametral"] = scenario_["diametral"];
   space_.Apply(values, j);
   ApplyOverride(j, "diametral.max_dLD=" + nlohmann::json(max_dLD).dump());
   ApplyOverride(j, "diametral.stop_fraction_of_peak=0");  // cover the whole window
