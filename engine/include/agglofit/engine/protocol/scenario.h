@@ -25,8 +25,9 @@
 // 1e6 and gravity divided by it, settling would take ~1e7 steps, so the piston instead approaches
 // at approach_speed until sigma_z has stayed above approach_until_sigma_z for approach_confirm_steps
 // (SPEC.md allows this); from there it moves at piston_speed. The paper does not say how the die is
-// removed; here it widens at the unloading speed until the tablet is free (relaxation stage). platen_speed is the closing speed of the gap
-// between the two platens (each moves at half of it), so dL/D grows at platen_speed / D.
+// removed; here it widens at the unloading speed until the tablet is free (relaxation stage).
+// platen_speed is the closing speed of the gap between the two platens (each moves at half of it),
+// so dL/D grows at platen_speed / D.
 #include <nlohmann/json.hpp>
 
 #include <cstdint>
