@@ -104,14 +104,22 @@ TEST(TabletProtocol, RelaxationEndsFreeOfTheDieAndSettled) {
   for (std::size_t i = 0; i < s.particles.size(); ++i)
     if (member[i]) momentum += s.particles.m(i) * s.particles.v(i);
   EXPECT_LT(momentum.norm(), 1e-9 * s.particles.TotalMass() * 1e-3);
-  // Its measures are those of the particles in contact, and no particle lies outside them.
-  const TabletGeometry g = MeasureTablet(s);
+  // No particle is left outside the recorded tablet (escaped ones were removed), and the recorded
+  // radius and thickness are reached by some sphere (they are extents, not estimates).
+  double r_max = 0.0, z_lo = 1e300, z_hi = -1e300;
   for (std::size_t i = 0; i < s.particles.size(); ++i) {
-    EXPECT_GE(s.particles.x(i).y() - s.particles.r(i), g.y_min);
-    EXPECT_LE(s.particles.x(i).y() + s.particles.r(i), g.y_max);
+    const Vec3 x = s.particles.x(i);
+    const double r = s.particles.r(i);
+    const double reach = std::hypot(x.x() - rec.tablet_centre.x(), x.y() - rec.tablet_centre.y()) + r;
+    EXPECT_LE(reach, rec.tablet_radius * (1 + 1e-12)) << "particle " << s.particles.id[i] << " outside the radius";
+    EXPECT_GE(x.y() - r, rec.tablet_y_min * (1 + 1e-12) - 1e-18);
+    EXPECT_LE(x.y() + r, rec.tablet_y_max + 1e-18);
+    r_max = std::max(r_max, reach);
+    z_lo = std::min(z_lo, x.z() - r);
+    z_hi = std::max(z_hi, x.z() + r);
   }
-  EXPECT_DOUBLE_EQ(g.radius, rec.tablet_radius);
-  EXPECT_DOUBLE_EQ(g.thickness, rec.tablet_thickness);
+  ExpectRelNear(rec.tablet_radius, r_max, 1e-12, "largest reach from the axis");
+  ExpectRelNear(rec.tablet_thickness, z_hi - z_lo, 1e-12, "extent along z");
 }
 
 TEST(TabletProtocol, DiametralStopsPastThePeakOrAtTheLimit) {

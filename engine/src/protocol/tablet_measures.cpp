@@ -65,7 +65,8 @@ InternalMotion MeasureInternalMotion(const State& s) {
     momentum += p.m(i) * p.v(i);
     ke += 0.5 * p.m(i) * p.v(i).squaredNorm() + 0.5 * p.w(i).squaredNorm() / p.inv_I(i);
   }
-  return {m > 0.0 ? ke - 0.5 * momentum.squaredNorm() / m : 0.0, m};
+  if (!(m > 0.0)) return {};
+  return {ke - 0.5 * momentum.squaredNorm() / m, m, momentum / m};
 }
 
 double SolidVolume(const Particles& p) {

@@ -111,15 +111,7 @@ class Relaxation final : public StageRunner {
       });
     }
     Particles& p = c.sim->mutable_state().particles;
-    const std::vector<std::uint8_t> member = InContact(c.sim->state());
-    Vec3 momentum = Vec3::Zero();
-    double mass = 0.0;
-    for (std::size_t i = 0; i < p.size(); ++i)
-      if (member[i]) {
-        momentum += p.m(i) * p.v(i);
-        mass += p.m(i);
-      }
-    const Vec3 drift = mass > 0.0 ? Vec3(momentum / mass) : Vec3::Zero();
+    const Vec3 drift = MeasureInternalMotion(c.sim->state()).drift;
     for (std::size_t i = 0; i < p.size(); ++i) p.v(i) -= drift;
     // Relative velocities do not change, so the forces of the last step stay valid (no walls are active).
     rec.removed_particles += RemoveEscapedParticles(*c.sim);

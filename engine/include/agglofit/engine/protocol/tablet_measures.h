@@ -28,6 +28,7 @@ std::vector<std::uint8_t> InContact(const State& s);
 struct InternalMotion {
   double kinetic_energy = 0.0;  // [J]
   double mass = 0.0;            // of the particles in contact [kg]
+  Vec3 drift = Vec3::Zero();    // their centre-of-mass velocity [m/s]
   double RmsSpeed() const { return mass > 0.0 ? std::sqrt(2.0 * kinetic_energy / mass) : 0.0; }
 };
 InternalMotion MeasureInternalMotion(const State& s);
