@@ -8,5 +8,6 @@ void RegisterBench(CLI::App& app);
 void RegisterSimulate(CLI::App& app);
 void RegisterSynth(CLI::App& app);
 void RegisterFit(CLI::App& app);
+void RegisterClassify(CLI::App& app);
 
 }  // namespace agglofit::app

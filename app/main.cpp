@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   agglofit::app::RegisterSimulate(app);
   agglofit::app::RegisterSynth(app);
   agglofit::app::RegisterFit(app);
+  agglofit::app::RegisterClassify(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

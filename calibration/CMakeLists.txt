@@ -3,6 +3,7 @@ add_library(agglofit_calibration
   src/parameter_space.cpp
   src/objective.cpp
   src/fitters.cpp
+  src/breakage_mode.cpp
 )
 add_library(agglofit::calibration ALIAS agglofit_calibration)
 target_include_directories(agglofit_calibration PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -1,0 +1,111 @@
+// `agglofit classify`: the breakage mode (brittle, semi-brittle, ductile) of a sigma_1(dL/D) curve, lab or
+// simulated, with the probabilities and the features the rule used.
+#include <cstdio>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "agglofit/calibration/breakage_mode.h"
+#include "commands.h"
+
+namespace agglofit::app {
+
+namespace {
+
+using namespace agglofit::calibration;
+
+struct ClassifyOptions {
+  std::string curve;
+  bool json = false;
+  double radius_m = 0.0, thickness_m = 0.0;
+};
+
+nlohmann::json Optional(const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); }
+
+nlohmann::json ToJson(const Curve& curve, const BreakageClassification& c) {
+  const BreakageFeatures& f = c.features;
+  return {{"source", curve.source},
+          {"mode", std::string(ToString(c.mode))},
+          {"conclusive", c.conclusive},
+          {"probability", {{"brittle", c.p_brittle}, {"semi_brittle", c.p_semi_brittle}, {"ductile", c.p_ductile}}},
+          {"failure_margin", c.failure_margin},
+          {"brittleness_margin", c.brittleness_margin},
+          {"features",
+           {{"peak_MPa", f.peak_Pa / 1e6},
+            {"peak_dLD", f.peak_dLD},
+            {"record_end_dLD", f.record_end_dLD},
+            {"peak_at_end", f.peak_at_end},
+            {"drop_after_peak", f.drop_after_peak},
+            {"steepest_drop", f.steepest_drop},
+            {"fall_rate", Optional(f.fall_rate)},
+            {"plateau_length", f.plateau_length},
+            {"peak_roundness", f.peak_roundness},
+            {"secant_to_tangent", f.secant_to_tangent},
+            {"energy_ratio", f.energy_ratio},
+            {"break_rate_peak", Optional(f.break_rate_peak)},
+            {"break_rate_sharpness", Optional(f.break_rate_sharpness)},
+            {"kinetic_energy_jump", Optional(f.kinetic_energy_jump)}}}};
+}
+
+void PrintRow(const char* name, const std::optional<double>& v, const char* meaning) {
+  if (v) std::printf("  %-22s %9.4f   %s\n", name, *v, meaning);
+  else std::printf("  %-22s %9s   %s\n", name, "-", meaning);
+}
+
+void PrintTable(const Curve& curve, const BreakageClassification& c) {
+  const BreakageFeatures& f = c.features;
+  std::printf("%s: %s", curve.source.c_str(), std::string(ToString(c.mode)).c_str());
+  if (!c.conclusive)
+    std::printf(" (inconclusive: the record ends still rising, before dL/D %g)", BreakageRule{}.conclusive_record);
+  std::printf("\n");
+  std::printf("  P(brittle) %.3f   P(semi-brittle) %.3f   P(ductile) %.3f   margins: failure %+.2f, "
+              "brittleness %+.2f\n",
+              c.p_brittle, c.p_semi_brittle, c.p_ductile, c.failure_margin, c.brittleness_margin);
+  PrintRow("peak [MPa]", f.peak_Pa / 1e6, "smoothed peak sigma_1");
+  PrintRow("peak dL/D", f.peak_dLD, f.peak_at_end ? "at the end of the record (still rising)" : "");
+  PrintRow("record end dL/D", f.record_end_dLD, "");
+  PrintRow("drop after peak", f.drop_after_peak, "fraction of the peak lost in 0.005 of dL/D after it");
+  PrintRow("steepest drop", f.steepest_drop, "largest loss in 0.005 of dL/D, fraction of the peak");
+  PrintRow("fall rate 90-60 %", f.fall_rate, "fraction of the peak per 0.005 of dL/D");
+  PrintRow("plateau length", f.plateau_length, "dL/D width with sigma_1 >= 90 % of the peak");
+  PrintRow("peak roundness", f.peak_roundness, "1 = linear rise to a sharp peak");
+  PrintRow("secant / tangent", f.secant_to_tangent, "secant modulus at the peak / steepest tangent");
+  PrintRow("energy ratio", f.energy_ratio, "post-peak / pre-peak area");
+  PrintRow("break rate peak", f.break_rate_peak, "smoothed Delta N / Delta L0 * D / N0 (Fig. 11c)");
+  PrintRow("break rate sharpness", f.break_rate_sharpness, "peak / mean while bonds break");
+  PrintRow("kinetic energy jump", f.kinetic_energy_jump, "extra ln-growth of E_k after the peak (Fig. 11d)");
+}
+
+void RunClassify(const ClassifyOptions& o) {
+  std::vector<std::string> warnings;
+  const std::vector<Curve> curves = ReadCurves(o.curve, {o.radius_m, o.thickness_m}, warnings);
+  for (const std::string& w : warnings) std::fprintf(stderr, "agglofit classify: warning: %s\n", w.c_str());
+  // Per-row simulation columns belong to a single curve; a replicate file gets the shape features only.
+  const SimulationExtras extras = curves.size() == 1 ? ReadSimulationExtras(o.curve) : SimulationExtras{};
+  nlohmann::json all = nlohmann::json::array();
+  for (const Curve& curve : curves) {
+    const BreakageClassification c = ClassifyBreakage(curve, extras);
+    if (o.json) all.push_back(ToJson(curve, c));
+    else PrintTable(curve, c);
+  }
+  if (o.json) std::printf("%s\n", (all.size() == 1 ? all[0] : all).dump(2).c_str());
+}
+
+}  // namespace
+
+void RegisterClassify(CLI::App& app) {
+  auto o = std::make_shared<ClassifyOptions>();
+  CLI::App* cmd =
+      app.add_subcommand("classify", "breakage mode (brittle, semi-brittle, ductile) of a sigma_1(dL/D) curve");
+  cmd->add_option("curve", o->curve, "curve CSV (dLD,sigma1_MPa or displacement_m,force_N; optionally the "
+                                     "break_rate_norm, kinetic_energy_ratio columns of agglofit simulate)")
+      ->required()->check(CLI::ExistingFile);
+  cmd->add_flag("--json", o->json, "print a JSON object instead of a table");
+  cmd->add_option("--radius-m", o->radius_m, "tablet radius, for displacement/force curves [m]");
+  cmd->add_option("--thickness-m", o->thickness_m, "tablet thickness, for displacement/force curves [m]");
+  cmd->callback([o] { RunClassify(*o); });
+}
+
+}  // namespace agglofit::app

@@ -1,0 +1,222 @@
+// Breakage-mode classifier: features of analytic sigma_1(dL/D) shapes against hand-computed values, the
+// class of each shape, the simulation extras, the extras reader, and the shipped Fig. 11 twin curves.
+#include <cmath>
+#include <fstream>
+#include <functional>
+
+#include <unistd.h>
+
+#include "agglofit/calibration/breakage_mode.h"
+#include "test_util.h"
+
+namespace agglofit::testing {
+namespace {
+
+using namespace agglofit::calibration;
+
+constexpr double kStep = 1e-5;   // dL/D spacing of the analytic curves
+constexpr double kMPa = 1e6;
+constexpr double kSlope = 50.0;  // rise of the analytic curves [MPa per unit dL/D]: 1 MPa at dL/D 0.02
+
+Curve Sample(double end, const std::function<double(double)>& sigma_MPa) {
+  Curve c;
+  c.source = "analytic";
+  for (int k = 0; k * kStep <= end + 1e-12; ++k) {
+    c.dLD.push_back(k * kStep);
+    c.sigma1.push_back(sigma_MPa(k * kStep) * kMPa);
+  }
+  return c;
+}
+
+// Linear rise to 1 MPa at dL/D 0.02, then a step down to 20 % of it, held to 0.04.
+Curve StepDrop() {
+  return Sample(0.04, [](double x) { return x <= 0.02 ? kSlope * x : 0.2; });
+}
+
+// Linear rise at kSlope to x1, a parabolic cap sigma = 1 - c (x - xp)^2 tangent to it (c = kSlope / 2d,
+// d = xp - x1 = 0.012, so x1 = 0.02 - d/2 = 0.014 and xp = 0.026), continued after the peak until its
+// slope is -25 MPa (at x2 = xp + 25 / 2c = 0.032, sigma 0.925), then a straight decline at -25 MPa to
+// 0.3 MPa (at dL/D 0.057).
+constexpr double kCapHalf = 0.012, kCapPeak = 0.026, kCapCurv = kSlope / (2 * kCapHalf), kDecline = 25.0;
+Curve RoundPeak() {
+  return Sample(0.057, [](double x) {
+    const double x2 = kCapPeak + kDecline / (2 * kCapCurv);
+    if (x <= kCapPeak - kCapHalf) return kSlope * x;
+    if (x <= x2) return 1.0 - kCapCurv * (x - kCapPeak) * (x - kCapPeak);
+    return 1.0 - kCapCurv * (x2 - kCapPeak) * (x2 - kCapPeak) - kDecline * (x - x2);
+  });
+}
+
+double Sum(const BreakageClassification& c) { return c.p_brittle + c.p_semi_brittle + c.p_ductile; }
+
+TEST(BreakageMode, StepDropFeaturesMatchTheConstruction) {
+  const BreakageFeatures f = MeasureBreakageFeatures(StepDrop());
+  // The +-h moving average (h = 0.0005) cuts the corner: the smoothed peak is the ramp at 0.02 - h.
+  const double h = BreakageRule{}.smoothing_half_width, peak = 1.0 - kSlope * h;
+  ExpectRelNear(peak * kMPa, f.peak_Pa, 1e-3, "smoothed peak");
+  ExpectRelNear((peak - 0.2) / peak, f.steepest_drop, 5e-3, "step drop as a fraction of the peak");
+  // A straight rise to a sharp peak: the 90 % band takes exactly 0.1 peak / slope.
+  ExpectRelNear(1.0, f.peak_roundness, 0.02, "roundness of a linear rise");
+  ExpectRelNear(1.0, f.secant_to_tangent, 0.02, "secant vs tangent of a linear rise");
+  EXPECT_FALSE(f.peak_at_end);
+  ASSERT_TRUE(f.fall_rate.has_value());
+  EXPECT_GT(*f.fall_rate, 1.0) << "a step falls from 90 % to 60 % within the smoothing width";
+}
+
+TEST(BreakageMode, StepDropIsBrittle) {
+  const BreakageClassification c = ClassifyBreakage(StepDrop());
+  EXPECT_EQ(c.mode, BreakageMode::kBrittle);
+  EXPECT_GT(c.p_brittle, 0.9);
+  EXPECT_NEAR(Sum(c), 1.0, 1e-12);
+}
+
+TEST(BreakageMode, RoundPeakFeaturesMatchTheConstruction) {
+  const BreakageFeatures f = MeasureBreakageFeatures(RoundPeak());
+  // Hand values from the construction. Smoothing a parabola lowers it by c h^2 / 3 = 2e-4 of the peak,
+  // well inside the 1-2 % tolerances.
+  const double pre_band = std::sqrt(0.1 / kCapCurv);                   // 90 % crossing of the cap before xp
+  const double post_band = (kDecline / (2 * kCapCurv)) + 0.025 / kDecline;  // 0.925 -> 0.9 on the decline
+  ExpectRelNear(1.0 * kMPa, f.peak_Pa, 1e-3, "peak");
+  ExpectRelNear(kCapPeak, f.peak_dLD, 0.01, "peak position");
+  ExpectRelNear(pre_band / (0.1 / kSlope), f.peak_roundness, 0.02, "roundness sqrt(12)");
+  ExpectRelNear(pre_band + post_band, f.plateau_length, 0.02, "90 % band width");
+  ExpectRelNear(kDecline * 0.005, f.steepest_drop, 0.01, "steepest drop = decline slope x 0.005");
+  ASSERT_TRUE(f.fall_rate.has_value());
+  ExpectRelNear(kDecline * 0.005, *f.fall_rate, 0.01, "90-60 % fall rate on the straight decline");
+  ExpectRelNear((1.0 / kCapPeak) / kSlope, f.secant_to_tangent, 0.01, "secant modulus at the peak / slope");
+  ExpectRelNear(kCapCurv * 0.005 * 0.005, f.drop_after_peak, 0.02, "loss 0.005 after the peak, on the cap");
+  // Areas: rise 0.5 x 0.014 x 0.7 + cap (0.012 - c d^3 / 3); after the peak the cap (0.006 - c 0.006^3 / 3)
+  // and the decline 0.025 x (0.925 + 0.3) / 2.
+  const double pre = 0.5 * 0.014 * 0.7 + 0.012 - kCapCurv * std::pow(0.012, 3) / 3;
+  const double post = 0.006 - kCapCurv * std::pow(0.006, 3) / 3 + 0.025 * (0.925 + 0.3) / 2;
+  ExpectRelNear(post / pre, f.energy_ratio, 1e-3, "post/pre energy ratio");
+}
+
+TEST(BreakageMode, RoundPeakWithGradualDeclineIsSemiBrittle) {
+  const BreakageClassification c = ClassifyBreakage(RoundPeak());
+  EXPECT_EQ(c.mode, BreakageMode::kSemiBrittle);
+  EXPECT_GT(c.failure_margin, 0.0);
+  EXPECT_LT(c.brittleness_margin, 0.0);
+  EXPECT_NEAR(Sum(c), 1.0, 1e-12);
+}
+
+TEST(BreakageMode, LongPlateauIsDuctile) {
+  const Curve plateau = Sample(0.06, [](double x) { return std::min(kSlope * x, 1.0); });
+  const BreakageClassification c = ClassifyBreakage(plateau);
+  // The band starts where the ramp passes 0.9 MPa (0.018) and never ends.
+  ExpectRelNear(0.06 - 0.9 / kSlope, c.features.plateau_length, 0.01, "plateau length");
+  EXPECT_NEAR(c.features.steepest_drop, 0.0, 1e-9);
+  EXPECT_EQ(c.mode, BreakageMode::kDuctile);
+  EXPECT_GT(c.p_ductile, 0.9);
+  EXPECT_NEAR(Sum(c), 1.0, 1e-12);
+}
+
+TEST(BreakageMode, SaturatingRiseIsDuctileAndConclusiveOnlyWhenLong) {
+  auto rise = [](double x) { return 1.0 - std::exp(-x / 0.02); };
+  const BreakageClassification long_record = ClassifyBreakage(Sample(0.1, rise));
+  EXPECT_TRUE(long_record.features.peak_at_end);
+  EXPECT_EQ(long_record.mode, BreakageMode::kDuctile);
+  EXPECT_TRUE(long_record.conclusive);
+  EXPECT_NEAR(Sum(long_record), 1.0, 1e-12);
+  // Stopped at dL/D 0.01, before any failure could show: a lean towards ductile, flagged.
+  const BreakageClassification short_record = ClassifyBreakage(Sample(0.01, rise));
+  EXPECT_FALSE(short_record.conclusive);
+  EXPECT_LT(short_record.p_ductile, long_record.p_ductile);
+}
+
+TEST(BreakageMode, KineticEnergyJumpOfAConstructedSeries) {
+  // E_k grows as exp(50 dL/D) up to the peak and exp(150 dL/D) after it: the jump is (150 - 50) x 0.01 = 1.
+  // Smoothing rounds the kink at the peak, which lowers the measured jump by ~2.5 %.
+  const Curve curve = RoundPeak();
+  SimulationExtras e;
+  for (double x : curve.dLD)
+    e.kinetic_energy_ratio.push_back(x <= kCapPeak ? std::exp(50 * x) : std::exp(50 * kCapPeak + 150 * (x - kCapPeak)));
+  const BreakageFeatures f = MeasureBreakageFeatures(curve, e);
+  ASSERT_TRUE(f.kinetic_energy_jump.has_value());
+  ExpectRelNear(1.0, *f.kinetic_energy_jump, 0.035, "kinetic energy jump");
+  EXPECT_FALSE(f.break_rate_peak.has_value());
+}
+
+TEST(BreakageMode, BreakRatePeakAndSharpnessOfAConstructedSeries) {
+  // Rate 1 over dL/D 0.01-0.03 with an extra 5 over 0.020-0.022 (exactly the +-0.001 smoothing window):
+  // peak 6; mean while breaking (0.02 x 1 + 0.002 x 5) / 0.02 = 1.5; sharpness 4. Tolerance 1.5 %: the
+  // window's end rows fall in or out by rounding.
+  const Curve curve = RoundPeak();
+  SimulationExtras e;
+  for (std::size_t k = 0; k < curve.dLD.size(); ++k)
+    e.break_rate_norm.push_back((k >= 1000 && k <= 3000 ? 1.0 : 0.0) + (k >= 2000 && k <= 2200 ? 5.0 : 0.0));
+  const BreakageFeatures f = MeasureBreakageFeatures(curve, e);
+  ASSERT_TRUE(f.break_rate_peak && f.break_rate_sharpness);
+  ExpectRelNear(6.0, *f.break_rate_peak, 0.015, "break rate peak");
+  ExpectRelNear(4.0, *f.break_rate_sharpness, 0.015, "break rate sharpness");
+}
+
+TEST(BreakageMode, ExtrasOfTheWrongLengthAreRejected) {
+  SimulationExtras e;
+  e.kinetic_energy_ratio = {1.0, 2.0};
+  EXPECT_THROW(MeasureBreakageFeatures(RoundPeak(), e), CurveError);
+}
+
+std::string WriteFile(const std::string& name, const std::string& text) {
+  const std::string path = ::testing::TempDir() + "agglofit_breakage_" + std::to_string(getpid()) + "_" + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+constexpr const char* kSimulatedHeader = "# simulated\ndLD,sigma1_MPa,bonds_broken,break_rate_norm,kinetic_energy_ratio\n";
+
+TEST(BreakageModeReader, ReadsTheSimulationColumnsAlongTheCurve) {
+  const std::string path = WriteFile("ok.csv", std::string(kSimulatedHeader) +
+                                                   "0.001,0.1,0,0,1.5\n# mid-file note\n0.002,0.2,1,1.9,2.5\n"
+                                                   "0.003,0.3,3,3.8,4\n0.004,0.2,5,3.8,8\n0.005,0.1,6,1.9,9\n");
+  std::vector<std::string> warnings;
+  const std::vector<Curve> curves = ReadCurves(path, {}, warnings);  // the extra columns are ignored
+  const SimulationExtras e = ReadSimulationExtras(path);
+  ASSERT_EQ(curves.size(), 1u);
+  ASSERT_EQ(e.break_rate_norm.size(), curves[0].dLD.size());
+  ASSERT_EQ(e.kinetic_energy_ratio.size(), curves[0].dLD.size());
+  EXPECT_DOUBLE_EQ(e.break_rate_norm[1], 1.9);
+  EXPECT_DOUBLE_EQ(e.kinetic_energy_ratio[4], 9.0);
+}
+
+TEST(BreakageModeReader, ABadCellNamesFileLineAndColumn) {
+  const std::string path =
+      WriteFile("bad.csv", std::string(kSimulatedHeader) + "0.001,0.1,0,0,1.5\n0.002,0.2,1,1.9,x2\n0.003,0.3,3,3.8,4\n");
+  std::string message = "no error";
+  try {
+    ReadSimulationExtras(path);
+  } catch (const CurveError& e) {
+    message = e.what();
+  }
+  EXPECT_NE(message.find(path + ":4"), std::string::npos) << message;  // comment, header, row, bad row
+  EXPECT_NE(message.find("kinetic_energy_ratio"), std::string::npos) << message;
+  EXPECT_NE(message.find("x2"), std::string::npos) << message;
+}
+
+TEST(BreakageModeReader, LabCurveHasNoExtras) {
+  const std::string path = WriteFile("lab.csv", "dLD,sigma1_MPa\n0.001,0.1\n0.002,0.2\n");
+  const SimulationExtras e = ReadSimulationExtras(path);
+  EXPECT_TRUE(e.break_rate_norm.empty());
+  EXPECT_TRUE(e.kinetic_energy_ratio.empty());
+}
+
+// The three simulated curves of the Fig. 11 parameter sets (data/twins/fig11): the labels are the paper's.
+BreakageMode ModeOfShipped(const std::string& name) {
+  const std::string path = std::string(AGGLOFIT_SOURCE_DIR) + "/data/twins/fig11/" + name;
+  std::vector<std::string> warnings;
+  const std::vector<Curve> curves = ReadCurves(path, {}, warnings);
+  EXPECT_EQ(curves.size(), 1u);
+  const BreakageClassification c = ClassifyBreakage(curves.at(0), ReadSimulationExtras(path));
+  EXPECT_NEAR(Sum(c), 1.0, 1e-12);
+  EXPECT_TRUE(c.conclusive) << name;
+  return c.mode;
+}
+
+TEST(BreakageModeTwins, Fig11CurvesHaveThePapersModes) {
+  EXPECT_EQ(ModeOfShipped("brittle.csv"), BreakageMode::kBrittle);
+  EXPECT_EQ(ModeOfShipped("semi_brittle.csv"), BreakageMode::kSemiBrittle);
+  EXPECT_EQ(ModeOfShipped("ductile.csv"), BreakageMode::kDuctile);
+}
+
+}  // namespace
+}  // namespace agglofit::testing
