@@ -308,7 +308,9 @@ std::size_t Simulation::RemoveParticles(const std::vector<std::uint8_t>& remove)
   if (removed == 0) return 0;
   if (state_.x_at_build.size() == p.size()) state_.pairs.LiveHistories(live_);
   else live_.clear();
+  const std::size_t before = live_.size();
   std::erase_if(live_, [&](const KeyedHistory& h) { return remove[h.i] || remove[h.j]; });
+  const bool touched = live_.size() != before;
   RemapHistories(live_, new_index_of_old);  // the renumbering keeps the order, so i < j stays
   p.Permute(order);
   PermuteWallHistories(order);
@@ -317,8 +319,10 @@ std::size_t Simulation::RemoveParticles(const std::vector<std::uint8_t>& remove)
   state_.x_at_build = p.Positions();
   ++state_.list_builds;
   state_.steps_since_build = 0;
-  // forces_valid stays: the removed particles touched nothing, so the others' forces are unchanged
-  // (re-evaluating them would advance their tangential springs a second time).
+  // If the removed particles touched nothing, the others' forces are unchanged and stay valid
+  // (re-evaluating them would advance their tangential springs a second time). Otherwise the next
+  // step re-evaluates them, at the cost of that one extra increment for the remaining pairs.
+  if (touched) state_.forces_valid = false;
   return removed;
 }
 

@@ -158,6 +158,18 @@ TEST(TabletProtocol, ParticlesAndMassAreConservedUntilTheEscapedOnesAreRemoved) 
                 "mass during diametral compression");
 }
 
+TEST(TabletProtocol, NoRelaxedParticleHangsFromTheTabletByASingleContact) {
+  const FullRun& r = SharedRun();
+  // Brute force over all pairs: contacts per particle of the relaxed tablet.
+  const Particles& p = r.at_end.at(Stage::kRelaxation).state.particles;
+  std::vector<int> contacts(p.size(), 0);
+  for (std::size_t i = 0; i < p.size(); ++i)
+    for (std::size_t j = i + 1; j < p.size(); ++j)
+      if ((p.x(i) - p.x(j)).norm() < p.r(i) + p.r(j)) ++contacts[i], ++contacts[j];
+  for (std::size_t i = 0; i < p.size(); ++i) EXPECT_NE(contacts[i], 1) << "particle id " << p.id[i];
+  EXPECT_LE(r.result.record.dangling_removed, r.result.record.removed_particles);
+}
+
 TEST(TabletProtocol, BondsFormBetweenTheOverlappingPairsOnlyAndNeverReform) {
   const FullRun& r = SharedRun();
   // Brute force over all pairs of the relaxed tablet: the pairs that overlap, by particle id.

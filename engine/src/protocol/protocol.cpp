@@ -76,6 +76,7 @@ nlohmann::json ProtocolRecord::ToJson() const {
   j["relaxation_ke_J"] = {relaxation_ke_peak, relaxation_ke_end};
   j["relaxation_drift_speed_m_s"] = relaxation_drift_speed;
   j["removed_particles"] = removed_particles;
+  j["dangling_removed"] = dangling_removed;
   return j;
 }
 
@@ -109,6 +110,7 @@ ProtocolRecord ProtocolRecord::FromJson(const nlohmann::json& j) {
   r.relaxation_ke_end = j.at("relaxation_ke_J").at(1).get<double>();
   r.relaxation_drift_speed = j.at("relaxation_drift_speed_m_s").get<double>();
   r.removed_particles = j.at("removed_particles").get<std::size_t>();
+  r.dangling_removed = j.value("dangling_removed", std::size_t{0});
   return r;
 }
 

@@ -9,16 +9,26 @@
 
 namespace agglofit::engine {
 
-std::vector<std::uint8_t> InContact(const State& s) {
+std::vector<std::uint32_t> ContactCounts(const State& s) {
   const Particles& p = s.particles;
-  std::vector<std::uint8_t> touching(p.size(), 0);
+  std::vector<std::uint32_t> count(p.size(), 0);
   Vec3 shifts[27];
   ImageShifts(s.domain, shifts);
   for (std::size_t k = 0; k < s.pairs.size(); ++k) {
     const std::uint32_t i = s.pairs.first[k], j = s.pairs.second[k];
     const double rs = p.r(i) + p.r(j);
-    if ((p.x(j) + shifts[s.pairs.image[k]] - p.x(i)).squaredNorm() < rs * rs) touching[i] = touching[j] = 1;
+    if ((p.x(j) + shifts[s.pairs.image[k]] - p.x(i)).squaredNorm() < rs * rs) {
+      ++count[i];
+      ++count[j];
+    }
   }
+  return count;
+}
+
+std::vector<std::uint8_t> InContact(const State& s) {
+  const std::vector<std::uint32_t> count = ContactCounts(s);
+  std::vector<std::uint8_t> touching(count.size());
+  for (std::size_t i = 0; i < count.size(); ++i) touching[i] = count[i] > 0;
   return touching;
 }
 

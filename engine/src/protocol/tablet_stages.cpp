@@ -58,6 +58,22 @@ std::size_t RemoveEscapedParticles(Simulation& sim) {
   return any ? sim.RemoveParticles(escaped) : 0;
 }
 
+// Particles that hang from the tablet by a single contact, removed until none is left (a chain of
+// them goes link by link). The bonded model would give each one bond; it sticks out of the surface,
+// so it would set where a platen is placed, be knocked off at the first touch, and leave the platen
+// travelling up to a particle diameter (several % of dL/D on a small tablet) before it meets the tablet.
+std::size_t RemoveDanglingParticles(Simulation& sim) {
+  std::size_t removed = 0;
+  while (true) {
+    const std::vector<std::uint32_t> count = ContactCounts(sim.state());
+    std::vector<std::uint8_t> dangling(count.size(), 0);
+    bool any = false;
+    for (std::size_t i = 0; i < count.size(); ++i) any = (dangling[i] = count[i] == 1) || any;
+    if (!any) return removed;
+    removed += sim.RemoveParticles(dangling);
+  }
+}
+
 class Relaxation final : public StageRunner {
  public:
   Stage id() const override { return Stage::kRelaxation; }
@@ -110,11 +126,12 @@ class Relaxation final : public StageRunner {
                          : std::clamp(std::log(ke / peak) / std::log(spec.kinetic_energy_ratio), 0.0, 1.0);
       });
     }
+    rec.dangling_removed = RemoveDanglingParticles(*c.sim);
+    rec.removed_particles += rec.dangling_removed + RemoveEscapedParticles(*c.sim);
     Particles& p = c.sim->mutable_state().particles;
     const Vec3 drift = MeasureInternalMotion(c.sim->state()).drift;
     for (std::size_t i = 0; i < p.size(); ++i) p.v(i) -= drift;
-    // Relative velocities do not change, so the forces of the last step stay valid (no walls are active).
-    rec.removed_particles += RemoveEscapedParticles(*c.sim);
+    // Relative velocities do not change, so the forces stay what they were (no walls are active).
     const TabletGeometry g = MeasureTablet(c.sim->state());
     rec.coordination_relaxed = ContactsPerParticle(c.sim->state());
     rec.tablet_centre = g.centre;
@@ -127,7 +144,8 @@ class Relaxation final : public StageRunner {
     rec.relaxation_drift_speed = drift.norm();
     return "the die released the tablet in " + std::to_string(release_steps) + " steps; " + settled + " (peak " +
            Num(peak, 3) + " J); " +
-           std::to_string(rec.removed_particles) + " particles off the tablet were removed; the tablet, drifting at " + Num(drift.norm(), 3) + " m/s, was placed at rest";
+           std::to_string(rec.removed_particles) + " particles off the tablet were removed (" +
+           std::to_string(rec.dangling_removed) + " hanging by one contact); the tablet, drifting at " + Num(drift.norm(), 3) + " m/s, was placed at rest";
   }
 };
 

@@ -44,9 +44,10 @@ class Simulation {
   BondFormation FormBonds();
   // Discards contact histories of a wall and deactivates it.
   void RemoveWall(std::size_t wall);
-  // Removes the marked particles (remove[i] != 0), which must touch nothing, before bonds exist;
-  // keeps the contact histories of the others; returns how many went. For particles that have
-  // left a tablet.
+  // Removes the marked particles (remove[i] != 0) before bonds exist; keeps the contact histories
+  // of the others; returns how many went. For particles that have left a tablet, or hang from it by
+  // one contact. When a removed particle touched another, the next step re-evaluates the forces
+  // (one extra tangential increment for the remaining pairs: meant for a tablet at rest).
   std::size_t RemoveParticles(const std::vector<std::uint8_t>& remove);
   // Adds a wall (its history is sized to the particles).
   std::size_t AddWall(Wall w);

@@ -79,7 +79,8 @@ struct ProtocolRecord {
   Vec3 tablet_centre = Vec3::Zero();
   double coordination_relaxed = 0.0, relaxation_ke_peak = 0.0, relaxation_ke_end = 0.0;
   double relaxation_drift_speed = 0.0;  // mean velocity removed at the end [m/s]
-  std::size_t removed_particles = 0;    // touching no other particle after relaxation
+  std::size_t removed_particles = 0;    // off the tablet after relaxation: escaped, or dangling ...
+  std::size_t dangling_removed = 0;     // ... of them: hanging from the tablet by a single contact
 
   nlohmann::json ToJson() const;
   static ProtocolRecord FromJson(const nlohmann::json& j);

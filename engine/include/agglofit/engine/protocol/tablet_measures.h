@@ -23,6 +23,8 @@ struct TabletGeometry {
 TabletGeometry MeasureTablet(const State& s);
 // 1 for each particle touching another one.
 std::vector<std::uint8_t> InContact(const State& s);
+// How many other particles each particle touches.
+std::vector<std::uint32_t> ContactCounts(const State& s);
 // The tablet's internal motion: the particles that touch another one, relative to their centre of
 // mass (translation and spin), without particles flying off it.
 struct InternalMotion {
