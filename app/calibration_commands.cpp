@@ -82,13 +82,13 @@ struct FitCommandOptions {
 
 void WriteFitOutputs(const std::string& dir, CurveObjective& objective, const FitResult& r) {
   const CurveSet& d = objective.data();
-  const Evaluation& best = objective.Evaluate(r.values);
+  const std::vector<double> fitted = objective.SimulatedMean(objective.Evaluate(r.values));
   std::ostringstream s;
   s.precision(9);
   s << "dLD,lab_mean_MPa,lab_sd_MPa,weight_MPa,fit_MPa\n";
   for (std::size_t k = 0; k < d.grid.size(); ++k)
     s << d.grid[k] << ',' << d.mean[k] / 1e6 << ',' << d.sd[k] / 1e6 << ',' << objective.weights()[k] / 1e6 << ','
-      << best.simulated[k] / 1e6 << '\n';
+      << fitted[k] / 1e6 << '\n';
   WriteFileAtomically(dir + "/fit_curve.csv", s.str());
   std::ostringstream title;
   title.precision(4);

@@ -148,11 +148,14 @@ CurveSet Resample(std::vector<Curve> replicates, std::size_t points) {
     hi = std::min(hi, c.dLD.back());
   }
   if (!(hi > lo)) throw CurveError("the replicates share no dL/D range; they cannot be averaged");
+  s.on_grid.resize(s.replicates.size());
   for (std::size_t k = 0; k < points; ++k) {
     const double x = lo + (hi - lo) * static_cast<double>(k) / static_cast<double>(points - 1);
     double sum = 0.0, sum2 = 0.0;
-    for (const Curve& c : s.replicates) {
+    for (std::size_t r = 0; r < s.replicates.size(); ++r) {
+      const Curve& c = s.replicates[r];
       const double y = Interpolate(c.dLD, c.sigma1, x);
+      s.on_grid[r].push_back(y);
       sum += y;
       sum2 += y * y;
     }

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 
 namespace agglofit::calibration {
@@ -71,11 +72,46 @@ std::vector<std::vector<double>> ToUnits(const ParameterSpace& s, const std::vec
   return c;
 }
 
-// (J^T J)^-1 scaled by the residual variance s^2 = cost / (m - n) (the weights' scale is estimated).
-Eigen::MatrixXd CovarianceU(const Eigen::MatrixXd& J, double cost) {
+// The covariance of the residual vector that packing scatter alone causes, in weighted units. Data
+// replicates and simulated tablets sample the same distribution of packings, so their curve-to-curve
+// covariances are pooled; the residual is a difference of two means, hence the factor 1/R + 1/T.
+// Empty when neither side has two curves (a single packing: no scatter to measure).
+std::optional<Eigen::MatrixXd> PackingScatter(const CurveObjective& o, const Evaluation& e) {
+  const CurveSet& d = o.data();
+  const auto m = static_cast<Eigen::Index>(d.grid.size());
+  const std::size_t R = d.on_grid.size(), T = o.tablet_count();
+  if (R + T < 3) return std::nullopt;
+  auto curves = [&](std::size_t side, std::size_t c) {
+    return side == 0 ? Eigen::Map<const Eigen::VectorXd>(d.on_grid[c].data(), m)
+                     : Eigen::Map<const Eigen::VectorXd>(e.simulated.data() + c * static_cast<std::size_t>(m), m);
+  };
+  Eigen::MatrixXd C = Eigen::MatrixXd::Zero(m, m);
+  for (std::size_t side = 0; side < 2; ++side) {
+    const std::size_t n = side == 0 ? R : T;
+    Eigen::VectorXd mean = Eigen::VectorXd::Zero(m);
+    for (std::size_t c = 0; c < n; ++c) mean += curves(side, c) / static_cast<double>(n);
+    for (std::size_t c = 0; c < n; ++c) {
+      const Eigen::VectorXd dev = curves(side, c) - mean;
+      C += dev * dev.transpose();
+    }
+  }
+  C /= static_cast<double>(R + T - 2);
+  const Eigen::VectorXd w_inv = Eigen::Map<const Eigen::VectorXd>(o.weights().data(), m).cwiseInverse();
+  return w_inv.asDiagonal() * C * w_inv.asDiagonal() * (1.0 / static_cast<double>(R) + 1.0 / static_cast<double>(T));
+}
+
+// Covariance in u from the Jacobian J and A = (J^T J)^-1. With packing scatter measured: the sandwich
+// A J^T S J A, honest about residuals that are correlated along a curve (one packing shifts a whole
+// peak). Without: A scaled by the residual variance s^2 = cost / (m - n).
+Eigen::MatrixXd CovarianceU(const CurveObjective& o, const Evaluation& best, const Eigen::MatrixXd& J,
+                            const Eigen::MatrixXd& A) {
+  if (const auto S = PackingScatter(o, best)) return A * J.transpose() * *S * J * A;
   const auto m = J.rows(), n = J.cols();
-  const double s2 = m > n ? cost / static_cast<double>(m - n) : 1.0;
-  return (J.transpose() * J).completeOrthogonalDecomposition().pseudoInverse() * s2;
+  return A * (m > n ? best.cost / static_cast<double>(m - n) : 1.0);
+}
+
+Eigen::MatrixXd NormalInverse(const Eigen::MatrixXd& J) {
+  return (J.transpose() * J).completeOrthogonalDecomposition().pseudoInverse();
 }
 
 void Summarise(CurveObjective& o, const Evaluation& best, FitResult& r) {
@@ -95,6 +131,14 @@ void Summarise(CurveObjective& o, const Evaluation& best, FitResult& r) {
   r.rms_post_peak = npost ? std::sqrt(post / npost) : 0.0;
   r.sigma.resize(r.values.size());
   for (std::size_t k = 0; k < r.values.size(); ++k) r.sigma[k] = r.covariance.empty() ? 0.0 : std::sqrt(std::max(0.0, r.covariance[k][k]));
+}
+
+nlopt::algorithm LocalAlgorithm(const std::string& name) {
+  if (name == "bobyqa") return nlopt::LN_BOBYQA;
+  if (name == "sbplx") return nlopt::LN_SBPLX;
+  if (name == "cobyla") return nlopt::LN_COBYLA;
+  if (name == "neldermead") return nlopt::LN_NELDERMEAD;
+  throw std::invalid_argument("unknown NLopt local method '" + name + "'; expected bobyqa, sbplx, cobyla or neldermead");
 }
 
 FitResult FitWithNlopt(CurveObjective& o, const FitOptions& opt) {
@@ -129,21 +173,23 @@ FitResult FitWithNlopt(CurveObjective& o, const FitOptions& opt) {
   if (budget.best()) u = o.space().Normalised(budget.best()->values);
   if (r.termination.empty()) {
     try {
-      nlopt::opt local(nlopt::LN_BOBYQA, static_cast<unsigned>(n));
+      nlopt::opt local(LocalAlgorithm(opt.local), static_cast<unsigned>(n));
       local.set_lower_bounds(std::vector<double>(n, 0.0));
       local.set_upper_bounds(std::vector<double>(n, 1.0));
       local.set_min_objective(f, &ctx);
       local.set_xtol_abs(opt.tolerance);
-      local.set_initial_step(0.1);
+      local.set_initial_step(opt.initial_step);
       local.set_maxeval(static_cast<int>(opt.max_evaluations));
       const nlopt::result res = local.optimize(u, value);
-      r.termination = res == nlopt::XTOL_REACHED ? "BOBYQA: step below the tolerance on u"
-                      : res == nlopt::MAXEVAL_REACHED ? "BOBYQA: evaluation budget reached"
-                                                      : "BOBYQA: converged (code " + std::to_string(static_cast<int>(res)) + ")";
+      const std::string name = opt.local + ": ";
+      r.termination = res == nlopt::XTOL_REACHED      ? name + "step below the tolerance on u"
+                      : res == nlopt::MAXEVAL_REACHED ? name + "evaluation budget reached"
+                      : res == nlopt::FTOL_REACHED    ? name + "cost change below the tolerance"
+                                                      : name + "stopped with NLopt code " + std::to_string(static_cast<int>(res));
     } catch (const nlopt::forced_stop&) {
       r.termination = "evaluation budget used up in the local stage";
     } catch (const std::exception& e) {
-      r.termination = std::string("BOBYQA stopped: ") + e.what();
+      r.termination = opt.local + " stopped: " + e.what();
     }
   }
   if (!budget.best()) throw std::runtime_error("every evaluation was infeasible: " + r.termination);
@@ -152,7 +198,8 @@ FitResult FitWithNlopt(CurveObjective& o, const FitOptions& opt) {
   Budget extra(o, n);
   Eigen::MatrixXd J;
   const std::vector<double> ub = o.space().Normalised(best.values);
-  if (Jacobian(extra, ub, best.residuals, opt.step, J)) r.covariance = ToUnits(o.space(), ub, CovarianceU(J, best.cost));
+  if (Jacobian(extra, ub, best.residuals, opt.step, J))
+    r.covariance = ToUnits(o.space(), ub, CovarianceU(o, best, J, NormalInverse(J)));
   r.infeasible = budget.infeasible() + extra.infeasible();
   Summarise(o, best, r);
   return r;
@@ -238,12 +285,12 @@ FitResult FitWithCeres(CurveObjective& o, const FitOptions& opt) {
   copt.null_space_rank = -1;
   ceres::Covariance covariance(copt);
   std::vector<std::pair<const double*, const double*>> blocks{{u.data(), u.data()}};
-  if (covariance.Compute(blocks, &cov_problem)) {
-    Eigen::MatrixXd cu(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(n));
-    covariance.GetCovarianceBlock(u.data(), u.data(), cu.data());  // row-major n x n, symmetric
-    const double m = static_cast<double>(o.residual_count());
-    cu *= m > n ? best.cost / (m - static_cast<double>(n)) : 1.0;
-    r.covariance = ToUnits(o.space(), ub, cu);
+  Eigen::MatrixXd J;
+  if (covariance.Compute(blocks, &cov_problem) && Jacobian(extra, ub, best.residuals, opt.step, J)) {
+    // (J^T J)^-1 from Ceres; its Jacobian points are the cached ones just evaluated.
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> A(n, n);
+    covariance.GetCovarianceBlock(u.data(), u.data(), A.data());
+    r.covariance = ToUnits(o.space(), ub, CovarianceU(o, best, J, A));
   }
   r.infeasible = budget.infeasible() + extra.infeasible();
   Summarise(o, best, r);

@@ -53,7 +53,8 @@ CurveObjective::CurveObjective(nlohmann::json scenario, std::vector<Tablet> tabl
   if (tablets_.empty()) throw std::invalid_argument("CurveObjective needs at least one tablet");
   const double peak = *std::max_element(data_.mean.begin(), data_.mean.end());
   for (double sd : data_.sd) weights_.push_back(std::max(sd, options_.floor_fraction * peak));
-  nlohmann::json f = {{"scenario", scenario_}, {"grid", data_.grid}, {"mean", data_.mean}, {"w", weights_}};
+  nlohmann::json f = {{"scenario", scenario_}, {"grid", data_.grid}, {"mean", data_.mean}, {"w", weights_},
+                      {"residuals", "ensemble mean of the tablets"}};
   for (std::size_t k = 0; k < space_.size(); ++k)
     f["space"].push_back({space_[k].name, space_[k].lo, space_[k].hi, space_[k].log});
   for (const Tablet& t : tablets_) f["tablets"].push_back(t.state.scenario);
@@ -122,12 +123,10 @@ const Evaluation& CurveObjective::Evaluate(const std::vector<double>& values) {
         ys.push_back(row.sigma1);
       }
       if (xs.empty()) throw ProtocolError("the simulated curve is empty");
-      for (std::size_t k = 0; k < data_.grid.size(); ++k) {
-        const double s = Interpolate(xs, ys, data_.grid[k]);
-        e.simulated.push_back(s);
-        e.residuals.push_back((s - data_.mean[k]) / weights_[k]);
-      }
+      for (double x : data_.grid) e.simulated.push_back(Interpolate(xs, ys, x));
     }
+    const std::vector<double> mean = SimulatedMean(e);
+    for (std::size_t k = 0; k < data_.grid.size(); ++k) e.residuals.push_back((mean[k] - data_.mean[k]) / weights_[k]);
     e.ok = true;
     for (double r : e.residuals) e.cost += r * r;
   } catch (const std::exception& ex) {
@@ -141,6 +140,13 @@ const Evaluation& CurveObjective::Evaluate(const std::vector<double>& values) {
   const Evaluation& stored = cache_[values] = e;
   if (options_.on_evaluation) options_.on_evaluation(stored, cache_.size());
   return stored;
+}
+
+std::vector<double> CurveObjective::SimulatedMean(const Evaluation& e) const {
+  const std::size_t m = data_.grid.size();
+  std::vector<double> mean(m, 0.0);
+  for (std::size_t i = 0; i < e.simulated.size(); ++i) mean[i % m] += e.simulated[i] / static_cast<double>(tablets_.size());
+  return mean;
 }
 
 std::vector<CurveRow> CurveObjective::Curve(const std::vector<double>& values) {

@@ -40,6 +40,7 @@ struct CurveSet {
   std::vector<double> grid;    // dL/D
   std::vector<double> mean;    // [Pa]
   std::vector<double> sd;      // [Pa], 0 with a single replicate
+  std::vector<std::vector<double>> on_grid;  // [Pa], each replicate at the grid points
 };
 
 // Resamples the replicates onto `points` evenly spaced dL/D values over the range they all cover.

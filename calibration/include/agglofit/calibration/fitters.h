@@ -18,7 +18,9 @@ namespace agglofit::calibration {
 struct FitOptions {
   std::string method = "nlopt";        // "nlopt" | "ceres"
   std::size_t max_evaluations = 20;    // distinct parameter points
-  std::size_t global_evaluations = 7;  // NLopt's DIRECT-L stage (0: none, BOBYQA from the start)
+  std::size_t global_evaluations = 7;  // NLopt's DIRECT-L stage (0: none, the local stage from the start)
+  std::string local = "bobyqa";        // NLopt's local stage: bobyqa | sbplx | cobyla | neldermead
+  double initial_step = 0.1;           // NLopt's local stage: first step in u
   double step = 0.03;                  // finite-difference step in u (Ceres, and the NLopt uncertainty)
   std::vector<double> start;           // [unit]; empty: the centre of the box in u
   double tolerance = 2e-3;             // on u: stop when the step is below it

@@ -3,9 +3,11 @@
 //
 // One evaluation forms bonds on each prepared tablet (a relaxation checkpoint: one per compaction
 // pressure, N and packing seed) and runs only the diametral stage, stopped once dL/D has passed the
-// window that the data covers. Residuals, one per grid point and tablet:
-//   r_k = (sigma_sim(x_k) - mean_k) / w_k,  w_k = max(sd_k, floor_fraction x max(mean)),
-// so a single replicate (sd = 0) is weighted by the floor. A simulation that fails (unstable, no
+// window that the data covers. Residuals, one per grid point:
+//   r_k = (mean over tablets of sigma_sim(x_k) - mean_k) / w_k,  w_k = max(sd_k, floor_fraction x max(mean)),
+// so a single replicate (sd = 0) is weighted by the floor. The simulated side is an ensemble mean
+// like the data: the mean of curves whose peaks sit at different strains is rounder and lower than
+// any one of them, and matching it with single curves pulls the fit towards ductile parameters. A simulation that fails (unstable, no
 // contact) is an infeasible point: recorded, returned as such, and the fit goes on.
 // Evaluations are cached by their exact parameter vector and appended to a JSON-lines log; a new
 // objective with the same fingerprint (scenario, data, parameter space) reloads the log, so an
@@ -27,8 +29,8 @@ struct Evaluation {
   std::vector<double> values;      // [unit of each parameter]
   bool ok = false;
   std::string failure;             // why not ok
-  std::vector<double> residuals;   // weighted, per tablet and grid point
-  std::vector<double> simulated;   // sigma_1 [Pa] at the grid, per tablet (concatenated)
+  std::vector<double> residuals;   // weighted, per grid point (ensemble mean of the tablets)
+  std::vector<double> simulated;   // sigma_1 [Pa] at the grid, tablet after tablet (concatenated)
   double cost = 0.0;               // sum of squared residuals
   double seconds = 0.0;
   bool from_log = false;
@@ -59,12 +61,15 @@ class CurveObjective {
 
   const Evaluation& Evaluate(const std::vector<double>& values);
   bool Cached(const std::vector<double>& values) const { return cache_.count(values) > 0; }
-  std::size_t residual_count() const { return data_.grid.size() * tablets_.size(); }
+  std::size_t residual_count() const { return data_.grid.size(); }
+  std::size_t tablet_count() const { return tablets_.size(); }
   std::size_t simulations() const { return simulations_; }     // DEM runs in this process
   std::size_t evaluations() const { return cache_.size(); }    // distinct points, log included
   const ParameterSpace& space() const { return space_; }
   const CurveSet& data() const { return data_; }
   const std::vector<double>& weights() const { return weights_; }
+  // The ensemble mean of the simulated tablets at the grid, from an evaluation.
+  std::vector<double> SimulatedMean(const Evaluation& e) const;
   // The simulated curve (full resolution) of the first tablet at the given values.
   std::vector<engine::CurveRow> Curve(const std::vector<double>& values);
 
