@@ -1,15 +1,21 @@
 // `agglofit synth`: synthetic twin curves at known bond parameters (never measurements);
-// `agglofit fit`: E_b and sigma_c (or other parameters) fitted to sigma_1(dL/D) curves.
+// `agglofit fit`: E_b and sigma_c (or other parameters) fitted to sigma_1(dL/D) curves;
+// `agglofit characterise`: fit, breakage mode, and the place on the paper's mode map.
 #include <omp.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
+#include "agglofit/calibration/breakage_mode.h"
 #include "agglofit/calibration/fitters.h"
 #include "agglofit/engine/json_reader.h"
+#include "classification_report.h"
 #include "commands.h"
+#include "fit_run.h"
 #include "plot.h"
 #include "protocol_outputs.h"
 
@@ -44,10 +50,20 @@ struct SynthOptions {
 void RunSynth(const SynthOptions& o) {
   std::filesystem::create_directories(o.out);
   const nlohmann::json base = BaseScenario(o.config, o.sets);
-  for (int r = 0; r < o.replicates; ++r) {
-    const std::uint64_t seed = o.seed + static_cast<std::uint64_t>(r);
+  // A packing whose compaction or relaxation fails (a runaway overlap of a small sphere at high
+  // pressure) is reported and replaced by the next seed, up to as many spare seeds as replicates.
+  std::uint64_t seed = o.seed;
+  for (int r = 0; r < o.replicates; ++r, ++seed) {
     std::fprintf(stderr, "replicate %d (packing seed %llu)\n", r + 1, static_cast<unsigned long long>(seed));
-    Tablet tablet = PrepareTablet(base, seed, o.cache, TabletProgress());
+    Tablet tablet;
+    try {
+      tablet = PrepareTablet(base, seed, o.cache, TabletProgress());
+    } catch (const ProtocolError& e) {
+      std::fprintf(stderr, "\r\033[K  packing seed %llu failed: %s\n", static_cast<unsigned long long>(seed), e.what());
+      if (seed - o.seed >= static_cast<std::uint64_t>(2 * o.replicates)) throw;
+      --r;
+      continue;
+    }
     nlohmann::json j = tablet.state.scenario;
     ApplyOverride(j, "engine.bond.E_b_Pa=" + nlohmann::json(o.E_b_MPa * 1e6).dump());
     ApplyOverride(j, "engine.bond.sigma_c_Pa=" + nlohmann::json(o.sigma_c_MPa * 1e6).dump());
@@ -69,16 +85,6 @@ void RunSynth(const SynthOptions& o) {
                  res.diametral.curve[res.diametral.peak_row].sigma1 / 1e6, res.diametral.curve[res.diametral.peak_row].dLD);
   }
 }
-
-struct FitCommandOptions {
-  std::string config, out = "out/fit", cache = "out/tablets";
-  std::vector<std::string> curves, sets;
-  std::vector<std::string> parameters{"E_b", "sigma_c"};
-  std::vector<std::uint64_t> tablet_seeds{1};
-  FitOptions fit;
-  double radius_m = 0.0, thickness_m = 0.0;
-  std::size_t grid_points = 60;
-};
 
 void WriteFitOutputs(const std::string& dir, CurveObjective& objective, const FitResult& r) {
   const CurveSet& d = objective.data();
@@ -104,7 +110,9 @@ void WriteFitOutputs(const std::string& dir, CurveObjective& objective, const Fi
   if (!why.empty()) std::fprintf(stderr, "agglofit fit: warning: no PNG: %s\n", why.c_str());
 }
 
-void RunFit(const FitCommandOptions& o) {
+}  // namespace
+
+FitOutcome RunFit(const FitCommandOptions& o, bool full_curve) {
   std::filesystem::create_directories(o.out);
   const nlohmann::json base = BaseScenario(o.config, o.sets);
   std::vector<Curve> curves;
@@ -147,6 +155,103 @@ void RunFit(const FitCommandOptions& o) {
               r.evaluations, r.simulations, r.infeasible, r.seconds, r.termination.c_str(), r.rms, r.rms_pre_peak,
               r.rms_post_peak);
   std::printf("outputs in %s: fit.json, fit_curve.csv, fit.png, evaluations.jsonl\n", o.out.c_str());
+  FitOutcome out{r, objective.data(), {}, j};
+  if (full_curve) out.fitted = objective.Curve(r.values);
+  return out;
+}
+
+namespace {
+
+struct CharacteriseOptions {
+  FitCommandOptions fit;
+  std::string name = "material", facts = "data/paper_facts.json";
+};
+
+// The paper's mode map at 153 MPa (Sec. 4.1.4, 4.1.6): the region of a point (sigma_c/E_b, E_b/E).
+std::string MapRegion(double ratio, double eb_over_e) {
+  if (eb_over_e >= 1.0 && ratio < 0.01) return "brittle (E_b >= E, sigma_c < 0.01 E_b)";
+  if (ratio < 0.1) return "semi-brittle (sigma_c/E_b < 0.1)";
+  if (ratio > 0.15) return "ductile (sigma_c/E_b > 0.15)";
+  return "transition (0.1 <= sigma_c/E_b <= 0.15)";
+}
+
+void RunCharacterise(const CharacteriseOptions& o) {
+  const nlohmann::json facts = ReadJsonFile(o.facts);
+  const double E = facts.at("table_1").at("particles").at("youngs_modulus_MPa").get<double>();  // particle E
+  const ParameterSpace space = ParameterSpace::Make(o.fit.parameters);
+  std::size_t ie = space.size(), is = space.size();  // E_b and sigma_c among the fitted parameters
+  for (std::size_t k = 0; k < space.size(); ++k) {
+    if (space[k].name == "E_b") ie = k;
+    if (space[k].name == "sigma_c") is = k;
+  }
+  if (ie == space.size() || is == space.size())
+    throw std::invalid_argument("characterise places E_b and sigma_c on the mode map: --parameters must include both");
+  const FitOutcome f = RunFit(o.fit, true);
+  const double eb = f.result.values[ie], sc = f.result.values[is];
+  const double se = f.result.sigma[ie], ss = f.result.sigma[is];
+  const double cov = f.result.covariance.empty() ? 0.0 : f.result.covariance[ie][is];
+  const double ratio = sc / eb;
+  const double ratio_rel_sd = std::sqrt(std::max(0.0, se * se / (eb * eb) + ss * ss / (sc * sc) - 2.0 * cov / (eb * sc)));
+
+  const Curve lab{o.name + " (data mean)", f.data.grid, f.data.mean};
+  const BreakageClassification lab_mode = ClassifyBreakage(lab);
+  Curve sim{o.name + " (fitted DEM)", {}, {}};
+  SimulationExtras extras;
+  for (const CurveRow& row : f.fitted) {
+    sim.dLD.push_back(row.dLD);
+    sim.sigma1.push_back(row.sigma1);
+    extras.break_rate_norm.push_back(row.break_rate);
+    extras.kinetic_energy_ratio.push_back(row.kinetic_energy_ratio);
+  }
+  const BreakageClassification sim_mode = ClassifyBreakage(sim, extras);
+  PrintClassification(lab, lab_mode);
+  PrintClassification(sim, sim_mode);
+
+  // The map: the paper's six variants (mid-points of their reported E_b and sigma_c), then this material.
+  std::ostringstream csv;
+  csv.precision(6);
+  csv << "name,sigma_c_over_E_b,E_b_over_E,ratio_sd,E_b_over_E_sd,mode\n";
+  const auto& variants = facts.at("variants_153_MPa").at("rows");
+  for (const auto& v : variants) {
+    const auto e = v.at("E_b_MPa").get<std::vector<double>>(), s = v.at("sigma_c_MPa").get<std::vector<double>>();
+    const double em = 0.5 * (e.front() + e.back()), sm = 0.5 * (s.front() + s.back());
+    csv << '"' << v.at("variant").get<std::string>() << "\"," << sm / em << ',' << em / E << ",0,0,\""
+        << v.at("mode").get<std::string>() << "\"\n";
+  }
+  csv << '"' << o.name << " (fit)\"," << ratio << ',' << eb / E << ',' << ratio * ratio_rel_sd << ',' << se / E << ",\""
+      << ToString(sim_mode.mode) << "\"\n";
+  WriteFileAtomically(o.fit.out + "/mode_map.csv", csv.str());
+  // gnuplot skips the header line without counting it: the variants are data points 0 .. n-1.
+  const std::string last = std::to_string(variants.size() - 1), ours = std::to_string(variants.size());
+  const std::string why = RenderGnuplot(
+      o.fit.out, "mode_map",
+      "set title 'Mode map at 153 MPa (Horabik et al. 2020, Sec. 4.1.4): the paper variants and this fit'\n"
+      "set datafile separator ','\nset logscale xy\n"
+      "set xlabel 'sigma_c / E_b [-]'\nset ylabel 'E_b / E [-]'\nset xrange [0.005:1]\nset yrange [0.005:2]\n"
+      "set arrow from 0.1, graph 0 to 0.1, graph 1 nohead dt 2\nset arrow from 0.15, graph 0 to 0.15, graph 1 nohead dt 2\n"
+      "set label 'semi-brittle' at 0.012, 0.008\nset label 'ductile' at 0.3, 0.008\n"
+      "plot 'mode_map.csv' every ::0::" + last + " using 2:3 with points pt 7 ps 1.5 lc rgb '#2050a0' title 'paper variants', "
+      "'' every ::0::" + last + " using 2:3:1 with labels offset 0,1 font ',8' notitle, "
+      "'' every ::" + ours + "::" + ours + " using 2:3:4:5 with xyerrorbars pt 5 ps 1.5 lc rgb '#c03020' title 'this material (1 sigma)'\n");
+  if (!why.empty()) std::fprintf(stderr, "agglofit characterise: warning: no PNG: %s\n", why.c_str());
+
+  const double peak = *std::max_element(f.data.mean.begin(), f.data.mean.end());
+  const std::string region = MapRegion(ratio, eb / E);
+  const nlohmann::json j = {
+      {"name", o.name},
+      {"fit", f.json},
+      {"mode_of_data", ClassificationToJson(lab, lab_mode)},
+      {"mode_of_fitted_curve", ClassificationToJson(sim, sim_mode)},
+      {"map", {{"sigma_c_over_E_b", ratio}, {"sigma_c_over_E_b_sd", ratio * ratio_rel_sd}, {"E_b_over_E", eb / E},
+               {"E_b_over_E_sd", se / E}, {"particle_E_MPa", E}, {"region", region}}},
+      {"sigma_f_data_MPa", peak / 1e6}};
+  WriteFileAtomically(o.fit.out + "/characterise.json", j.dump(2) + "\n");
+  std::printf("\n| material | E_b [MPa] | sigma_c [MPa] | sigma_f data [MPa] | mode (data) | mode (fitted DEM) | map region |\n"
+              "|---|---|---|---|---|---|---|\n| %s | %.4g +- %.2g | %.4g +- %.2g | %.3f | %s | %s | %s |\n",
+              o.name.c_str(), eb, se, sc, ss, peak / 1e6, std::string(ToString(lab_mode.mode)).c_str(),
+              std::string(ToString(sim_mode.mode)).c_str(), region.c_str());
+  std::printf("outputs in %s: characterise.json, mode_map.png, mode_map.csv, fit.png, fit.json, fit_curve.csv\n",
+              o.fit.out.c_str());
 }
 
 }  // namespace
@@ -165,24 +270,46 @@ void RegisterSynth(CLI::App& app) {
   cmd->callback([o] { RunSynth(*o); });
 }
 
+namespace {
+
+void AddFitOptions(CLI::App* cmd, FitCommandOptions& o) {
+  cmd->add_option("--out", o.out, "output folder")->capture_default_str();
+  cmd->add_option("--method", o.fit.method, "nlopt or ceres")->check(CLI::IsMember({"nlopt", "ceres"}))->capture_default_str();
+  cmd->add_option("--parameters", o.parameters, "parameters to fit: E_b sigma_c tau_c bond_radius")->delimiter(',');
+  cmd->add_option("--max-evaluations", o.fit.max_evaluations, "DEM evaluation budget")->capture_default_str();
+  cmd->add_option("--global-evaluations", o.fit.global_evaluations, "NLopt: evaluations of the global stage")
+      ->capture_default_str();
+  cmd->add_option("--tablet-seeds", o.tablet_seeds, "packing seeds of the tablets fitted at once")->delimiter(',');
+  cmd->add_option("--radius-m", o.radius_m, "tablet radius, for displacement/force curves [m]");
+  cmd->add_option("--thickness-m", o.thickness_m, "tablet thickness, for displacement/force curves [m]");
+  cmd->add_option("--set", o.sets, "scenario override path=value (repeatable)");
+  cmd->add_option("--cache", o.cache, "folder of prepared tablets")->capture_default_str();
+}
+
+}  // namespace
+
 void RegisterFit(CLI::App& app) {
   auto o = std::make_shared<FitCommandOptions>();
   CLI::App* cmd = app.add_subcommand("fit", "fit bond parameters to sigma_1(dL/D) curves (NLopt or Ceres)");
   cmd->add_option("config", o->config, "scenario JSON (default: the default scenario)")->check(CLI::ExistingFile);
   cmd->add_option("--curves", o->curves, "curve CSV files (dLD,sigma1_MPa or displacement_m,force_N)")
       ->required()->check(CLI::ExistingFile);
-  cmd->add_option("--out", o->out, "output folder")->capture_default_str();
-  cmd->add_option("--method", o->fit.method, "nlopt or ceres")->check(CLI::IsMember({"nlopt", "ceres"}))->capture_default_str();
-  cmd->add_option("--parameters", o->parameters, "parameters to fit: E_b sigma_c tau_c bond_radius")->delimiter(',');
-  cmd->add_option("--max-evaluations", o->fit.max_evaluations, "DEM evaluation budget")->capture_default_str();
-  cmd->add_option("--global-evaluations", o->fit.global_evaluations, "NLopt: evaluations of the global stage")
-      ->capture_default_str();
-  cmd->add_option("--tablet-seeds", o->tablet_seeds, "packing seeds of the tablets fitted at once")->delimiter(',');
-  cmd->add_option("--radius-m", o->radius_m, "tablet radius, for displacement/force curves [m]");
-  cmd->add_option("--thickness-m", o->thickness_m, "tablet thickness, for displacement/force curves [m]");
-  cmd->add_option("--set", o->sets, "scenario override path=value (repeatable)");
-  cmd->add_option("--cache", o->cache, "folder of prepared tablets")->capture_default_str();
-  cmd->callback([o] { RunFit(*o); });
+  AddFitOptions(cmd, *o);
+  cmd->callback([o] { (void)RunFit(*o); });
+}
+
+void RegisterCharacterise(CLI::App& app) {
+  auto o = std::make_shared<CharacteriseOptions>();
+  o->fit.out = "out/characterise";
+  o->fit.fit.method = "ceres";
+  CLI::App* cmd = app.add_subcommand(
+      "characterise", "fit, classify and place a material on the paper's mode map (sigma_c/E_b, E_b/E)");
+  cmd->add_option("curves", o->fit.curves, "curve CSV files of one material (replicates)")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--config", o->fit.config, "scenario JSON (default: the default scenario)")->check(CLI::ExistingFile);
+  cmd->add_option("--name", o->name, "material name for the table row")->capture_default_str();
+  cmd->add_option("--facts", o->facts, "the paper's facts (variants for the map)")->check(CLI::ExistingFile)->capture_default_str();
+  AddFitOptions(cmd, o->fit);
+  cmd->callback([o] { RunCharacterise(*o); });
 }
 
 }  // namespace agglofit::app

@@ -8,13 +8,14 @@
 #include <vector>
 
 #include "agglofit/calibration/breakage_mode.h"
+#include "classification_report.h"
 #include "commands.h"
 
 namespace agglofit::app {
 
-namespace {
-
 using namespace agglofit::calibration;
+
+namespace {
 
 struct ClassifyOptions {
   std::string curve;
@@ -24,7 +25,9 @@ struct ClassifyOptions {
 
 nlohmann::json Optional(const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); }
 
-nlohmann::json ToJson(const Curve& curve, const BreakageClassification& c) {
+}  // namespace
+
+nlohmann::json ClassificationToJson(const Curve& curve, const BreakageClassification& c) {
   const BreakageFeatures& f = c.features;
   return {{"source", curve.source},
           {"mode", std::string(ToString(c.mode))},
@@ -49,12 +52,16 @@ nlohmann::json ToJson(const Curve& curve, const BreakageClassification& c) {
             {"kinetic_energy_jump", Optional(f.kinetic_energy_jump)}}}};
 }
 
+namespace {
+
 void PrintRow(const char* name, const std::optional<double>& v, const char* meaning) {
   if (v) std::printf("  %-22s %9.4f   %s\n", name, *v, meaning);
   else std::printf("  %-22s %9s   %s\n", name, "-", meaning);
 }
 
-void PrintTable(const Curve& curve, const BreakageClassification& c) {
+}  // namespace
+
+void PrintClassification(const Curve& curve, const BreakageClassification& c) {
   const BreakageFeatures& f = c.features;
   std::printf("%s: %s", curve.source.c_str(), std::string(ToString(c.mode)).c_str());
   if (!c.conclusive)
@@ -78,6 +85,8 @@ void PrintTable(const Curve& curve, const BreakageClassification& c) {
   PrintRow("kinetic energy jump", f.kinetic_energy_jump, "extra ln-growth of E_k after the peak (Fig. 11d)");
 }
 
+namespace {
+
 void RunClassify(const ClassifyOptions& o) {
   std::vector<std::string> warnings;
   const std::vector<Curve> curves = ReadCurves(o.curve, {o.radius_m, o.thickness_m}, warnings);
@@ -87,8 +96,8 @@ void RunClassify(const ClassifyOptions& o) {
   nlohmann::json all = nlohmann::json::array();
   for (const Curve& curve : curves) {
     const BreakageClassification c = ClassifyBreakage(curve, extras);
-    if (o.json) all.push_back(ToJson(curve, c));
-    else PrintTable(curve, c);
+    if (o.json) all.push_back(ClassificationToJson(curve, c));
+    else PrintClassification(curve, c);
   }
   if (o.json) std::printf("%s\n", (all.size() == 1 ? all[0] : all).dump(2).c_str());
 }

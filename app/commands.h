@@ -8,6 +8,8 @@ void RegisterBench(CLI::App& app);
 void RegisterSimulate(CLI::App& app);
 void RegisterSynth(CLI::App& app);
 void RegisterFit(CLI::App& app);
+void RegisterCharacterise(CLI::App& app);
+void RegisterTable(CLI::App& app);
 void RegisterClassify(CLI::App& app);
 
 }  // namespace agglofit::app

@@ -13,6 +13,8 @@ int main(int argc, char** argv) {
   agglofit::app::RegisterSimulate(app);
   agglofit::app::RegisterSynth(app);
   agglofit::app::RegisterFit(app);
+  agglofit::app::RegisterCharacterise(app);
+  agglofit::app::RegisterTable(app);
   agglofit::app::RegisterClassify(app);
   try {
     app.parse(argc, argv);

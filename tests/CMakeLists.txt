@@ -20,6 +20,7 @@ add_executable(agglofit_engine_tests
   protocol/protocol_test.cpp
   calibration/curves_test.cpp
   calibration/objective_test.cpp
+  calibration/fit_test.cpp
   calibration/breakage_mode_test.cpp
 )
 target_include_directories(agglofit_engine_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -31,8 +31,10 @@ class Budget {
   bool Exhausted() const { return objective_.evaluations() - start_ >= max_; }
   const Evaluation* best() const { return best_; }
   std::size_t infeasible() const { return infeasible_; }
+  // Into the box, and onto a 1e-12 grid: a point reached twice by different round-off (u from a
+  // value and back) must hit the cache, not run the simulation again.
   static std::vector<double> Clamp(std::vector<double> u) {
-    for (double& x : u) x = std::clamp(x, 0.0, 1.0);
+    for (double& x : u) x = std::round(std::clamp(x, 0.0, 1.0) * 1e12) * 1e-12;
     return u;
   }
 

@@ -1,7 +1,9 @@
 #pragma once
 // Two fitters on the same CurveObjective, in normalised coordinates u in [0, 1]^n:
 //  - NLopt: a small global stage (DIRECT-L) over the box, then BOBYQA (derivative-free, bounded)
-//    from the best point found, on the sum of squared residuals;
+//    from the best point found, on the sum of squared residuals. Its first step is large (1/3 of the
+//    box): the objective is rugged at the 1 % scale (the order in which bonds break changes with any
+//    parameter), and a quadratic model over wide steps sees its trend, not that noise;
 //  - Ceres: Levenberg-Marquardt on the residual vector with forward differences whose step (in u,
 //    default 0.03, i.e. 3 % of the log range) is far above the simulator's round-off and event
 //    noise; the 1-sigma uncertainties come from ceres::Covariance at the solution.
@@ -18,9 +20,12 @@ namespace agglofit::calibration {
 struct FitOptions {
   std::string method = "nlopt";        // "nlopt" | "ceres"
   std::size_t max_evaluations = 20;    // distinct parameter points
-  std::size_t global_evaluations = 7;  // NLopt's DIRECT-L stage (0: none, the local stage from the start)
+  // NLopt's DIRECT-L stage (0: none). The default, 2n + 1 for the two default parameters, is DIRECT's
+  // first sweep: the centre and +-1/3 along each axis. Those are also BOBYQA's first interpolation
+  // points when it starts from the centre with its default step, so the sweep costs nothing then.
+  std::size_t global_evaluations = 5;
   std::string local = "bobyqa";        // NLopt's local stage: bobyqa | sbplx | cobyla | neldermead
-  double initial_step = 0.1;           // NLopt's local stage: first step in u
+  double initial_step = 1.0 / 3.0;     // NLopt's local stage: first step in u
   double step = 0.03;                  // finite-difference step in u (Ceres, and the NLopt uncertainty)
   std::vector<double> start;           // [unit]; empty: the centre of the box in u
   double tolerance = 2e-3;             // on u: stop when the step is below it
