@@ -142,7 +142,7 @@ EngineConfig ParseEngineConfig(const nlohmann::json& j, const std::string& path,
   }
   {
     JsonReader kr = r.Object("checks");
-    m.max_overlap_fraction = kr.Number("max_overlap_fraction", "-", {0.0, 2.0, true, false}, 1.0);
+    m.max_overlap_fraction = kr.Number("max_overlap_fraction", "-", {0.0, 2.0, true, false}, 1.5);
     kr.Finish();
   }
   r.Finish();

@@ -103,3 +103,26 @@ TEST(ScaledGravity, GravityIsDividedByTheDensityScale) {
 
 }  // namespace
 }  // namespace agglofit::testing
+
+namespace agglofit::testing {
+namespace {
+
+TEST(StateChecks, TheOverlapAlarmSitsAtOneAndAHalfSmallerRadii) {
+  // A 6 um sphere pressed into a 30 um one: at 1.4 of its radius the pair is still a contact (the
+  // high-pressure compacts reach 1.2), at 1.6 the step reports a runaway overlap naming the sphere.
+  const double r_small = 6e-6, r_big = 30e-6;
+  for (const double fraction : {1.4, 1.6}) {
+    Simulation sim(HeadOnModel("equivalent_radius"),
+                   TwoSpheres(r_big, r_small, r_big + r_small - fraction * r_small, Vec3::Zero(), Vec3::Zero()));
+    const StepStatus st = sim.Step();
+    if (fraction < 1.5) {
+      EXPECT_TRUE(st.ok()) << st.message;
+    } else {
+      EXPECT_EQ(st.code, StepStatus::Code::kRunawayOverlap) << st.message;
+      EXPECT_NE(st.message.find("1.5 of the smaller radius"), std::string::npos) << st.message;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace agglofit::testing

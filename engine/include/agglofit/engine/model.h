@@ -32,7 +32,10 @@ struct Model {
   double viscous_drag = 0.0;                  // background drag -c v on every particle [kg/s] (off in the paper)
   int rebuild_every = 0;                       // force a list rebuild every n steps (0: skin only)
   int reorder_every_builds = 20;               // re-sort particles by grid cell every n list builds
-  double max_overlap_fraction = 1.0;           // runaway overlap: delta_n > this x min(ri, rj)
+  // Runaway overlap: delta_n > this x min(ri, rj). Above 1 the smaller centre is inside the larger
+  // sphere; at 153 MPa the soft contact (k1 = 3e4 N/m, scaled with r*) legitimately squeezes small
+  // spheres against large ones to 0.85-1.2 of their radius, so the alarm sits at 1.5.
+  double max_overlap_fraction = 1.5;
   bool allow_dt_above_bound = false;           // only for benchmarks that reproduce a peer's dt
 };
 
