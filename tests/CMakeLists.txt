@@ -21,11 +21,14 @@ add_executable(agglofit_engine_tests
   calibration/curves_test.cpp
   calibration/objective_test.cpp
   calibration/fit_test.cpp
+  calibration/fit_resume_test.cpp
   calibration/breakage_mode_test.cpp
 )
 target_include_directories(agglofit_engine_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 # Tests that read files shipped in the repository (data/) find them here.
-target_compile_definitions(agglofit_engine_tests PRIVATE AGGLOFIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(agglofit_engine_tests PRIVATE AGGLOFIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                                   AGGLOFIT_BINARY="$<TARGET_FILE:agglofit>")
+add_dependencies(agglofit_engine_tests agglofit)  # the resume test runs the command line
 target_link_libraries(agglofit_engine_tests PRIVATE agglofit::engine agglofit::calibration GTest::gtest_main)
 # ctest runs test processes side by side: threads that wait passively do not steal the cores.
 gtest_discover_tests(agglofit_engine_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT OMP_WAIT_POLICY=passive)

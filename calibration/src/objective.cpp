@@ -66,7 +66,14 @@ CurveObjective::CurveObjective(nlohmann::json scenario, std::vector<Tablet> tabl
 
 void CurveObjective::LoadLog() {
   if (options_.log_path.empty() || !std::filesystem::exists(options_.log_path)) return;
-  std::ifstream in(options_.log_path);
+  std::ifstream in(options_.log_path, std::ios::binary);
+  // A kill during a write can leave a last line without its newline: end it, so that the next
+  // evaluation appended goes on a line of its own instead of being glued to the fragment.
+  if (in.seekg(0, std::ios::end); in.tellg() > 0) {
+    in.seekg(-1, std::ios::end);
+    if (in.get() != '\n') std::ofstream(options_.log_path, std::ios::app) << '\n';
+  }
+  in.seekg(0);
   std::string line;
   while (std::getline(in, line)) {
     if (line.empty()) continue;
