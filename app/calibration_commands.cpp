@@ -91,7 +91,7 @@ void WriteFitOutputs(const std::string& dir, CurveObjective& objective, const Fi
   const std::vector<double> fitted = objective.SimulatedMean(objective.Evaluate(r.values));
   std::ostringstream s;
   s.precision(9);
-  s << "dLD,lab_mean_MPa,lab_sd_MPa,weight_MPa,fit_MPa\n";
+  s << "dLD,data_mean_MPa,data_sd_MPa,weight_MPa,fit_MPa\n";
   for (std::size_t k = 0; k < d.grid.size(); ++k)
     s << d.grid[k] << ',' << d.mean[k] / 1e6 << ',' << d.sd[k] / 1e6 << ',' << objective.weights()[k] / 1e6 << ','
       << fitted[k] / 1e6 << '\n';
@@ -104,8 +104,8 @@ void WriteFitOutputs(const std::string& dir, CurveObjective& objective, const Fi
   const std::string why = RenderGnuplot(
       dir, "fit",
       "set title '" + title.str() + "'\nset xlabel 'dL/D [-]'\nset ylabel 'sigma_1 [MPa]'\n"
-      "plot 'fit_curve.csv' using 1:($2-$3):($2+$3) with filledcurves fc rgb '#c8d8f0' title 'lab mean +- sd', "
-      "'' using 1:2 with lines lw 2 lc rgb '#2050a0' title 'lab mean', '' using 1:5 with lines lw 2 lc rgb '#c03020' "
+      "plot 'fit_curve.csv' using 1:($2-$3):($2+$3) with filledcurves fc rgb '#c8d8f0' title 'data mean +- sd', "
+      "'' using 1:2 with lines lw 2 lc rgb '#2050a0' title 'data mean', '' using 1:5 with lines lw 2 lc rgb '#c03020' "
       "title 'fitted DEM'\n");
   if (!why.empty()) std::fprintf(stderr, "agglofit fit: warning: no PNG: %s\n", why.c_str());
 }

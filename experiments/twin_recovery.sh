@@ -1,26 +1,32 @@
 #!/usr/bin/env bash
-# Twin recovery across packings: replicate curves made at E_b = 220, sigma_c = 12 MPa on packing seeds
-# 11.. (the "lab"), fitted by both fitters on tablets of other seeds (1..). Small tablets (1,000
-# particles) so that it runs in minutes. Usage: experiments/twin_recovery.sh [REPLICATES] [TABLETS]
+# Twin recovery on small tablets (1,000 particles; the default 153 MPa protocol with the piston and
+# platens at 4e-3 m/s, as in tests/calibration/fit_test.cpp). Curves made at E_b = 220, sigma_c = 12 MPa
+# are fitted back by both fitters:
+#   same:  one curve of packing seed 1, fitted on the tablet of seed 1;
+#   other: REPLICATES curves of packing seeds 11.. (the "lab"), fitted on TABLETS tablets of seeds 1..
+# Usage: experiments/twin_recovery.sh [REPLICATES] [TABLETS]   (default 4 3)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 R=${1:-4}; T=${2:-3}
 bin=./build/app/agglofit
 out=out/twin_recovery
-sets=(--set sample.particles=1000 --set compaction.piston_speed_m_s=2e-3 --set relaxation.kinetic_energy_ratio=0.05
+sets=(--set sample.particles=1000 --set compaction.piston_speed_m_s=4e-3 --set relaxation.kinetic_energy_ratio=0.05
       --set relaxation.min_steps=500 --set diametral.platen_speed_m_s=4e-3 --set diametral.max_dLD=0.06
       --set diametral.output_every_dLD=2e-4)
-$bin synth --Eb 220 --sigma-c 12 --replicates "$R" --seed 11 --out $out/lab "${sets[@]}"
-seeds=$(seq -s, 1 "$T")
+$bin synth --Eb 220 --sigma-c 12 --replicates 1 --seed 1 --out $out/same_lab "${sets[@]}"
+$bin synth --Eb 220 --sigma-c 12 --replicates "$R" --seed 11 --out $out/other_lab "${sets[@]}"
 for m in ceres nlopt; do
-  $bin fit --curves $out/lab/replicate_*.csv --method $m --tablet-seeds "$seeds" --out $out/fit_$m "${sets[@]}"
+  $bin fit --curves $out/same_lab/replicate_1.csv --method $m --tablet-seeds 1 --out $out/same_$m "${sets[@]}"
+  $bin fit --curves $out/other_lab/replicate_*.csv --method $m --tablet-seeds "$(seq -s, 1 "$T")" \
+    --out $out/other_$m "${sets[@]}"
 done
 python3 - "$out" <<'PY'
 import json, sys
-for m in ("ceres", "nlopt"):
-    f = json.load(open(f"{sys.argv[1]}/fit_{m}/fit.json"))
-    e, s = f["E_b_MPa"], f["sigma_c_MPa"]
-    print(f"{m}: E_b {e:.1f} +- {f['E_b_MPa_sigma']:.1f} MPa ({100 * (e / 220 - 1):+.1f} %), "
-          f"sigma_c {s:.2f} +- {f['sigma_c_MPa_sigma']:.2f} MPa ({100 * (s / 12 - 1):+.1f} %), "
-          f"{f['evaluations']} evaluations, {f['wall_seconds']:.0f} s")
+for case in ("same", "other"):
+    for m in ("ceres", "nlopt"):
+        f = json.load(open(f"{sys.argv[1]}/{case}_{m}/fit.json"))
+        e, s = f["E_b_MPa"], f["sigma_c_MPa"]
+        print(f"{case:5s} {m:5s}: E_b {e:6.1f} +- {f['E_b_MPa_sigma']:5.1f} MPa ({100 * (e / 220 - 1):+5.1f} %), "
+              f"sigma_c {s:5.2f} +- {f['sigma_c_MPa_sigma']:4.2f} MPa ({100 * (s / 12 - 1):+5.1f} %), "
+              f"{f['evaluations']} evaluations, {f['simulations']} DEM runs, {f['wall_seconds']:.0f} s")
 PY
