@@ -5,6 +5,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "csv_cells.h"
+
 namespace agglofit::calibration {
 
 namespace {
@@ -199,38 +201,11 @@ BreakageClassification ClassifyBreakage(const Curve& curve, const SimulationExtr
 
 namespace {
 
-std::vector<std::string> SplitCells(const std::string& line) {
-  std::vector<std::string> out;
-  std::string cell;
-  std::istringstream in(line);
-  while (std::getline(in, cell, ',')) {
-    const auto a = cell.find_first_not_of(" \t\r"), b = cell.find_last_not_of(" \t\r");
-    out.push_back(a == std::string::npos ? "" : cell.substr(a, b - a + 1));
-  }
-  if (!line.empty() && line.back() == ',') out.emplace_back();
-  return out;
-}
-
-// Rows ReadCurves skips: blank, comment, or only separators.
-bool SkippedRow(const std::string& line) {
-  return line.empty() || line[0] == '#' || line.find_first_not_of(" \t\r,") == std::string::npos;
-}
-
 double ParseCell(const std::vector<std::string>& cells, int column, const std::string& name, const std::string& path,
                  std::size_t line_no) {
-  const std::string where = path + ":" + std::to_string(line_no) + ": column '" + name + "'";
+  const std::string where = detail::Where(path, line_no, name);
   if (static_cast<std::size_t>(column) >= cells.size()) throw CurveError(where + ": missing");
-  const std::string& text = cells[static_cast<std::size_t>(column)];
-  std::size_t used = 0;
-  double v = 0.0;
-  try {
-    v = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used == 0 || used != text.size() || !std::isfinite(v))
-    throw CurveError(where + ": '" + text + "' is not a finite number");
-  return v;
+  return detail::ParseNumber(cells[static_cast<std::size_t>(column)], where);
 }
 
 }  // namespace
@@ -243,7 +218,7 @@ SimulationExtras ReadSimulationExtras(const std::string& path) {
   std::vector<std::string> header;
   while (header.empty() && std::getline(in, line)) {
     ++line_no;
-    if (!line.empty() && line[0] != '#') header = SplitCells(line);
+    if (!line.empty() && line[0] != '#') header = detail::SplitCsv(line);
   }
   auto column = [&](const std::string& name) {
     const auto it = std::find(header.begin(), header.end(), name);
@@ -254,8 +229,8 @@ SimulationExtras ReadSimulationExtras(const std::string& path) {
   if (column("replicate") >= 0 || (c_rate < 0 && c_ke < 0)) return e;
   while (std::getline(in, line)) {
     ++line_no;
-    if (SkippedRow(line)) continue;
-    const std::vector<std::string> cells = SplitCells(line);
+    if (detail::SkippedRow(line)) continue;
+    const std::vector<std::string> cells = detail::SplitCsv(line);
     if (c_rate >= 0) e.break_rate_norm.push_back(ParseCell(cells, c_rate, "break_rate_norm", path, line_no));
     if (c_ke >= 0) e.kinetic_energy_ratio.push_back(ParseCell(cells, c_ke, "kinetic_energy_ratio", path, line_no));
   }

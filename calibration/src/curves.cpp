@@ -6,12 +6,11 @@
 #include <map>
 #include <sstream>
 
+#include "csv_cells.h"
+
 namespace agglofit::calibration {
 
-namespace {
-
-constexpr double kPi = 3.14159265358979323846;
-constexpr std::size_t kMinPoints = 5;
+namespace detail {
 
 std::vector<std::string> SplitCsv(const std::string& line) {
   std::vector<std::string> out;
@@ -41,6 +40,19 @@ double ParseNumber(const std::string& text, const std::string& where) {
   if (!std::isfinite(v)) throw CurveError(where + ": " + text + " is not a finite number");
   return v;
 }
+
+bool SkippedRow(const std::string& line) {
+  return line.empty() || line[0] == '#' || line.find_first_not_of(" \t\r,") == std::string::npos;
+}
+
+}  // namespace detail
+
+using namespace detail;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr std::size_t kMinPoints = 5;
 
 void CheckCurve(const Curve& c, const std::string& path, std::vector<std::string>& warnings) {
   if (c.dLD.size() < kMinPoints)
@@ -108,7 +120,7 @@ std::vector<Curve> ReadCurves(const std::string& path, const TabletSize& size, s
   std::vector<std::string> order;
   while (std::getline(in, line)) {
     ++line_no;
-    if (line.empty() || line[0] == '#' || line.find_first_not_of(" \t\r,") == std::string::npos) continue;
+    if (SkippedRow(line)) continue;
     const std::vector<std::string> cells = SplitCsv(line);
     if (cells.size() != header.size())
       throw CurveError(path + ":" + std::to_string(line_no) + ": " + std::to_string(cells.size()) + " cells; the header has " +

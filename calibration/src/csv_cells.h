@@ -1,0 +1,18 @@
+#pragma once
+// The cell-level rules of the curve CSV files, shared by the curve reader and the reader of the
+// simulation columns, so that both skip the same rows and report a bad cell the same way.
+#include <string>
+#include <vector>
+
+namespace agglofit::calibration::detail {
+
+// Comma-separated cells, each trimmed of blanks; a trailing comma gives a last empty cell.
+std::vector<std::string> SplitCsv(const std::string& line);
+// Blank lines, '#' comments and lines of separators only carry no data.
+bool SkippedRow(const std::string& line);
+// "file:line: column 'name'", the prefix of every cell error.
+std::string Where(const std::string& path, std::size_t line, const std::string& column);
+// The whole cell as a finite number, else CurveError naming `where`.
+double ParseNumber(const std::string& text, const std::string& where);
+
+}  // namespace agglofit::calibration::detail
