@@ -273,7 +273,10 @@ void RegisterSynth(CLI::App& app) {
 namespace {
 
 void AddFitOptions(CLI::App* cmd, FitCommandOptions& o) {
-  cmd->add_option("--out", o.out, "output folder")->capture_default_str();
+  // The last --out / --cache wins, so a script's defaults can be overridden by its arguments.
+  cmd->add_option("--out", o.out, "output folder")
+      ->capture_default_str()
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
   cmd->add_option("--method", o.fit.method, "nlopt or ceres")->check(CLI::IsMember({"nlopt", "ceres"}))->capture_default_str();
   cmd->add_option("--parameters", o.parameters, "parameters to fit: E_b sigma_c tau_c bond_radius")->delimiter(',');
   cmd->add_option("--max-evaluations", o.fit.max_evaluations, "DEM evaluation budget")->capture_default_str();
@@ -283,7 +286,9 @@ void AddFitOptions(CLI::App* cmd, FitCommandOptions& o) {
   cmd->add_option("--radius-m", o.radius_m, "tablet radius, for displacement/force curves [m]");
   cmd->add_option("--thickness-m", o.thickness_m, "tablet thickness, for displacement/force curves [m]");
   cmd->add_option("--set", o.sets, "scenario override path=value (repeatable)");
-  cmd->add_option("--cache", o.cache, "folder of prepared tablets")->capture_default_str();
+  cmd->add_option("--cache", o.cache, "folder of prepared tablets")
+      ->capture_default_str()
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
 }
 
 }  // namespace

@@ -126,7 +126,10 @@ void RegisterSimulate(CLI::App& app) {
       "simulate", "the five-stage tablet protocol: fill, compact, unload, relax, diametral compression");
   cmd->add_option("config", o->config, "scenario JSON (protocol/scenario.h); default: plain potato starch at 153 MPa, "
                   "E_b = 220 MPa, sigma_c = tau_c = 12 MPa")->check(CLI::ExistingFile);
-  cmd->add_option("--out", o->out, "output folder")->capture_default_str();
+  // The last --out wins: scripts/simulate.sh passes a default that its arguments may override.
+  cmd->add_option("--out", o->out, "output folder")
+      ->capture_default_str()
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
   cmd->add_option("--from", o->from, "start after the stage of this checkpoint (e.g. DIR/checkpoints/4_relaxation.ckpt)")
       ->check(CLI::ExistingFile);
   cmd->add_option("--set", o->sets, "override a setting, e.g. --set engine.bond.E_b_Pa=400e6 (repeatable)");
