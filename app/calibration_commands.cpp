@@ -195,15 +195,9 @@ void RunCharacterise(const CharacteriseOptions& o) {
 
   const Curve lab{o.name + " (data mean)", f.data.grid, f.data.mean};
   const BreakageClassification lab_mode = ClassifyBreakage(lab);
-  Curve sim{o.name + " (fitted DEM)", {}, {}};
-  SimulationExtras extras;
-  for (const CurveRow& row : f.fitted) {
-    sim.dLD.push_back(row.dLD);
-    sim.sigma1.push_back(row.sigma1);
-    extras.break_rate_norm.push_back(row.break_rate);
-    extras.kinetic_energy_ratio.push_back(row.kinetic_energy_ratio);
-  }
-  const BreakageClassification sim_mode = ClassifyBreakage(sim, extras);
+  const SimulatedCurve fitted = FromCurveRows(f.fitted, o.name + " (fitted DEM)");
+  const Curve& sim = fitted.curve;
+  const BreakageClassification sim_mode = ClassifyBreakage(sim, fitted.extras);
   PrintClassification(lab, lab_mode);
   PrintClassification(sim, sim_mode);
 

@@ -67,11 +67,11 @@ std::vector<Variant> ReadVariants(const nlohmann::json& facts) {
   return out;
 }
 
-// Whether a simulated mode agrees with the paper's words ("semi-brittle (some brittle)" admits both).
+// Whether a simulated mode agrees with the paper's label; "semi-brittle (some brittle)" admits both.
 bool ModeAgrees(const std::string& paper, const std::string& ours) {
-  if (paper.find(ours) != std::string::npos) return ours != "brittle" || paper.find("semi-brittle") == std::string::npos ||
-                                                    paper.find("some brittle") != std::string::npos;
-  return false;
+  if (ours == "semi-brittle") return paper.rfind("semi-brittle", 0) == 0;
+  if (ours == "brittle") return paper == "brittle" || paper.find("some brittle") != std::string::npos;
+  return paper == ours;
 }
 
 class Simulator {
@@ -83,17 +83,10 @@ class Simulator {
     if (base_.contains("diametral")) j["diametral"] = base_["diametral"];
     ParameterSpace::Default().Apply({E_b, sigma_c}, j);
     const ProtocolResult r = RunProtocol(ParseScenario(j), ProtocolOptions{}, tablet_.state);
-    Curve c{"simulated", {}, {}};
-    SimulationExtras x;
-    for (const CurveRow& row : r.diametral.curve) {
-      c.dLD.push_back(row.dLD);
-      c.sigma1.push_back(row.sigma1);
-      x.break_rate_norm.push_back(row.break_rate);
-      x.kinetic_energy_ratio.push_back(row.kinetic_energy_ratio);
-    }
+    const SimulatedCurve c = FromCurveRows(r.diametral.curve, "simulated");
     ++runs_;
     return {E_b, sigma_c, r.diametral.curve[r.diametral.peak_row].sigma1 / 1e6,
-            std::string(ToString(ClassifyBreakage(c, x).mode))};
+            std::string(ToString(ClassifyBreakage(c.curve, c.extras).mode))};
   }
   std::size_t runs() const { return runs_; }
 

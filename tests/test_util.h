@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
+#include <sstream>
 #include <string>
 
 #include "agglofit/engine/model_config.h"
@@ -49,6 +51,14 @@ inline ContactGeometry RestingGeometry(double delta, double r_i, double r_j, dou
   g.inv_I_j = 1.0 / (0.4 * m_j * r_j * r_j);
   g.dt = dt;
   return g;
+}
+
+// The whole text of a file ("" if it cannot be read).
+inline std::string ReadTextFile(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
 }
 
 }  // namespace agglofit::testing

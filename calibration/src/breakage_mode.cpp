@@ -195,6 +195,17 @@ BreakageClassification ClassifyBreakage(const BreakageFeatures& features, const 
   return c;
 }
 
+SimulatedCurve FromCurveRows(const std::vector<engine::CurveRow>& rows, std::string source) {
+  SimulatedCurve s{{std::move(source), {}, {}}, {}};
+  for (const engine::CurveRow& row : rows) {
+    s.curve.dLD.push_back(row.dLD);
+    s.curve.sigma1.push_back(row.sigma1);
+    s.extras.break_rate_norm.push_back(row.break_rate);
+    s.extras.kinetic_energy_ratio.push_back(row.kinetic_energy_ratio);
+  }
+  return s;
+}
+
 BreakageClassification ClassifyBreakage(const Curve& curve, const SimulationExtras& extras, const BreakageRule& rule) {
   return ClassifyBreakage(MeasureBreakageFeatures(curve, extras, rule), rule);
 }

@@ -34,13 +34,6 @@ std::size_t CompleteLines(const std::string& path) {
   return n;
 }
 
-std::string ReadAll(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 TEST(FitResume, AKilledFitResumesFromItsLogWithoutRerunningAnEvaluation) {
   const std::string dir = Scratch();
   std::filesystem::remove_all(dir);
@@ -55,7 +48,7 @@ TEST(FitResume, AKilledFitResumesFromItsLogWithoutRerunningAnEvaluation) {
   ASSERT_EQ(std::system((kBinary + " synth --Eb 220 --sigma-c 12 --replicates 1 --out " + dir + "/lab" + common +
                          " 2>" + dir + "/synth.log").c_str()),
             0)
-      << ReadAll(dir + "/synth.log");
+      << ReadTextFile(dir + "/synth.log");
 
   const std::string log = dir + "/fit/evaluations.jsonl";
   const std::vector<std::string> args{kBinary, "fit", scenario, "--curves", dir + "/lab/replicate_1.csv", "--out",
@@ -73,7 +66,7 @@ TEST(FitResume, AKilledFitResumesFromItsLogWithoutRerunningAnEvaluation) {
   int status = 0;
   while (CompleteLines(log) < 3 && waitpid(pid, &status, WNOHANG) == 0)
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  ASSERT_EQ(kill(pid, SIGKILL), 0) << "the fit ended before it could be interrupted: " << ReadAll(dir + "/first.log");
+  ASSERT_EQ(kill(pid, SIGKILL), 0) << "the fit ended before it could be interrupted: " << ReadTextFile(dir + "/first.log");
   waitpid(pid, &status, 0);
   const std::size_t finished = CompleteLines(log);
   ASSERT_GE(finished, 3u);
@@ -83,8 +76,8 @@ TEST(FitResume, AKilledFitResumesFromItsLogWithoutRerunningAnEvaluation) {
                          "/fit --cache " + dir + "/tablets --max-evaluations 8 >/dev/null 2>" + dir + "/second.log")
                             .c_str()),
             0)
-      << ReadAll(dir + "/second.log");
-  const std::string second = ReadAll(dir + "/second.log");
+      << ReadTextFile(dir + "/second.log");
+  const std::string second = ReadTextFile(dir + "/second.log");
   EXPECT_NE(second.find("resuming: " + std::to_string(finished) + " evaluations reloaded"), std::string::npos) << second;
   // Every logged point is distinct: nothing finished before the kill was simulated again.
   std::ifstream in(log);
@@ -97,7 +90,7 @@ TEST(FitResume, AKilledFitResumesFromItsLogWithoutRerunningAnEvaluation) {
     points.insert(nlohmann::json::parse(line).at("values").get<std::vector<double>>());
   }
   EXPECT_EQ(points.size(), complete);
-  const nlohmann::json fit = nlohmann::json::parse(ReadAll(dir + "/fit/fit.json"));
+  const nlohmann::json fit = nlohmann::json::parse(ReadTextFile(dir + "/fit/fit.json"));
   EXPECT_EQ(fit.at("evaluations").get<std::size_t>(), points.size());
   std::filesystem::remove_all(dir);
 }

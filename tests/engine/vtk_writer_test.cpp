@@ -10,13 +10,6 @@
 namespace agglofit::testing {
 namespace {
 
-std::string Slurp(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 TEST(VtkWriter, ParticlesAndBondsFilesDeclareAndHoldAllItems) {
   DieScenario d = SmallDie(600, 2);
   Simulation sim(d.model, std::move(d.state));
@@ -25,8 +18,8 @@ TEST(VtkWriter, ParticlesAndBondsFilesDeclareAndHoldAllItems) {
   ASSERT_GT(bonds.bonds, 0u);
   const std::string stem = (std::filesystem::temp_directory_path() / "agglofit_vtk").string();
   WriteVtkSnapshot(stem, sim.state());
-  const std::string particles = Slurp(stem + "_particles.vtp");
-  const std::string lines = Slurp(stem + "_bonds.vtp");
+  const std::string particles = ReadTextFile(stem + "_particles.vtp");
+  const std::string lines = ReadTextFile(stem + "_bonds.vtp");
   EXPECT_NE(std::string::npos, particles.find("NumberOfPoints=\"600\" NumberOfVerts=\"600\""));
   EXPECT_NE(std::string::npos, lines.find("NumberOfLines=\"" + std::to_string(bonds.bonds) + "\""));
   EXPECT_NE(std::string::npos, particles.find("</VTKFile>"));

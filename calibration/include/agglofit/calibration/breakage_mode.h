@@ -33,6 +33,7 @@
 #include <vector>
 
 #include "agglofit/calibration/curves.h"
+#include "agglofit/engine/protocol/protocol.h"
 
 namespace agglofit::calibration {
 
@@ -46,6 +47,13 @@ struct SimulationExtras {
   std::vector<double> break_rate_norm;       // Delta N / Delta L_0 * D / N_0, Fig. 11c [-]
   std::vector<double> kinetic_energy_ratio;  // E_k / E_k,0, Fig. 11d [-]
 };
+
+// A curve of the diametral stage, as the classifier reads it: sigma_1(dL/D) and the per-row extras.
+struct SimulatedCurve {
+  Curve curve;
+  SimulationExtras extras;
+};
+SimulatedCurve FromCurveRows(const std::vector<engine::CurveRow>& rows, std::string source);
 
 // Thresholds and scales of the rule. The values were set on the simulated Fig. 11 curves (E_b 400, 200
 // and 25 MPa) and on analytic shapes, and are justified by the mode descriptions above.
