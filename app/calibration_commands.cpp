@@ -39,6 +39,18 @@ ProtocolOptions::Progress TabletProgress() {
   };
 }
 
+// `count` tablets from packing seed `first` on, saying which failing seed was replaced.
+std::vector<Tablet> PreparePackings(const nlohmann::json& base, std::uint64_t first, std::size_t count,
+                                    const std::string& cache) {
+  const auto skipped = [](std::uint64_t seed, const std::string& why) {
+    std::fprintf(stderr, "\r\033[K  packing seed %llu failed, the next seed replaces it: %s\n",
+                 static_cast<unsigned long long>(seed), why.c_str());
+  };
+  if (WholeTabletsPerThread(count))
+    std::fprintf(stderr, "preparing %zu tablets (or reusing them from %s), one per thread\n", count, cache.c_str());
+  return PrepareTablets(base, first, count, cache, skipped, TabletProgress());
+}
+
 struct SynthOptions {
   double E_b_MPa = 220.0, sigma_c_MPa = 12.0;
   int replicates = 3;
@@ -50,20 +62,10 @@ struct SynthOptions {
 void RunSynth(const SynthOptions& o) {
   std::filesystem::create_directories(o.out);
   const nlohmann::json base = BaseScenario(o.config, o.sets);
-  // A packing whose compaction or relaxation fails (a runaway overlap of a small sphere at high
-  // pressure) is reported and replaced by the next seed, up to as many spare seeds as replicates.
-  std::uint64_t seed = o.seed;
-  for (int r = 0; r < o.replicates; ++r, ++seed) {
-    std::fprintf(stderr, "replicate %d (packing seed %llu)\n", r + 1, static_cast<unsigned long long>(seed));
-    Tablet tablet;
-    try {
-      tablet = PrepareTablet(base, seed, o.cache, TabletProgress());
-    } catch (const ProtocolError& e) {
-      std::fprintf(stderr, "\r\033[K  packing seed %llu failed: %s\n", static_cast<unsigned long long>(seed), e.what());
-      if (seed - o.seed >= static_cast<std::uint64_t>(2 * o.replicates)) throw;
-      --r;
-      continue;
-    }
+  std::vector<Tablet> tablets = PreparePackings(base, o.seed, static_cast<std::size_t>(o.replicates), o.cache);
+  for (int r = 0; r < o.replicates; ++r) {
+    Tablet& tablet = tablets[static_cast<std::size_t>(r)];
+    const auto seed = tablet.state.scenario.at("sample").at("seed").get<std::uint64_t>();
     nlohmann::json j = tablet.state.scenario;
     ApplyOverride(j, "engine.bond.E_b_Pa=" + nlohmann::json(o.E_b_MPa * 1e6).dump());
     ApplyOverride(j, "engine.bond.sigma_c_Pa=" + nlohmann::json(o.sigma_c_MPa * 1e6).dump());
@@ -77,11 +79,14 @@ void RunSynth(const SynthOptions& o) {
       << "# E_b = " << o.E_b_MPa << " MPa, sigma_c = tau_c = " << o.sigma_c_MPa << " MPa, packing seed " << seed
       << ", N = " << sc.sample.particles << ", sigma_z = " << sc.compaction.sigma_z / 1e6 << " MPa\n"
       << "# tablet radius " << res.record.tablet_radius << " m, thickness " << res.record.tablet_thickness << " m\n"
-      << "dLD,sigma1_MPa\n";
-    for (const CurveRow& row : res.diametral.curve) s << row.dLD << ',' << row.sigma1 / 1e6 << '\n';
+      << "# break_rate_norm and kinetic_energy_ratio: the simulation's Fig. 11c-d columns (a lab curve has neither)\n"
+      << "dLD,sigma1_MPa,break_rate_norm,kinetic_energy_ratio\n";
+    for (const CurveRow& row : res.diametral.curve)
+      s << row.dLD << ',' << row.sigma1 / 1e6 << ',' << row.break_rate << ',' << row.kinetic_energy_ratio << '\n';
     const std::string path = o.out + "/replicate_" + std::to_string(r + 1) + ".csv";
     WriteFileAtomically(path, s.str());
-    std::fprintf(stderr, "\r\033[K  %s: sigma_f %.4f MPa at dL/D %.4f\n", path.c_str(),
+    std::fprintf(stderr, "\r\033[K  %s (packing seed %llu): sigma_f %.4f MPa at dL/D %.4f\n", path.c_str(),
+                 static_cast<unsigned long long>(seed),
                  res.diametral.curve[res.diametral.peak_row].sigma1 / 1e6, res.diametral.curve[res.diametral.peak_row].dLD);
   }
 }
@@ -122,10 +127,26 @@ FitOutcome RunFit(const FitCommandOptions& o, bool full_curve) {
   for (const std::string& w : warnings) std::fprintf(stderr, "agglofit fit: warning: %s\n", w.c_str());
   CurveSet data = Resample(std::move(curves), o.grid_points);
   std::vector<Tablet> tablets;
-  for (std::uint64_t seed : o.tablet_seeds) {
-    tablets.push_back(PrepareTablet(base, seed, o.cache, TabletProgress()));
-    std::fprintf(stderr, "\r\033[K  tablet of seed %llu: %s\n", static_cast<unsigned long long>(seed),
-                 tablets.back().checkpoint.c_str());
+  if (o.tablets > 0) {
+    tablets = PreparePackings(base, 1, o.tablets, o.cache);
+  } else {
+    for (std::uint64_t seed : o.tablet_seeds) tablets.push_back(PrepareTablet(base, seed, o.cache, TabletProgress()));
+  }
+  std::vector<std::uint64_t> seeds;
+  for (const Tablet& t : tablets) {
+    seeds.push_back(t.state.scenario.at("sample").at("seed").get<std::uint64_t>());
+    std::fprintf(stderr, "\r\033[K  tablet of seed %llu: %s\n", static_cast<unsigned long long>(seeds.back()),
+                 t.checkpoint.c_str());
+  }
+  if (const std::size_t R = data.on_grid.size(); tablets.size() < R) {
+    // On 1,000-particle twins, 4 replicates fitted on 3 tablets put sigma_c 16 % low (2-3 sigma);
+    // 16 on 16 put it within 5 % and 1 sigma (README, twin recovery).
+    warnings.push_back("the data are the mean of " + std::to_string(R) + " curves but the fit runs " +
+                       std::to_string(tablets.size()) +
+                       " tablet(s): the mean of fewer packings is sharper than the data mean, which pulls the fit "
+                       "towards weaker bonds, and the 1-sigma does not include that; --tablets " +
+                       std::to_string(R) + " compares like with like");
+    std::fprintf(stderr, "agglofit fit: warning: %s\n", warnings.back().c_str());
   }
   ObjectiveOptions oo;
   oo.log_path = o.out + "/evaluations.jsonl";
@@ -144,7 +165,7 @@ FitOutcome RunFit(const FitCommandOptions& o, bool full_curve) {
   nlohmann::json j = r.ToJson(objective.space());
   j["curves"] = o.curves;
   j["replicates"] = objective.data().replicates.size();
-  j["tablet_seeds"] = o.tablet_seeds;
+  j["tablet_seeds"] = seeds;
   j["scenario"] = base;
   j["warnings"] = warnings;
   WriteFileAtomically(o.out + "/fit.json", j.dump(2) + "\n");
@@ -276,7 +297,12 @@ void AddFitOptions(CLI::App* cmd, FitCommandOptions& o) {
   cmd->add_option("--max-evaluations", o.fit.max_evaluations, "DEM evaluation budget")->capture_default_str();
   cmd->add_option("--global-evaluations", o.fit.global_evaluations, "NLopt: evaluations of the global stage")
       ->capture_default_str();
-  cmd->add_option("--tablet-seeds", o.tablet_seeds, "packing seeds of the tablets fitted at once")->delimiter(',');
+  CLI::Option* seeds =
+      cmd->add_option("--tablet-seeds", o.tablet_seeds, "packing seeds of the tablets fitted at once")->delimiter(',');
+  cmd->add_option("--tablets", o.tablets,
+                  "fit this many tablets at once, packing seeds 1.. (a seed whose compaction fails is replaced)")
+      ->check(CLI::Range(1, 1000))
+      ->excludes(seeds);
   cmd->add_option("--radius-m", o.radius_m, "tablet radius, for displacement/force curves [m]");
   cmd->add_option("--thickness-m", o.thickness_m, "tablet thickness, for displacement/force curves [m]");
   cmd->add_option("--set", o.sets, "scenario override path=value (repeatable)");

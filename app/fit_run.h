@@ -15,6 +15,7 @@ struct FitCommandOptions {
   std::vector<std::string> curves, sets;
   std::vector<std::string> parameters{"E_b", "sigma_c"};
   std::vector<std::uint64_t> tablet_seeds{1};
+  std::size_t tablets = 0;  // > 0: this many packings from seed 1 on (failing seeds replaced), not tablet_seeds
   calibration::FitOptions fit;
   double radius_m = 0.0, thickness_m = 0.0;
   std::size_t grid_points = 60;

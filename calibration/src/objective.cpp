@@ -1,5 +1,7 @@
 #include "agglofit/calibration/objective.h"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
@@ -46,6 +48,51 @@ Tablet PrepareTablet(const nlohmann::json& scenario, std::uint64_t seed, const s
     std::ofstream(dir + "/tablet.json") << key.dump(2) << '\n';
   }
   return {ckpt, ReadProtocolCheckpoint(ckpt)};
+}
+
+std::vector<Tablet> PrepareTablets(const nlohmann::json& scenario, std::uint64_t first_seed, std::size_t count,
+                                   const std::string& cache_dir,
+                                   const std::function<void(std::uint64_t, const std::string&)>& on_skip,
+                                   const ProtocolOptions::Progress& progress) {
+  // In rounds: the seeds still missing side by side, then as many further seeds as failed. That takes
+  // the same seeds as trying one after the other would: the first `count` that complete.
+  std::map<std::uint64_t, Tablet> done;
+  std::uint64_t next = first_seed;
+  std::string last_failure;
+  while (done.size() < count) {
+    const std::size_t n = count - done.size();
+    if (next - first_seed + n > 2 * count)
+      throw ProtocolError("only " + std::to_string(done.size()) + " of " + std::to_string(count) +
+                          " tablets prepared from the first " + std::to_string(next - first_seed) +
+                          " packing seeds; the last failure: " + last_failure);
+    std::vector<std::optional<Tablet>> round(n);
+    std::vector<std::string> failures(n);
+    const bool parallel = WholeTabletsPerThread(n);
+#pragma omp parallel for schedule(dynamic, 1) if (parallel)
+    for (std::size_t i = 0; i < n; ++i) {
+      try {
+        round[i] = PrepareTablet(scenario, next + i, cache_dir, parallel ? ProtocolOptions::Progress{} : progress);
+      } catch (const ProtocolError& e) {
+        failures[i] = e.what();
+      }
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      if (round[i]) done.emplace(next + i, std::move(*round[i]));
+      else {
+        last_failure = failures[i];
+        if (on_skip) on_skip(next + i, failures[i]);
+      }
+    }
+    next += n;
+  }
+  std::vector<Tablet> tablets;
+  for (auto& [seed, t] : done) tablets.push_back(std::move(t));
+  return tablets;
+}
+
+bool WholeTabletsPerThread(std::size_t tablets) {
+  const auto threads = static_cast<std::size_t>(std::max(1, omp_get_max_threads()));
+  return tablets > 1 && (tablets % threads == 0 || tablets >= 2 * threads);
 }
 
 CurveObjective::CurveObjective(nlohmann::json scenario, std::vector<Tablet> tablets, CurveSet data, ParameterSpace space,
@@ -106,7 +153,19 @@ void CurveObjective::AppendLog(const Evaluation& e) const {
   out << j.dump() << '\n';  // one line per evaluation: a kill leaves at most one partial line
 }
 
-ProtocolResult CurveObjective::Simulate(const std::vector<double>& values, std::size_t tablet, double max_dLD) {
+std::vector<double> CurveObjective::SimulateOnGrid(const std::vector<double>& values, std::size_t tablet) const {
+  const ProtocolResult r = Simulate(values, tablet, data_.grid.back() + options_.window_margin);
+  std::vector<double> xs, ys, out;
+  for (const CurveRow& row : r.diametral.curve) {
+    xs.push_back(row.dLD);
+    ys.push_back(row.sigma1);
+  }
+  if (xs.empty()) throw ProtocolError("the simulated curve is empty");
+  for (double x : data_.grid) out.push_back(Interpolate(xs, ys, x));
+  return out;
+}
+
+ProtocolResult CurveObjective::Simulate(const std::vector<double>& values, std::size_t tablet, double max_dLD) const {
   // The tablet's own settings for stages 1-4; the bonds and the platens from the fit's scenario.
   nlohmann::json j = tablets_[tablet].state.scenario;
   if (scenario_.contains("engine") && scenario_["engine"].contains("bond")) j["engine"]["bond"] = scenario_["engine"]["bond"];
@@ -114,7 +173,6 @@ ProtocolResult CurveObjective::Simulate(const std::vector<double>& values, std::
   space_.Apply(values, j);
   ApplyOverride(j, "diametral.max_dLD=" + nlohmann::json(max_dLD).dump());
   ApplyOverride(j, "diametral.stop_fraction_of_peak=0");  // cover the whole window
-  ++simulations_;
   return RunProtocol(ParseScenario(j), ProtocolOptions{}, tablets_[tablet].state);
 }
 
@@ -124,16 +182,21 @@ const Evaluation& CurveObjective::Evaluate(const std::vector<double>& values) {
   e.values = values;
   const auto t0 = std::chrono::steady_clock::now();
   try {
-    for (std::size_t t = 0; t < tablets_.size(); ++t) {
-      const ProtocolResult r = Simulate(values, t, data_.grid.back() + options_.window_margin);
-      std::vector<double> xs, ys;
-      for (const CurveRow& row : r.diametral.curve) {
-        xs.push_back(row.dLD);
-        ys.push_back(row.sigma1);
+    const std::size_t T = tablets_.size();
+    std::vector<std::vector<double>> on_grid(T);
+    std::vector<std::string> failures(T);
+#pragma omp parallel for schedule(dynamic, 1) if (WholeTabletsPerThread(T))
+    for (std::size_t t = 0; t < T; ++t) {
+      try {
+        on_grid[t] = SimulateOnGrid(values, t);
+      } catch (const std::exception& ex) {
+        failures[t] = ex.what();
       }
-      if (xs.empty()) throw ProtocolError("the simulated curve is empty");
-      for (double x : data_.grid) e.simulated.push_back(Interpolate(xs, ys, x));
     }
+    simulations_ += T;
+    for (const std::string& f : failures)
+      if (!f.empty()) throw ProtocolError(f);
+    for (const std::vector<double>& c : on_grid) e.simulated.insert(e.simulated.end(), c.begin(), c.end());
     const std::vector<double> mean = SimulatedMean(e);
     for (std::size_t k = 0; k < data_.grid.size(); ++k) e.residuals.push_back((mean[k] - data_.mean[k]) / weights_[k]);
     e.ok = true;
@@ -159,6 +222,7 @@ std::vector<double> CurveObjective::SimulatedMean(const Evaluation& e) const {
 }
 
 std::vector<CurveRow> CurveObjective::Curve(const std::vector<double>& values) {
+  ++simulations_;
   return Simulate(values, 0, data_.grid.back() + options_.window_margin).diametral.curve;
 }
 

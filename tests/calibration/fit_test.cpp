@@ -1,7 +1,8 @@
 // Twin experiments: curves made by the engine itself at known bond parameters, fitted back by both
 // fitters on a small tablet (1,000 particles, the default 153 MPa protocol, faster piston and
-// platens). On the packing that made the data, the fit must land within 2 % of the truth. (Replicates
-// from other packings: experiments/twin_recovery.sh.)
+// platens). On the packing that made the data, the fit must land within 2 % of the truth; on other
+// packings, within the recovery targets and its own 1-sigma.
+#include <cmath>
 #include <filesystem>
 
 #include <unistd.h>
@@ -75,6 +76,35 @@ TEST(TwinFit, NloptRecoversTheParametersOfTheSamePackingWithin2Percent) {
 
 TEST(TwinFit, CeresRecoversTheParametersOfTheSamePackingWithin2Percent) {
   ExpectSamePackingRecovered(FitTwin("ceres", {1}, {1}));
+}
+
+// Curves of 16 packings that the fit never sees, fitted on 16 other tablets (the replicate count the
+// test can afford: at 1,000 particles one tablet's peak scatters by 11 %, 1 sd). Both fitters must meet
+// the recovery targets, sigma_c within 10 % and E_b within 20 %, with a 1-sigma honest about the packing
+// scatter: the miss lies within 2 sigma, and the interval is narrow enough to say something (sigma
+// below twice the target).
+TEST(TwinFit, BothFittersRecoverTheParametersOfOtherPackingsWithAnHonestSigma) {
+  const std::vector<Tablet> lab = PrepareTablets(TwinScenario(), 17, 16, Cache());
+  std::vector<Curve> curves;
+  for (const Tablet& t : lab) curves.push_back(TwinCurve(t));
+  const CurveSet data = Resample(curves, 60);
+  const std::vector<Tablet> tablets = PrepareTablets(TwinScenario(), 1, 16, Cache());
+  for (const std::string method : {"ceres", "nlopt"}) {
+    CurveObjective objective(TwinScenario(), tablets, data, ParameterSpace::Default());
+    FitOptions opt;
+    opt.method = method;
+    const FitResult r = Fit(objective, opt);
+    ASSERT_EQ(r.values.size(), 2u);
+    const double truth[] = {kEb, kSigmaC}, target[] = {0.20, 0.10};
+    for (std::size_t k = 0; k < 2; ++k) {
+      const double miss = r.values[k] / truth[k] - 1.0, sigma = r.sigma[k] / truth[k];
+      const std::string what = method + ": " + objective.space()[k].name + " = " + std::to_string(r.values[k]) +
+                               " +- " + std::to_string(r.sigma[k]) + "; " + r.termination;
+      EXPECT_LT(std::abs(miss), target[k]) << what;
+      EXPECT_LT(std::abs(miss), 2.0 * sigma) << what;
+      EXPECT_LT(sigma, 2.0 * target[k]) << what;
+    }
+  }
 }
 
 // Bonds so stiff that the time-step guard refuses the run: the global stage samples such a point, it is

@@ -56,6 +56,23 @@ CurveSet TwinData(const Tablet& t, const nlohmann::json& scenario) {
   return Resample({c}, 40);
 }
 
+// The first `count` seeds that complete, in seed order; a failing seed is replaced by the next one,
+// and after `count` spares the call gives up.
+TEST(PrepareTablets, TakesTheFirstSeedsThatCompleteAndGivesUpAfterAsManySpares) {
+  const std::vector<Tablet> t = PrepareTablets(SmallTablet(), 3, 2, Scratch("cache"));
+  ASSERT_EQ(t.size(), 2u);
+  EXPECT_EQ(t[0].state.scenario["sample"]["seed"], 3);
+  EXPECT_EQ(t[1].state.scenario["sample"]["seed"], 4);
+  nlohmann::json doomed = SmallTablet();
+  // Spheres at 38 MPa overlap by far more than 1 % of their radius: every compaction stops on the alarm.
+  doomed["engine"]["checks"]["max_overlap_fraction"] = 0.01;
+  std::vector<std::uint64_t> skipped;
+  EXPECT_THROW(PrepareTablets(doomed, 5, 2, Scratch("doomed"),
+                              [&](std::uint64_t seed, const std::string&) { skipped.push_back(seed); }),
+               ProtocolError);
+  EXPECT_EQ(skipped, (std::vector<std::uint64_t>{5, 6, 7, 8}));
+}
+
 TEST(CurveObjective, IsZeroAtTheParametersThatMadeTheDataAndPositiveElsewhere) {
   const nlohmann::json sc = SmallTablet();
   Tablet t = PrepareTablet(sc, 3, Scratch("cache"));

@@ -16,6 +16,7 @@
 
 #include <functional>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -54,6 +55,21 @@ struct Tablet {
 Tablet PrepareTablet(const nlohmann::json& scenario, std::uint64_t seed, const std::string& cache_dir,
                      const engine::ProtocolOptions::Progress& progress = {});
 
+// The first `count` packings from seed `first_seed` on whose stages 1-4 complete. A seed whose
+// compaction or relaxation fails (a runaway overlap of a small sphere at high pressure) is reported
+// through on_skip and replaced by the next one, up to `count` spare seeds; beyond that, ProtocolError.
+std::vector<Tablet> PrepareTablets(const nlohmann::json& scenario, std::uint64_t first_seed, std::size_t count,
+                                   const std::string& cache_dir,
+                                   const std::function<void(std::uint64_t seed, const std::string& why)>& on_skip = {},
+                                   const engine::ProtocolOptions::Progress& progress = {});
+
+// Whether `tablets` independent runs go one per thread (each single-threaded) rather than one after the
+// other on all threads: when they share the threads evenly or are at least twice as many. A small
+// tablet's particles split over the threads less well than whole tablets do. The engine's results do
+// not depend on the thread count (tests/engine/determinism_test.cpp), so only the time changes.
+// With whole tablets per thread, PrepareTablets does not report progress (the lines would interleave).
+bool WholeTabletsPerThread(std::size_t tablets);
+
 class CurveObjective {
  public:
   CurveObjective(nlohmann::json scenario, std::vector<Tablet> tablets, CurveSet data, ParameterSpace space,
@@ -74,7 +90,9 @@ class CurveObjective {
   std::vector<engine::CurveRow> Curve(const std::vector<double>& values);
 
  private:
-  engine::ProtocolResult Simulate(const std::vector<double>& values, std::size_t tablet, double max_dLD);
+  engine::ProtocolResult Simulate(const std::vector<double>& values, std::size_t tablet, double max_dLD) const;
+  // One tablet's curve over the data window, interpolated at the grid points (safe to run concurrently).
+  std::vector<double> SimulateOnGrid(const std::vector<double>& values, std::size_t tablet) const;
   void LoadLog();
   void AppendLog(const Evaluation& e) const;
 
