@@ -2,14 +2,15 @@
 # The three Fig. 11 bond parameter sets (brittle E_b 400 / sigma_c 18, semi-brittle 200 / 7.5, ductile
 # 25 / 10 MPa) on several packings of the default scenario (5,000 particles, 153 MPa), each curve
 # classified: does the breakage-mode rule give the paper's label on every packing, and with what margin?
-# Usage: experiments/fig11_packings.sh [PACKINGS] [extra agglofit options...]   (default 3)
+# Usage: [OUT=DIR] [SETS="brittle semi_brittle ductile"] experiments/fig11_packings.sh [PACKINGS] [synth options...]
+#        (default 3 packings into out/fig11_packings; e.g. --set sample.particles=10000 for larger tablets)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 K=${1:-3}; shift || true
 bin=./build/app/agglofit
-out=out/fig11_packings
+out=${OUT:-out/fig11_packings}
 declare -A Eb=([brittle]=400 [semi_brittle]=200 [ductile]=25) sc=([brittle]=18 [semi_brittle]=7.5 [ductile]=10)
-for set in brittle semi_brittle ductile; do
+for set in ${SETS:-brittle semi_brittle ductile}; do
   $bin synth --Eb "${Eb[$set]}" --sigma-c "${sc[$set]}" --replicates "$K" --seed 1 --out "$out/$set" "$@"
   for f in "$out/$set"/replicate_*.csv; do $bin classify "$f" --json > "${f%.csv}.class.json"; done
 done

@@ -40,6 +40,20 @@ std::string Scratch(const std::string& name) {
   return ::testing::TempDir() + "agglofit_objective_" + name + "_" + std::to_string(getpid());
 }
 
+// This process's scratch folders (tablet caches, logs) go when the tests end.
+struct ScratchCleanup : ::testing::Environment {
+  void TearDown() override {
+    const std::string prefix = "agglofit_objective_", suffix = "_" + std::to_string(getpid());
+    for (const auto& entry : std::filesystem::directory_iterator(::testing::TempDir())) {
+      const std::string name = entry.path().filename().string();
+      const std::size_t at = name.rfind(suffix), end = at + suffix.size();
+      if (name.rfind(prefix, 0) == 0 && at != std::string::npos && (end == name.size() || name[end] == '.'))
+        std::filesystem::remove_all(entry.path());
+    }
+  }
+};
+const auto* const kCleanup = ::testing::AddGlobalTestEnvironment(new ScratchCleanup);
+
 // Data made by the engine itself at E_b = 220, sigma_c = 12 MPa on the same tablet.
 CurveSet TwinData(const Tablet& t, const nlohmann::json& scenario) {
   nlohmann::json j = t.state.scenario;
