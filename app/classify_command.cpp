@@ -1,5 +1,6 @@
-// `agglofit classify`: the breakage mode (brittle, semi-brittle, ductile) of a sigma_1(dL/D) curve, lab or
-// simulated, with the probabilities and the features the rule used.
+// `agglofit classify`: the breakage mode (brittle, semi-brittle, ductile) of sigma_1(dL/D) curves, lab or
+// simulated, with the probabilities and the features the rule used; given several curves, also the mode
+// of the material they come from (the mean of their probabilities).
 #include <cstdio>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -18,7 +19,7 @@ using namespace agglofit::calibration;
 namespace {
 
 struct ClassifyOptions {
-  std::string curve;
+  std::vector<std::string> curves;
   bool json = false;
   double radius_m = 0.0, thickness_m = 0.0;
 };
@@ -88,18 +89,37 @@ void PrintClassification(const Curve& curve, const BreakageClassification& c) {
 namespace {
 
 void RunClassify(const ClassifyOptions& o) {
-  std::vector<std::string> warnings;
-  const std::vector<Curve> curves = ReadCurves(o.curve, {o.radius_m, o.thickness_m}, warnings);
-  for (const std::string& w : warnings) std::fprintf(stderr, "agglofit classify: warning: %s\n", w.c_str());
-  // Per-row simulation columns belong to a single curve; a replicate file gets the shape features only.
-  const SimulationExtras extras = curves.size() == 1 ? ReadSimulationExtras(o.curve) : SimulationExtras{};
   nlohmann::json all = nlohmann::json::array();
-  for (const Curve& curve : curves) {
-    const BreakageClassification c = ClassifyBreakage(curve, extras);
-    if (o.json) all.push_back(ClassificationToJson(curve, c));
-    else PrintClassification(curve, c);
+  std::vector<BreakageClassification> each;
+  for (const std::string& path : o.curves) {
+    std::vector<std::string> warnings;
+    const std::vector<Curve> curves = ReadCurves(path, {o.radius_m, o.thickness_m}, warnings);
+    for (const std::string& w : warnings) std::fprintf(stderr, "agglofit classify: warning: %s\n", w.c_str());
+    // Per-row simulation columns belong to a single curve; a replicate file gets the shape features only.
+    const SimulationExtras extras = curves.size() == 1 ? ReadSimulationExtras(path) : SimulationExtras{};
+    for (const Curve& curve : curves) {
+      each.push_back(ClassifyBreakage(curve, extras));
+      if (o.json) all.push_back(ClassificationToJson(curve, each.back()));
+      else PrintClassification(curve, each.back());
+    }
   }
-  if (o.json) std::printf("%s\n", (all.size() == 1 ? all[0] : all).dump(2).c_str());
+  if (each.size() == 1) {
+    if (o.json) std::printf("%s\n", all[0].dump(2).c_str());
+    return;
+  }
+  // Several tablets of one material: the material's call is the mean of their probabilities.
+  const EnsembleClassification e = CombineClassifications(each);
+  if (o.json) {
+    const nlohmann::json combined = {
+        {"mode", std::string(ToString(e.mode))},
+        {"curves", e.curves},
+        {"probability", {{"brittle", e.p_brittle}, {"semi_brittle", e.p_semi_brittle}, {"ductile", e.p_ductile}}}};
+    std::printf("%s\n", nlohmann::json{{"curves", all}, {"combined", combined}}.dump(2).c_str());
+  } else {
+    std::printf("all %zu curves (mean of their probabilities): %s\n  P(brittle) %.3f   P(semi-brittle) %.3f   "
+                "P(ductile) %.3f\n",
+                e.curves, std::string(ToString(e.mode)).c_str(), e.p_brittle, e.p_semi_brittle, e.p_ductile);
+  }
 }
 
 }  // namespace
@@ -107,9 +127,11 @@ void RunClassify(const ClassifyOptions& o) {
 void RegisterClassify(CLI::App& app) {
   auto o = std::make_shared<ClassifyOptions>();
   CLI::App* cmd =
-      app.add_subcommand("classify", "breakage mode (brittle, semi-brittle, ductile) of a sigma_1(dL/D) curve");
-  cmd->add_option("curve", o->curve, "curve CSV (dLD,sigma1_MPa or displacement_m,force_N; optionally the "
-                                     "break_rate_norm, kinetic_energy_ratio columns of agglofit simulate)")
+      app.add_subcommand("classify", "breakage mode (brittle, semi-brittle, ductile) of sigma_1(dL/D) curves");
+  cmd->add_option("curves", o->curves,
+                  "curve CSV files (dLD,sigma1_MPa or displacement_m,force_N; optionally the break_rate_norm, "
+                  "kinetic_energy_ratio columns of agglofit simulate); several: the tablets of one material, "
+                  "also classified together")
       ->required()->check(CLI::ExistingFile);
   cmd->add_flag("--json", o->json, "print a JSON object instead of a table");
   cmd->add_option("--radius-m", o->radius_m, "tablet radius, for displacement/force curves [m]");

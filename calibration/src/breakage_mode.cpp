@@ -4,6 +4,7 @@
 #include <cmath>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
 
 #include "csv_cells.h"
 
@@ -132,6 +133,12 @@ double BrittlenessMargin(const BreakageFeatures& f, const BreakageRule& rule) {
 
 double Logistic(double z) { return 1.0 / (1.0 + std::exp(-z)); }
 
+BreakageMode MostProbable(double p_brittle, double p_semi_brittle, double p_ductile) {
+  return p_ductile >= std::max(p_brittle, p_semi_brittle) ? BreakageMode::kDuctile
+         : p_brittle > p_semi_brittle                     ? BreakageMode::kBrittle
+                                                          : BreakageMode::kSemiBrittle;
+}
+
 }  // namespace
 
 std::string_view ToString(BreakageMode mode) {
@@ -189,10 +196,21 @@ BreakageClassification ClassifyBreakage(const BreakageFeatures& features, const 
   c.p_brittle = p_fail * p_brittle_if_failed;
   c.p_semi_brittle = p_fail * (1.0 - p_brittle_if_failed);
   c.p_ductile = 1.0 - p_fail;
-  c.mode = c.p_ductile >= std::max(c.p_brittle, c.p_semi_brittle) ? BreakageMode::kDuctile
-           : c.p_brittle > c.p_semi_brittle                        ? BreakageMode::kBrittle
-                                                                    : BreakageMode::kSemiBrittle;
+  c.mode = MostProbable(c.p_brittle, c.p_semi_brittle, c.p_ductile);
   return c;
+}
+
+EnsembleClassification CombineClassifications(const std::vector<BreakageClassification>& each) {
+  if (each.empty()) throw std::invalid_argument("CombineClassifications: no classification to combine");
+  EnsembleClassification e;
+  e.curves = each.size();
+  for (const BreakageClassification& c : each) {
+    e.p_brittle += c.p_brittle / static_cast<double>(e.curves);
+    e.p_semi_brittle += c.p_semi_brittle / static_cast<double>(e.curves);
+    e.p_ductile += c.p_ductile / static_cast<double>(e.curves);
+  }
+  e.mode = MostProbable(e.p_brittle, e.p_semi_brittle, e.p_ductile);
+  return e;
 }
 
 SimulatedCurve FromCurveRows(const std::vector<engine::CurveRow>& rows, std::string source) {

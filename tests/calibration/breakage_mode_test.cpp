@@ -3,6 +3,8 @@
 #include <cmath>
 #include <fstream>
 #include <functional>
+#include <stdexcept>
+#include <utility>
 
 #include <unistd.h>
 
@@ -200,22 +202,53 @@ TEST(BreakageModeReader, LabCurveHasNoExtras) {
   EXPECT_TRUE(e.kinetic_energy_ratio.empty());
 }
 
-// The three simulated curves of the Fig. 11 parameter sets (data/twins/fig11): the labels are the paper's.
-BreakageMode ModeOfShipped(const std::string& name) {
-  const std::string path = std::string(AGGLOFIT_SOURCE_DIR) + "/data/twins/fig11/" + name;
+// Mean probabilities, worked by hand: (0.6 + 0.2) / 2, (0.3 + 0.7) / 2, (0.1 + 0.1) / 2.
+TEST(BreakageModeEnsemble, CombinesTheMeanOfTheProbabilities) {
+  BreakageClassification a, b;
+  a.p_brittle = 0.6, a.p_semi_brittle = 0.3, a.p_ductile = 0.1;
+  b.p_brittle = 0.2, b.p_semi_brittle = 0.7, b.p_ductile = 0.1;
+  const EnsembleClassification e = CombineClassifications({a, b});
+  EXPECT_DOUBLE_EQ(e.p_brittle, 0.4);
+  EXPECT_DOUBLE_EQ(e.p_semi_brittle, 0.5);
+  EXPECT_DOUBLE_EQ(e.p_ductile, 0.1);
+  EXPECT_EQ(e.mode, BreakageMode::kSemiBrittle);
+  EXPECT_EQ(e.curves, 2u);
+  EXPECT_THROW(CombineClassifications({}), std::invalid_argument);
+}
+
+// A simulated curve shipped in data/twins/, classified with its simulation columns.
+BreakageClassification ClassifyShipped(const std::string& name) {
+  const std::string path = std::string(AGGLOFIT_SOURCE_DIR) + "/data/twins/" + name;
   std::vector<std::string> warnings;
   const std::vector<Curve> curves = ReadCurves(path, {}, warnings);
   EXPECT_EQ(curves.size(), 1u);
   const BreakageClassification c = ClassifyBreakage(curves.at(0), ReadSimulationExtras(path));
   EXPECT_NEAR(Sum(c), 1.0, 1e-12);
   EXPECT_TRUE(c.conclusive) << name;
-  return c.mode;
+  return c;
 }
 
+// The three simulated curves of the Fig. 11 parameter sets (data/twins/fig11): the labels are the paper's.
 TEST(BreakageModeTwins, Fig11CurvesHaveThePapersModes) {
-  EXPECT_EQ(ModeOfShipped("brittle.csv"), BreakageMode::kBrittle);
-  EXPECT_EQ(ModeOfShipped("semi_brittle.csv"), BreakageMode::kSemiBrittle);
-  EXPECT_EQ(ModeOfShipped("ductile.csv"), BreakageMode::kDuctile);
+  EXPECT_EQ(ClassifyShipped("fig11/brittle.csv").mode, BreakageMode::kBrittle);
+  EXPECT_EQ(ClassifyShipped("fig11/semi_brittle.csv").mode, BreakageMode::kSemiBrittle);
+  EXPECT_EQ(ClassifyShipped("fig11/ductile.csv").mode, BreakageMode::kDuctile);
+}
+
+// The Fig. 11 parameter sets on three packings of the current protocol at 10,000 particles
+// (data/twins/fig11_N10000): each set, classified over its three tablets, gets the paper's label.
+TEST(BreakageModeTwins, Fig11SetsOverThreePackingsHaveThePapersModes) {
+  const std::pair<const char*, BreakageMode> sets[] = {{"brittle", BreakageMode::kBrittle},
+                                                       {"semi_brittle", BreakageMode::kSemiBrittle},
+                                                       {"ductile", BreakageMode::kDuctile}};
+  for (const auto& [set, mode] : sets) {
+    std::vector<BreakageClassification> each;
+    for (int k = 1; k <= 3; ++k)
+      each.push_back(ClassifyShipped("fig11_N10000/" + std::string(set) + "/replicate_" + std::to_string(k) + ".csv"));
+    const EnsembleClassification e = CombineClassifications(each);
+    EXPECT_EQ(e.mode, mode) << set << ": P(brittle) " << e.p_brittle << ", P(semi-brittle) " << e.p_semi_brittle
+                            << ", P(ductile) " << e.p_ductile;
+  }
 }
 
 }  // namespace

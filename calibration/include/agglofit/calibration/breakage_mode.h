@@ -147,6 +147,17 @@ struct BreakageClassification {
   BreakageFeatures features;
 };
 
+// The mode of one material or parameter set from the curves of several of its tablets (lab replicates,
+// or packings of a simulation): the mean of their probabilities, a soft vote. Where brittle and
+// semi-brittle are close, one tablet's call can flip with its packing (README: the Fig. 11 sets on
+// several packings); the mean over tablets is the call for the material. Throws invalid_argument if empty.
+struct EnsembleClassification {
+  BreakageMode mode = BreakageMode::kDuctile;  // the most probable
+  double p_brittle = 0.0, p_semi_brittle = 0.0, p_ductile = 0.0;
+  std::size_t curves = 0;
+};
+EnsembleClassification CombineClassifications(const std::vector<BreakageClassification>& each);
+
 // Throws CurveError for a curve with fewer than 3 points, unsorted dL/D, a non-positive peak, or extras
 // whose length differs from the curve's.
 BreakageFeatures MeasureBreakageFeatures(const Curve& curve, const SimulationExtras& extras = {},
