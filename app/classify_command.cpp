@@ -26,6 +26,10 @@ struct ClassifyOptions {
 
 nlohmann::json Optional(const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); }
 
+nlohmann::json Probabilities(double brittle, double semi_brittle, double ductile) {
+  return {{"brittle", brittle}, {"semi_brittle", semi_brittle}, {"ductile", ductile}};
+}
+
 }  // namespace
 
 nlohmann::json ClassificationToJson(const Curve& curve, const BreakageClassification& c) {
@@ -33,7 +37,7 @@ nlohmann::json ClassificationToJson(const Curve& curve, const BreakageClassifica
   return {{"source", curve.source},
           {"mode", std::string(ToString(c.mode))},
           {"conclusive", c.conclusive},
-          {"probability", {{"brittle", c.p_brittle}, {"semi_brittle", c.p_semi_brittle}, {"ductile", c.p_ductile}}},
+          {"probability", Probabilities(c.p_brittle, c.p_semi_brittle, c.p_ductile)},
           {"failure_margin", c.failure_margin},
           {"brittleness_margin", c.brittleness_margin},
           {"features",
@@ -113,7 +117,7 @@ void RunClassify(const ClassifyOptions& o) {
     const nlohmann::json combined = {
         {"mode", std::string(ToString(e.mode))},
         {"curves", e.curves},
-        {"probability", {{"brittle", e.p_brittle}, {"semi_brittle", e.p_semi_brittle}, {"ductile", e.p_ductile}}}};
+        {"probability", Probabilities(e.p_brittle, e.p_semi_brittle, e.p_ductile)}};
     std::printf("%s\n", nlohmann::json{{"curves", all}, {"combined", combined}}.dump(2).c_str());
   } else {
     std::printf("all %zu curves (mean of their probabilities): %s\n  P(brittle) %.3f   P(semi-brittle) %.3f   "
