@@ -68,10 +68,16 @@ nlohmann::json Summary(const ProtocolResult& r) {
   j["dLD_at_peak"] = have_curve ? d.curve[d.peak_row].dLD : 0.0;
   j["sigma_z_reached_MPa"] = rec.sigma_z_reached / 1e6;
   j["porosity_in_die"] = rec.porosity_in_die;
+  j["porosity_in_die_occupied"] = rec.porosity_in_die_occupied;
+  j["contacts_in_die"] = rec.contacts_in_die;
+  j["contacts_deeper_than_smaller_radius_in_die"] = rec.deep_contacts_in_die;
+  j["max_overlap_over_smaller_radius_in_die"] = rec.max_overlap_over_radius_in_die;
   j["porosity_after_unloading"] = rec.porosity_unloaded;
   j["CN_in_die"] = rec.coordination_in_die;
   j["CN_relaxed"] = rec.coordination_relaxed;
   j["BCN_initial"] = d.bond_coordination_initial;
+  j["BCN_interior"] = d.bond_coordination_interior;
+  j["interior_particles"] = d.interior_particles;
   j["rb_um"] = d.formation.radius * 1e6;
   j["bond_area_um2"] = kPi * d.formation.radius * d.formation.radius * 1e12;
   j["mean_delta_n0_um"] = d.formation.mean_overlap * 1e6;
@@ -86,7 +92,11 @@ nlohmann::json Summary(const ProtocolResult& r) {
   j["bonds_initial"] = d.formation.bonds;
   j["bonds_broken"] = d.bonds_broken;
   j["tension_vs_shear_breaks"] = {{"tension", d.tension_breaks}, {"shear", d.shear_breaks}};
-  j["bond_shear_to_normal_force_ratio_at_peak"] = d.shear_to_normal_at_peak;
+  j["bond_shear_to_tension_force_ratio_at_peak"] = d.shear_to_tension_at_peak;
+  j["seating"] = {{"steps", d.seating_steps}, {"platen_travel_over_D", d.seating_travel_over_D},
+                  {"bonds_broken", d.seating_bonds_broken},
+                  {"force_imbalance_before_peak", d.seating_check.force_imbalance},
+                  {"pre_peak_drop_over_peak", d.seating_check.pre_peak_drop}};
   j["diametral_stop"] = d.stop;
   j["curve_rows"] = d.curve.size();
   nlohmann::json stages = nlohmann::json::array();

@@ -8,12 +8,12 @@
 # [PRESSURES_MPA...]   (needs python3 for the table; finished runs are reused)
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash scripts/build.sh >/dev/null
+[ -n "${NO_BUILD:-}" ] || bash scripts/build.sh >/dev/null
 bin=./build/app/agglofit
 out=out/validation
 mkdir -p "$out"
 pressures=("$@")
-[ ${#pressures[@]} -eq 0 ] && pressures=(21 38 76 114 153)
+[ ${#pressures[@]} -eq 0 ] && pressures=(1 21 38 76 114 153)
 for p in "${pressures[@]}"; do
   [ -f "$out/p$p/summary.json" ] || [ -f "$out/p$p/failed.txt" ] && continue
   echo "== sigma_z = $p MPa" >&2

@@ -37,6 +37,10 @@ for p in pressures:
         continue
     s = load(f"p{p:g}")
     res["pressures"].append({"sigma_z_MPa": p, "porosity_in_die": s["porosity_in_die"], "BCN": s["BCN_initial"],
+                             "porosity_in_die_occupied": s["porosity_in_die_occupied"], "BCN_interior": s["BCN_interior"],
+                             "deep_contacts": s["contacts_deeper_than_smaller_radius_in_die"],
+                             "contacts": s["contacts_in_die"],
+                             "max_overlap_over_r": s["max_overlap_over_smaller_radius_in_die"],
                              "rb_um": s["rb_um"], "bond_area_um2": s["bond_area_um2"], "CN_relaxed": s["CN_relaxed"],
                              "paper_BCN": paper_bcn.get(int(p)), "paper_rb_um": paper_rb.get(int(p))})
 xs = [r["sigma_z_MPa"] for r in res["pressures"]]
@@ -55,11 +59,14 @@ res["velocity"]["increase"] = res["velocity"]["v1e-3"] / res["velocity"]["v1e-4"
 res["base"] = {k: v for k, v in load("p153").items() if k != "scenario"}
 json.dump(res, open(f"{out}/validation.json", "w"), indent=2)
 
-L = ["| quantity | paper | agglofit |", "|---|---|---|"]
+P = ["| sigma_z [MPa] | in-die porosity (sum of spheres / occupied volume) | BCN whole / interior (paper) | "
+     "r_b [um] (paper) | contacts deeper than the smaller radius (max delta / r) |", "|---|---|---|---|---|"]
 for r in res["pressures"]:
-    L.append(f"| sigma_z = {r['sigma_z_MPa']:g} MPa: in-die porosity / BCN / rb (um) | "
-             f"{'< 0.1' if r['sigma_z_MPa'] == 153 else '-'} / {r['paper_BCN']} / {r['paper_rb_um']} | "
-             f"{r['porosity_in_die']:.3f} / {r['BCN']:.2f} / {r['rb_um']:.2f} |")
+    P.append(f"| {r['sigma_z_MPa']:g} | {r['porosity_in_die']:.3f} / {r['porosity_in_die_occupied']:.3f}"
+             f"{' (paper < 0.1)' if r['sigma_z_MPa'] == 153 else ''} | {r['BCN']:.2f} / {r['BCN_interior']:.2f} "
+             f"({r['paper_BCN']}) | {r['rb_um']:.2f} ({r['paper_rb_um']}) | {r['deep_contacts']} of {r['contacts']} "
+             f"({r['max_overlap_over_r']:.2f}) |")
+L = ["| quantity | paper | agglofit |", "|---|---|---|"]
 L.append(f"| Eq. 14 exponent of Delta A^b | 0.794 | {res['alpha_bond_area']:.3f} |")
 L.append(f"| Eq. 15 exponent of Delta BCN | 0.725 | {res['beta_BCN']:.3f} |")
 for m, shape in [("brittle", "sharp post-peak drop"), ("semi_brittle", "round peak"), ("ductile", "plateau")]:
@@ -73,5 +80,14 @@ for p, why in res["failed"].items():
     L.append(f"| sigma_z = {p} MPa | - | run failed: {why} |")
 b = res["base"]
 L.append(f"| default scenario (PS, 153 MPa, E_b 220, sigma_c 12 MPa): sigma_f | 0.84 +- 0.10 (lab) | {b['sigma_f_MPa']:.3f} MPa |")
-open(f"{out}/validation.md", "w").write("\n".join(L) + "\n")
-print("\n".join(L))
+L.append(f"| bond shear / tension force at the peak (default scenario) | 0.35-0.47 | "
+         f"{b['bond_shear_to_tension_force_ratio_at_peak']:.2f} |")
+seat = {m: load(m)["seating"] for m in ["p153", "brittle", "semi_brittle", "ductile"]}
+res["seating"] = seat
+L.append("| seating: top/bottom force difference before the peak; largest fall before the peak (PS, brittle, "
+         "semi-brittle, ductile) | - | " + "; ".join(f"{100 * v['force_imbalance_before_peak']:.1f} %, "
+                                                    f"{100 * v['pre_peak_drop_over_peak']:.1f} %" for v in seat.values()) + " |")
+json.dump(res, open(f"{out}/validation.json", "w"), indent=2)
+text = "\n".join(P) + "\n\n" + "\n".join(L) + "\n"
+open(f"{out}/validation.md", "w").write(text)
+print(text)

@@ -37,7 +37,7 @@ Tablet PrepareTablet(const nlohmann::json& scenario, std::uint64_t seed, const s
   key["engine"].erase("bond");
   key.erase("diametral");
   // Bumped when the protocol's stages 1-4 change behaviour, so older cached tablets are not reused.
-  key["tablet_protocol_revision"] = 2;
+  key["tablet_protocol_revision"] = 3;
   const std::string dir = cache_dir + "/tablet_" + Fingerprint(key.dump());
   const std::string ckpt = CheckpointPath(dir, Stage::kRelaxation);
   if (!std::filesystem::exists(ckpt)) {

@@ -23,9 +23,42 @@ Material ParseMaterial(JsonReader r) {
   return m;
 }
 
+// A stiffness that Table 1 gives as a mean [N/m] and, with eq4, the material constant [Pa] it comes
+// from (k = factor r_mean constant): either may be given, and the other follows at the mean radius.
+// Both are written to the resolved configuration, so both given must agree.
+double StiffnessAndConstant(JsonReader& r, const char* stiffness_key, const char* unit, const Range& range,
+                            double table_default, const char* constant_key, double factor, double r_mean,
+                            double* constant) {
+  if (!constant) return r.Number(stiffness_key, unit, range, table_default);
+  const bool has_k = r.Has(stiffness_key), has_c = r.Has(constant_key);
+  double k;
+  if (has_c && !has_k) {
+    *constant = r.Number(constant_key, "Pa", range, std::nullopt);
+    k = r.Number(stiffness_key, unit, range, factor * r_mean * *constant);
+  } else {
+    k = r.Number(stiffness_key, unit, range, table_default);
+    *constant = r.Number(constant_key, "Pa", range, k / (factor * r_mean));
+  }
+  if (has_k && has_c && std::abs(factor * r_mean * *constant - k) > 1e-9 * std::abs(k)) {
+    std::ostringstream s;
+    s << "got " << *constant << " Pa, which gives " << stiffness_key << " = " << factor * r_mean * *constant << " "
+      << unit << " at the mean radius " << r_mean << " m, but " << stiffness_key << " = " << k
+      << " was given too; expected one of the two, or both in agreement (\"stiffness_scaling\": \"eq4\")";
+    r.Fail(constant_key, s.str());
+  }
+  return k;
+}
+
 PaperContactLaw ParsePaperContact(JsonReader& r, const Material& mat, double& wall_friction) {
   PaperContactLaw law;
-  const double k1 = r.Number("k1_N_m", "N/m", Range::Positive(), 3e4);
+  // Default eq4 (SPEC "Normal contact"): k1 = 5 r* p_y (Eq. 4) and kc = pi k r* (Eq. 8). Table 1's
+  // k1 = 3e4 N/m and kc = 300 N/m are these at the mean radius (r* = r: a mean sphere on a wall).
+  const std::string scaling = r.Choice("stiffness_scaling", {"eq4", "equivalent_radius", "uniform"}, "eq4");
+  const bool eq4 = scaling == "eq4";
+  const double r_mean = mat.psd.mean_m;
+  double p_y = 0.0, k_adh = 0.0;
+  const double k1 = StiffnessAndConstant(r, "k1_N_m", "N/m", Range::Positive(), 3e4, "yield_strength_Pa", 5.0,
+                                         r_mean, eq4 ? &p_y : nullptr);
   if (r.Has("k2_N_m") && r.Has("restitution"))
     r.Fail("k2_N_m", "give either k2_N_m or restitution (k2 = k1 / e^2, Eq. 5), not both");
   double k2, e;
@@ -41,7 +74,8 @@ PaperContactLaw ParsePaperContact(JsonReader& r, const Material& mat, double& wa
     e = r.Number("restitution", "-", {0.0, 1.0, true, false}, 0.5);
     k2 = k1 / (e * e);
   }
-  const double kc = r.Number("kc_N_m", "N/m", Range::NonNegative(), 300.0);
+  const double kc = StiffnessAndConstant(r, "kc_N_m", "N/m", Range::NonNegative(), 300.0,
+                                         "adhesion_energy_density_Pa", kPi, r_mean, eq4 ? &k_adh : nullptr);
   double kt = k1;
   if (const nlohmann::json* v = r.Raw("kt")) {
     if (v->is_string() && *v == "k1") kt = k1;
@@ -51,8 +85,6 @@ PaperContactLaw ParsePaperContact(JsonReader& r, const Material& mat, double& wa
   } else {
     r.Record("kt", "k1");
   }
-  const std::string scaling = r.Choice("stiffness_scaling", {"equivalent_radius", "uniform", "eq4"}, "equivalent_radius");
-  const double r_ref = r.Number("reference_equivalent_radius_m", "m", Range::Positive(), MeanEquivalentRadius(mat.psd));
   if (scaling == "uniform") {
     law.scale_with_r_eff = false;
     law.k1_coef = k1;
@@ -60,17 +92,16 @@ PaperContactLaw ParsePaperContact(JsonReader& r, const Material& mat, double& wa
     law.kc_coef = kc;
     law.kt_coef = kt;
   } else if (scaling == "equivalent_radius") {
+    const double r_ref = r.Number("reference_equivalent_radius_m", "m", Range::Positive(), MeanEquivalentRadius(mat.psd));
     law.k1_coef = k1 / r_ref;
     law.k2_coef = k2 / r_ref;
     law.kc_coef = kc / r_ref;
     law.kt_coef = kt / r_ref;
-  } else {  // eq4: k1 = 5 r* p_y (Eq. 4), kc = pi k r* (Eq. 8)
-    const double p_y = r.Number("yield_strength_Pa", "Pa", Range::Positive(), 300e6);
-    const double k_adh = r.Number("adhesion_energy_density_Pa", "Pa", Range::NonNegative(), kc / (kPi * r_ref));
+  } else {
     law.k1_coef = 5.0 * p_y;
-    law.k2_coef = law.k1_coef / (e * e);
+    law.k2_coef = k2 / k1 * law.k1_coef;
     law.kc_coef = kPi * k_adh;
-    law.kt_coef = law.k1_coef * (kt / k1);
+    law.kt_coef = kt / k1 * law.k1_coef;
   }
   const double ln_e = std::log(e);
   law.beta = e < 1.0 ? 4.0 / (1.0 + (kPi / ln_e) * (kPi / ln_e)) : 0.0;
@@ -142,7 +173,7 @@ EngineConfig ParseEngineConfig(const nlohmann::json& j, const std::string& path,
   }
   {
     JsonReader kr = r.Object("checks");
-    m.max_overlap_fraction = kr.Number("max_overlap_fraction", "-", {0.0, 2.0, true, false}, 1.5);
+    m.max_overlap_fraction = kr.Number("max_overlap_fraction", "-", {0.0, 2.0, true, false}, 2.0);
     kr.Finish();
   }
   r.Finish();

@@ -54,7 +54,7 @@ void SlabPass(const Law& law, Particles& p, PairList& list, const Vec3* shifts, 
     }
     const double dist = std::sqrt(dist2);
     const ContactGeometry g = detail::PairGeometry(p, i, j, d, dist, dt);
-    if (g.delta > max_overlap_fraction * std::min(ri, rj)) bad = std::min(bad, i);
+    if (g.delta > max_overlap_fraction * std::min(ri, rj)) bad = std::min(bad, ri <= rj ? i : j);  // name the smaller
     const ContactResult c = law.Evaluate(g, list.history[k]);
     fi -= c.force_on_j;
     ti += c.torque_i;
@@ -166,10 +166,11 @@ std::uint32_t ParticleForces(const WallLaw& wall_law, const Model& model, State&
         continue;
       }
       if (g.delta > frac * p.r(i)) bad = std::min(bad, i);
-      // A widening cylinder's surface moves along the outward normal g.n.
-      g.v_rel = wall.velocity + wall.radial_speed * g.n - p.v(i) - p.r(i) * p.w(i).cross(g.n);
+      // The contact point is the middle of the overlap, as for a pair (the limit of an infinite
+      // radius j). A widening cylinder's surface moves along the outward normal g.n.
+      g.r_i = p.r(i) - 0.5 * g.delta;
+      g.v_rel = wall.velocity + wall.radial_speed * g.n - p.v(i) - g.r_i * p.w(i).cross(g.n);
       g.w_rel = p.w(i);
-      g.r_i = p.r(i);
       g.r_j = 0.0;
       g.r_eff = p.r(i);
       g.m_eff = p.m(i);
@@ -400,6 +401,7 @@ StepStatus Simulation::ComputeForces(double kick) {
     std::ostringstream m;
     m << "runaway overlap: particle " << p.id[i] << " overlaps a neighbour or wall by more than "
       << model_.max_overlap_fraction << " of the smaller radius at step " << state_.step
+      << (model_.max_overlap_fraction >= 2.0 ? " (it is being pushed through)" : "")
       << " (time step too large or loading too fast?)";
     status.message = m.str();
   }

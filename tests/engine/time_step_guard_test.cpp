@@ -26,16 +26,16 @@ TEST(TimeStepGuard, RefusesThePeersDtForFiveMicronSpheresWithUniformStiffness) {
 }
 
 TEST(TimeStepGuard, AcceptsTheDefaultModelOverThePsdExtremes) {
-  // With stiffness proportional to r*, the smallest pair has both the smallest mass and the smallest
-  // stiffness: k2(2.5 um) = 1.2e5 * 2.5 / r*_ref. The default 3e-6 s is inside the bound.
+  // Eq. 4 makes every stiffness proportional to r*, so the smallest pair has both the smallest mass
+  // and the smallest stiffness: two 5 um spheres, r* = 2.5 um, k2 = 4 x 5 x 300 MPa x 2.5 um =
+  // 1.5e4 N/m, m* = m/2 (a 5 um sphere on a wall: k2 twice and m* twice, the same ratio). The
+  // tangential mode, 2/7 m* on kt = k1 = k2/4, is slower. Bound 2 sqrt(m* / k2) = 1.04e-5 s.
   const Model m = ModelFrom({});
   State s;
   s.particles.Add(Vec3::Zero(), 5e-6, 1.54e9, 1);
   s.particles.Add(Vec3(1e-4, 0, 0), 36e-6, 1.54e9, 2);
   const StabilityBound b = ComputeStabilityBound(m, s);
-  // Smallest: the unloading spring of two 5 um spheres (or one against a wall: same m*/k ratio),
-  // 2 sqrt((m/2) / (1.2e5 * 2.5e-6 / r*_ref)) = 7.14e-6 s with r*_ref = 9.473 um.
-  const double k2 = 1.2e5 * 2.5e-6 / MeanEquivalentRadius({});
+  const double k2 = 4.0 * 5.0 * 300e6 * 2.5e-6;
   ExpectRelNear(2.0 * std::sqrt(0.5 * SphereMass(5e-6) / k2), b.dt, 1e-9, "bound of the default model");
   EXPECT_GT(b.dt, 3e-6) << b.limiting;
   EXPECT_NO_THROW(Simulation(m, s));

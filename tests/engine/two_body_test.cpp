@@ -32,7 +32,7 @@ TEST(HeadOnCollision, RestitutionEqualsSqrtK1OverK2) {
     double r1, r2;
     std::string scaling;
   };
-  for (const Case& c : {Case{20e-6, 20e-6, "equivalent_radius"}, Case{8e-6, 30e-6, "equivalent_radius"},
+  for (const Case& c : {Case{20e-6, 20e-6, "eq4"}, Case{8e-6, 30e-6, "eq4"}, Case{8e-6, 30e-6, "equivalent_radius"},
                         Case{15e-6, 25e-6, "uniform"}}) {
     const double v = 0.05;
     Simulation sim(HeadOnModel(c.scaling), TwoSpheres(c.r1, c.r2, c.r1 + c.r2 + 2e-8, Vec3(v, 0, 0), Vec3(-v, 0, 0)));
@@ -107,21 +107,52 @@ TEST(ScaledGravity, GravityIsDividedByTheDensityScale) {
 namespace agglofit::testing {
 namespace {
 
-TEST(StateChecks, TheOverlapAlarmSitsAtOneAndAHalfSmallerRadii) {
-  // A 6 um sphere pressed into a 30 um one: at 1.4 of its radius the pair is still a contact (the
-  // high-pressure compacts reach 1.2), at 1.6 the step reports a runaway overlap naming the sphere.
+TEST(StateChecks, DeepOverlapsPassAndASphereInsideItsNeighbourStops) {
+  // A 6 um sphere pressed into a 30 um one: at 1.9 of its radius the pair is still a contact (Eq. 4
+  // compacts reach ~1.5 at 153 MPa); beyond 2 the small sphere lies wholly inside the large one
+  // (centre distance below 30 - 6 um) and the step reports it, naming the sphere.
   const double r_small = 6e-6, r_big = 30e-6;
-  for (const double fraction : {1.4, 1.6}) {
-    Simulation sim(HeadOnModel("equivalent_radius"),
+  for (const double fraction : {1.9, 2.05}) {
+    Simulation sim(HeadOnModel("eq4"),
                    TwoSpheres(r_big, r_small, r_big + r_small - fraction * r_small, Vec3::Zero(), Vec3::Zero()));
     const StepStatus st = sim.Step();
-    if (fraction < 1.5) {
+    if (fraction < 2.0) {
       EXPECT_TRUE(st.ok()) << st.message;
     } else {
       EXPECT_EQ(st.code, StepStatus::Code::kRunawayOverlap) << st.message;
-      EXPECT_NE(st.message.find("1.5 of the smaller radius"), std::string::npos) << st.message;
+      EXPECT_NE(st.message.find("pushed through"), std::string::npos) << st.message;
+      EXPECT_NE(st.message.find("particle 2"), std::string::npos) << st.message;
     }
   }
+}
+
+TEST(ObliqueCollision, AngularMomentumIsConservedWithTheLeverArmsToTheContactPoint) {
+  // Off-centre, frictional impact of two spinning spheres (no rolling torque, no gravity, no walls):
+  // the tangential force acts at one point for both spheres, the middle of the overlap, whose lever
+  // arms r - delta/2 add up to the centre distance, so sum m x cross v + I w is conserved exactly (up
+  // to round-off). Full radii as lever arms would change it by delta n cross f_t per step.
+  const Model m = ModelFrom({{"contact", {{"rolling_friction", 0.0}}}, {"gravity_m_s2", 0.0}, {"time_step_s", 2e-8}});
+  State s = TwoSpheres(20e-6, 12e-6, 32e-6 + 2e-8, Vec3(0.05, 0.02, 0), Vec3(-0.05, -0.02, 0.01));
+  s.particles.x(1).y() = 6e-6;
+  s.particles.x(1).x() = std::sqrt(std::pow(32e-6 + 2e-8, 2) - 36e-12);
+  s.particles.w(0) = Vec3(0, 0, 300.0);
+  s.particles.w(1) = Vec3(100.0, 0, -200.0);
+  Simulation sim(m, std::move(s));
+  auto angular_momentum = [&] {
+    const Particles& p = sim.state().particles;
+    Vec3 L = Vec3::Zero();
+    for (std::size_t i = 0; i < p.size(); ++i) L += p.m(i) * p.x(i).cross(p.v(i)) + p.w(i) / p.inv_I(i);
+    return L;
+  };
+  const Vec3 L0 = angular_momentum();
+  double max_change = 0.0, max_torque_impulse = 0.0;
+  for (int k = 0; k < 20000; ++k) {
+    { const StepStatus st_ = sim.Step(); ASSERT_TRUE(st_.ok()) << st_.message; }
+    max_change = std::max(max_change, (angular_momentum() - L0).norm());
+    max_torque_impulse = std::max(max_torque_impulse, sim.state().particles.t(0).norm() * 2e-8);
+  }
+  ASSERT_GT(max_torque_impulse, 0.0) << "the contact never turned the spheres";
+  EXPECT_LE(max_change, 1e-9 * L0.norm()) << "angular momentum changed by " << max_change << " of " << L0.norm();
 }
 
 }  // namespace

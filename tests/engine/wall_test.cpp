@@ -39,14 +39,24 @@ TEST(PlaneWall, NormalImpactRestitutionIsSqrtK1OverK2) {
 
 TEST(PlaneWall, ObliqueImpactInGrossSlidingLosesMuTimesNormalImpulse) {
   // Sliding throughout (tangential speed 1 m/s >> normal speed 0.05 m/s): the friction impulse is
-  // mu_pw times the normal impulse m (1 + e) v_n, so v_t drops by 0.1 * 1.5 * 0.05 = 7.5e-3 m/s and
-  // the spin grows by 5/2 of that over r: 937.5 rad/s (solid sphere, I = 2/5 m r^2). The contact point
-  // still slides at the end (1 - 7.5e-3 - 20e-6 * 937.5 > 0), so the gross-sliding solution holds.
+  // mu_pw times the normal impulse m (1 + e) v_n, so v_t drops by 0.1 * 1.5 * 0.05 = 7.5e-3 m/s. The
+  // friction acts at the contact point, r - delta/2 from the centre, so the spin grows by
+  // (mu / I) (r m (1 + e) v_n - 1/2 int delta f_n dt). On the hysteretic cycle (Eq. 2) loading is a
+  // quarter wave of w1 = sqrt(k1/m) up to delta_max = v_n / w1: int delta f dt = k1 delta_max^2 pi / (4 w1);
+  // unloading a quarter wave of w2 = sqrt(k2/m) about delta_0 = delta_max (1 - k1/k2) with amplitude
+  // A = delta_max k1/k2: int = k2 A (delta_0 / w2 + A pi / (4 w2)). With k1 = 3e4 N/m (Eq. 4, r* = r)
+  // the lever arm takes 4.3 % off the 937.5 rad/s of full radii (solid sphere, I = 2/5 m r^2). The
+  // contact point still slides at the end (1 - 7.5e-3 - 20e-6 * 937.5 > 0), so gross sliding holds.
   Simulation sim = SphereOverFloor(WallModel(0.1), Vec3(1.0, 0, -0.05));
   RunUntilLeaving(sim);
   const Particles& p = sim.state().particles;
+  const double r = 20e-6, m = SphereMass(r), vn = 0.05, k1 = 3e4, k2 = 1.2e5;
+  const double w1 = std::sqrt(k1 / m), w2 = std::sqrt(k2 / m), d_max = vn / w1;
+  const double d0 = d_max * (1 - k1 / k2), A = d_max * k1 / k2;
+  const double delta_f = k1 * d_max * d_max * kPi / (4 * w1) + k2 * A * (d0 / w2 + A * kPi / (4 * w2));
+  const double spin = 0.1 / (0.4 * m * r * r) * (r * m * 1.5 * vn - 0.5 * delta_f);
   ExpectRelNear(1.0 - 7.5e-3, p.v(0).x(), 1e-4, "tangential velocity after the impact");
-  ExpectRelNear(937.5, p.w(0).y(), 5e-3, "spin after the impact");
+  ExpectRelNear(spin, p.w(0).y(), 5e-3, "spin after the impact");
   ExpectRelNear(0.025, p.v(0).z(), 5e-3, "normal rebound");
 }
 
@@ -59,9 +69,9 @@ TEST(PlaneWall, ReportsTheForceOfTheParticlesAndCanBeRemoved) {
   Simulation sim(m, std::move(s));
   const std::size_t w = sim.AddWall(Wall::Plane("floor", Vec3::Zero(), Vec3::UnitZ()));
   ASSERT_TRUE(sim.EvaluateForces().ok());
-  // Against a wall r* = r: k1 = 3e4 N/m * r / r*_ref (Table 1's mean at the PSD's mean r*).
+  // Against a wall r* = r: k1 = 5 r p_y (Eq. 4) = 5 x 20 um x 300 MPa = 3e4 N/m, Table 1's mean.
   const auto& law = std::get<PaperContactLaw>(m.wall_contact);
-  ExpectRelNear(-3e4 * r / MeanEquivalentRadius({}) * delta, sim.state().walls[w].force.z(), 1e-9, "force on the wall");
+  ExpectRelNear(-3e4 * delta, sim.state().walls[w].force.z(), 1e-9, "force on the wall");
   EXPECT_EQ(0.0, law.kc_coef) << "no adhesion to walls";
   sim.RemoveWall(w);
   { const StepStatus st_ = sim.Step(); ASSERT_TRUE(st_.ok()) << st_.message; }

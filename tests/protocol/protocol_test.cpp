@@ -104,6 +104,8 @@ TEST(TabletProtocol, RelaxationEndsFreeOfTheDieAndSettled) {
   for (std::size_t i = 0; i < s.particles.size(); ++i)
     if (member[i]) momentum += s.particles.m(i) * s.particles.v(i);
   EXPECT_LT(momentum.norm(), 1e-9 * s.particles.TotalMass() * 1e-3);
+  // ... and it does not spin as a whole (a free tablet keeps the spin the die release gave it).
+  EXPECT_LT(MeasureInternalMotion(s).spin.norm() * rec.tablet_radius, 1e-9 * 1e-3);
   // No particle is left outside the recorded tablet (escaped ones were removed), and the recorded
   // radius and thickness are reached by some sphere (they are extents, not estimates).
   double r_max = 0.0, z_lo = 1e300, z_hi = -1e300;
@@ -140,6 +142,57 @@ TEST(TabletProtocol, DiametralStopsPastThePeakOrAtTheLimit) {
                 1e-12, "sigma_1 = P / (pi R t)");
   // dL/D grows at the closing speed of the platens over D.
   ExpectRelNear(spec.platen_speed * last.time / (2.0 * rec.tablet_radius), last.dLD, 1e-12, "dL/D");
+}
+
+TEST(TabletProtocol, TheCurveStartsFromTheSeatedPreload) {
+  // Seating ends with both platens at the preload at least (1 - tolerance); the first curve row is
+  // loaded at about the preload, and the seating closed the platens onto the tablet.
+  const FullRun& r = SharedRun();
+  const DiametralResult& d = r.result.diametral;
+  const DiametralSpec& spec = r.scenario.diametral;
+  ASSERT_FALSE(d.curve.empty());
+  EXPECT_GE(d.seating_steps, spec.seating_confirm);
+  EXPECT_GT(d.curve.front().sigma1, (1.0 - spec.seating_tolerance) * spec.seating_sigma1 * 0.5);
+  EXPECT_LT(d.curve.front().sigma1, 0.5 * d.curve[d.peak_row].sigma1);
+  EXPECT_GT(d.seating_travel_over_D, 0.0);
+}
+
+TEST(TabletProtocol, ADenseTabletStaysSeatedAndBalancedUpToThePeak) {
+  // The small tablet compacted at 153 MPa (in-die porosity ~0.06): both platen forces agree within
+  // 10 % before the peak (the tablet is not accelerated as a body), and sigma_1 never falls back by
+  // more than 10 % of the peak before it (no dead travel: a sliding tablet's curve rises, falls
+  // to zero, then loads). The loose 38 MPa tablet of the other tests is ten spheres across and too
+  // rough for that (README, "Seating").
+  nlohmann::json c = SmallTablet();
+  c["compaction"]["sigma_z_Pa"] = 153e6;
+  const ProtocolResult res = RunProtocol(ParseScenario(c), ProtocolOptions{});
+  const DiametralResult& d = res.diametral;
+  ASSERT_FALSE(d.curve.empty());
+  const SeatingCheck check = CheckSeating(d.curve, d.peak_row);
+  EXPECT_LT(check.force_imbalance, 0.1);
+  EXPECT_LT(check.pre_peak_drop, 0.1);
+}
+
+TEST(SeatingCheck, FindsTheForceDifferenceAndTheFallBeforeThePeak) {
+  // sigma_1 rises to 0.3, falls back to 0.1 (a fall of 0.2 of the peak 1.0), then rises to the peak;
+  // one row with sigma_1 >= 10 % of the peak has forces 1.2 and 0.8 (difference 0.4 of the mean 1).
+  // Rows after the peak and rows below 10 % of it do not count.
+  std::vector<CurveRow> c;
+  auto row = [&](double sigma, double top, double bottom) {
+    CurveRow r{};
+    r.sigma1 = sigma;
+    r.force_top = top;
+    r.force_bottom = bottom;
+    c.push_back(r);
+  };
+  row(0.05, 0.1, 0.0);  // 10x apart, but below 10 % of the peak
+  row(0.3, 1.2, 0.8);
+  row(0.1, 1.0, 1.0);
+  row(1.0, 1.0, 1.0);
+  row(0.2, 2.0, 0.0);  // after the peak
+  const SeatingCheck s = CheckSeating(c, 3);
+  EXPECT_NEAR(0.4, s.force_imbalance, 1e-12);
+  EXPECT_NEAR(0.2, s.pre_peak_drop, 1e-12);
 }
 
 TEST(TabletProtocol, ParticlesAndMassAreConservedUntilTheEscapedOnesAreRemoved) {

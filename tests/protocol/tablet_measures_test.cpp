@@ -68,5 +68,113 @@ TEST(TabletMeasures, InternalKineticEnergyIgnoresTheMotionOfTheWhole) {
   ExpectRelNear(1e-3, motion.RmsSpeed(), 1e-12, "rms speed");
 }
 
+
+TEST(TabletMeasures, DeepContactsCountThePairsDeeperThanTheSmallerRadius) {
+  // A 30 um sphere with two 6 um ones pressed into it, 1.2 and 0.5 of their radius deep, on opposite
+  // sides (they do not touch each other).
+  State s;
+  s.particles.Add(Vec3::Zero(), 30e-6, 1.54e9, 1);
+  s.particles.Add(Vec3(36e-6 - 1.2 * 6e-6, 0, 0), 6e-6, 1.54e9, 2);
+  s.particles.Add(Vec3(-(36e-6 - 0.5 * 6e-6), 0, 0), 6e-6, 1.54e9, 3);
+  Simulation sim(ModelFrom({}), std::move(s));
+  sim.EvaluateForces();
+  const DeepContacts d = MeasureDeepContacts(sim.state());
+  EXPECT_EQ(d.contacts, 2u);
+  EXPECT_EQ(d.deeper_than_radius, 1u);
+  ExpectRelNear(1.2, d.max_overlap_over_radius, 1e-9, "deepest overlap over the smaller radius");
+}
+
+TEST(TabletMeasures, OccupiedFractionCountsTheOverlapOnce) {
+  // Two spheres of radius r, centres d = r apart: union 2 (4/3 pi r^3) - pi (4r + d)(2r - d)^2 / 12
+  // (the lens), in a cylinder of radius 3r and height 4r. The sum of the sphere volumes would be
+  // 16 % larger. Tolerance: the lattice (h = r/20) resolves a sphere's volume to ~0.1 %.
+  const double r = 10e-6, d = r;
+  Particles p;
+  p.Add(Vec3(-0.5 * d, 0, 0), r, 1.54e9, 1);
+  p.Add(Vec3(0.5 * d, 0, 0), r, 1.54e9, 2);
+  const double lens = kPi * (4 * r + d) * (2 * r - d) * (2 * r - d) / 12.0;
+  const double sphere = 4.0 / 3.0 * kPi * r * r * r;
+  const double cylinder = kPi * 9 * r * r * 4 * r;
+  ExpectRelNear((2 * sphere - lens) / cylinder, OccupiedFraction(p, Vec3::Zero(), 3 * r, -2 * r, 2 * r, r / 20), 5e-3,
+                "occupied fraction");
+}
+
+TEST(TabletMeasures, InteriorBondCoordinationOfASimpleCubicCylinderIsSix) {
+  // Spheres on a simple cubic lattice (spacing a, neighbours overlapping) inside a cylinder around z:
+  // every sphere two spacings inside the surface keeps its six neighbours, so its bond count is 6;
+  // the whole tablet's BCN is lower because of the surface.
+  const double r = 10e-6, a = 19e-6, R = 7.2 * a;
+  State s;
+  std::int64_t id = 0;
+  for (int i = -8; i <= 8; ++i)
+    for (int j = -8; j <= 8; ++j)
+      for (int k = 0; k < 12; ++k)
+        if (std::hypot(i * a, j * a) <= R) s.particles.Add(Vec3(i * a, j * a, k * a), r, 1.54e9, id++);
+  Simulation sim(ModelFrom({}), std::move(s));
+  const BondFormation f = sim.FormBonds();
+  const double whole = 2.0 * static_cast<double>(f.bonds) / static_cast<double>(sim.state().particles.size());
+  const InteriorCoordination in = MeasureInteriorBondCoordination(sim.state(), MeasureTablet(sim.state()), 2.0 * a);
+  EXPECT_GT(in.particles, 100u);
+  EXPECT_DOUBLE_EQ(6.0, in.bond_coordination);
+  EXPECT_LT(whole, 5.5) << "the surface lowers the whole tablet's BCN";
+}
+
+TEST(TabletMeasures, ShearToTensionRatioDividesByTheMeanTensionOfTheBondsInTension) {
+  // Intact bonds: F_n = -2, -4 N (tension) and +6 N (compression), |F_t| = 1, 2, 3 N; a broken one is
+  // ignored. Mean |F_t| = 2 N over a mean tension of 3 N (Sec. 4.1.2), not over the mean |F_n| = 4 N.
+  Bonds b;
+  const double fn[] = {-2.0, -4.0, 6.0, -100.0};
+  const double ft[] = {1.0, 2.0, 3.0, 100.0};
+  for (int k = 0; k < 4; ++k) {
+    b.first.push_back(0);
+    b.second.push_back(static_cast<std::uint32_t>(k + 1));
+    ParallelBondState st;
+    st.fn = fn[k];
+    st.ft = Vec3(0, ft[k], 0);
+    b.state.push_back(st);
+    b.intact.push_back(k < 3);
+  }
+  ExpectRelNear(2.0 / 3.0, BondShearToTensionRatio(b), 1e-15, "mean |F_t| / mean tension");
+}
+
+TEST(TabletMeasures, RigidRotationIsNoInternalMotionAndIsRemovedWhole) {
+  // A cluster of touching spheres moving as a rigid body, v = V + w x (x - c) and spin w, has no
+  // internal kinetic energy; the measure returns V and w, and removing them leaves no linear or
+  // angular momentum (about the centre of mass) of the particles in contact.
+  State s;
+  std::int64_t id = 0;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      for (int k = 0; k < 3; ++k) s.particles.Add(Vec3(i * 19e-6, j * 17e-6, k * 18e-6), (8 + i + j) * 1e-6 + 2e-6, 1.54e9, id++);
+  Simulation sim(ModelFrom({}), std::move(s));
+  sim.EvaluateForces();
+  Particles& p = sim.mutable_state().particles;
+  const Vec3 V(1e-4, -2e-4, 3e-5), w(3.0, -1.0, 2.0);
+  Vec3 c = Vec3::Zero();
+  for (std::size_t i = 0; i < p.size(); ++i) c += p.m(i) * p.x(i);
+  c /= p.TotalMass();
+  double ke = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    p.v(i) = V + w.cross(p.x(i) - c);
+    p.w(i) = w;
+    ke += 0.5 * p.m(i) * p.v(i).squaredNorm() + 0.5 * w.squaredNorm() / p.inv_I(i);
+  }
+  const InternalMotion rigid = MeasureInternalMotion(sim.state());
+  EXPECT_LE(rigid.kinetic_energy, 1e-10 * ke);
+  ExpectRelNear(w.norm(), rigid.spin.norm(), 1e-10, "spin");
+  EXPECT_LE((rigid.spin - w).norm(), 1e-10 * w.norm());
+  EXPECT_LE((rigid.drift - V).norm(), 1e-10 * V.norm());
+  p.v(5) += Vec3(2e-4, 0, 0);  // some internal motion too
+  RemoveRigidMotion(p, MeasureInternalMotion(sim.state()));
+  Vec3 P = Vec3::Zero(), L = Vec3::Zero();
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    P += p.m(i) * p.v(i);
+    L += p.m(i) * (p.x(i) - c).cross(p.v(i)) + p.w(i) / p.inv_I(i);
+  }
+  const double scale = p.TotalMass() * 3e-4;
+  EXPECT_LE(P.norm(), 1e-12 * scale);
+  EXPECT_LE(L.norm(), 1e-12 * scale * 50e-6);
+}
+
 }  // namespace
 }  // namespace agglofit::testing

@@ -13,11 +13,13 @@ AGGLOFIT_KERNEL ContactGeometry PairGeometry(const Particles& p, std::uint32_t i
   ContactGeometry g;
   g.n = d * (1.0 / dist);
   g.delta = ri + rj - dist;
+  // The contact point is the middle of the overlap: the lever arms r - delta/2 add up to the centre
+  // distance, so the tangential force and its torques conserve angular momentum.
+  g.r_i = ri - 0.5 * g.delta;
+  g.r_j = rj - 0.5 * g.delta;
   const Vec3 wi = p.w(i), wj = p.w(j);
-  g.v_rel = p.v(j) - p.v(i) - (ri * wi + rj * wj).cross(g.n);
+  g.v_rel = p.v(j) - p.v(i) - (g.r_i * wi + g.r_j * wj).cross(g.n);
   g.w_rel = wi - wj;
-  g.r_i = ri;
-  g.r_j = rj;
   g.r_eff = ri * rj / (ri + rj);
   g.m_eff = 1.0 / (p.inv_m(i) + p.inv_m(j));
   g.inv_I_i = p.inv_I(i);

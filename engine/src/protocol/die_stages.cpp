@@ -111,7 +111,19 @@ class Compaction final : public StageRunner {
     c.record.sigma_z_reached = PistonStress(c);
     c.record.porosity_in_die = InDiePorosity(c);
     c.record.coordination_in_die = ContactsPerParticle(c.sim->state());
-    return "sigma_z reached " + Mpa(c.record.sigma_z_reached) + " (target " + Mpa(spec.sigma_z) + ")";
+    const State& s = c.sim->state();
+    const DeepContacts deep = MeasureDeepContacts(s);
+    c.record.contacts_in_die = deep.contacts;
+    c.record.deep_contacts_in_die = deep.deeper_than_radius;
+    c.record.max_overlap_over_radius_in_die = deep.max_overlap_over_radius;
+    c.record.porosity_in_die_occupied =
+        1.0 - OccupiedFraction(s.particles, Vec3::Zero(), c.record.die_radius, 0.0,
+                               s.walls[c.record.piston_wall].point.z(), 0.5 * c.scenario.engine.material.psd.min_m);
+    std::ostringstream why;
+    why << "sigma_z reached " << Mpa(c.record.sigma_z_reached) << " (target " << Mpa(spec.sigma_z) << "); "
+        << deep.deeper_than_radius << " of " << deep.contacts << " contacts deeper than the smaller radius (max "
+        << deep.max_overlap_over_radius << " of it)";
+    return why.str();
   }
 };
 

@@ -68,6 +68,10 @@ nlohmann::json ProtocolRecord::ToJson() const {
   j["porosity_in_die"] = porosity_in_die;
   j["coordination_in_die"] = coordination_in_die;
   j["porosity_unloaded"] = porosity_unloaded;
+  j["porosity_in_die_occupied"] = porosity_in_die_occupied;
+  j["contacts_in_die"] = contacts_in_die;
+  j["deep_contacts_in_die"] = deep_contacts_in_die;
+  j["max_overlap_over_radius_in_die"] = max_overlap_over_radius_in_die;
   j["tablet_radius_m"] = tablet_radius;
   j["tablet_thickness_m"] = tablet_thickness;
   j["tablet_y_range_m"] = {tablet_y_min, tablet_y_max};
@@ -75,6 +79,7 @@ nlohmann::json ProtocolRecord::ToJson() const {
   j["coordination_relaxed"] = coordination_relaxed;
   j["relaxation_ke_J"] = {relaxation_ke_peak, relaxation_ke_end};
   j["relaxation_drift_speed_m_s"] = relaxation_drift_speed;
+  j["relaxation_spin_rad_s"] = relaxation_spin;
   j["removed_particles"] = removed_particles;
   j["dangling_removed"] = dangling_removed;
   return j;
@@ -100,6 +105,10 @@ ProtocolRecord ProtocolRecord::FromJson(const nlohmann::json& j) {
   r.porosity_in_die = j.at("porosity_in_die").get<double>();
   r.coordination_in_die = j.at("coordination_in_die").get<double>();
   r.porosity_unloaded = j.at("porosity_unloaded").get<double>();
+  r.porosity_in_die_occupied = j.value("porosity_in_die_occupied", 0.0);
+  r.contacts_in_die = j.value("contacts_in_die", std::size_t{0});
+  r.deep_contacts_in_die = j.value("deep_contacts_in_die", std::size_t{0});
+  r.max_overlap_over_radius_in_die = j.value("max_overlap_over_radius_in_die", 0.0);
   r.tablet_radius = j.at("tablet_radius_m").get<double>();
   r.tablet_thickness = j.at("tablet_thickness_m").get<double>();
   r.tablet_y_min = j.at("tablet_y_range_m").at(0).get<double>();
@@ -109,6 +118,7 @@ ProtocolRecord ProtocolRecord::FromJson(const nlohmann::json& j) {
   r.relaxation_ke_peak = j.at("relaxation_ke_J").at(0).get<double>();
   r.relaxation_ke_end = j.at("relaxation_ke_J").at(1).get<double>();
   r.relaxation_drift_speed = j.at("relaxation_drift_speed_m_s").get<double>();
+  r.relaxation_spin = j.value("relaxation_spin_rad_s", 0.0);
   r.removed_particles = j.at("removed_particles").get<std::size_t>();
   r.dangling_removed = j.value("dangling_removed", std::size_t{0});
   return r;

@@ -72,6 +72,11 @@ DiametralSpec ParseDiametral(JsonReader r) {
   d.initial_gap = r.Number("initial_gap_m", "m", Range::NonNegative(), 0.0);
   d.rve_fraction = r.Number("rve_fraction_of_D", "-", {0.0, 1.0, true, false}, 0.1);
   d.profile_points = static_cast<int>(r.Integer("profile_points", 3, 1001, 19));
+  d.seating_sigma1 = r.Number("seating_sigma1_Pa", "Pa", Range::NonNegative(), 5e3);
+  d.seating_tolerance = r.Number("seating_tolerance", "-", {0.0, 1.0, true, true}, 0.1);
+  d.seating_confirm = r.Integer("seating_confirm_steps", 1, 100000000, 300);
+  d.platen_balance_gain = r.Number("platen_balance_gain", "-", Range::NonNegative(), 10.0);
+  d.seating_max_steps = r.Integer("seating_max_steps", 1, std::numeric_limits<std::int64_t>::max(), 300000);
   r.Finish();
   return d;
 }

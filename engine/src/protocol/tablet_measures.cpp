@@ -67,16 +67,39 @@ TabletGeometry MeasureTablet(const State& s) {
 InternalMotion MeasureInternalMotion(const State& s) {
   const Particles& p = s.particles;
   const std::vector<std::uint8_t> member = InContact(s);
-  double m = 0.0, ke = 0.0;
-  Vec3 momentum = Vec3::Zero();
+  InternalMotion out;
+  double ke = 0.0;
+  Vec3 momentum = Vec3::Zero(), first_moment = Vec3::Zero();
   for (std::size_t i = 0; i < p.size(); ++i) {
     if (!member[i]) continue;
-    m += p.m(i);
+    out.mass += p.m(i);
     momentum += p.m(i) * p.v(i);
+    first_moment += p.m(i) * p.x(i);
     ke += 0.5 * p.m(i) * p.v(i).squaredNorm() + 0.5 * p.w(i).squaredNorm() / p.inv_I(i);
   }
-  if (!(m > 0.0)) return {};
-  return {ke - 0.5 * momentum.squaredNorm() / m, m, momentum / m};
+  if (!(out.mass > 0.0)) return {};
+  out.drift = momentum / out.mass;
+  out.centre = first_moment / out.mass;
+  // Angular momentum about the centre of mass and the inertia tensor of the spheres about it.
+  Vec3 L = Vec3::Zero();
+  Eigen::Matrix3d J = Eigen::Matrix3d::Zero();
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (!member[i]) continue;
+    const Vec3 r = p.x(i) - out.centre;
+    const double I = 1.0 / p.inv_I(i);
+    L += p.m(i) * r.cross(p.v(i) - out.drift) + I * p.w(i);
+    J += p.m(i) * (r.squaredNorm() * Eigen::Matrix3d::Identity() - r * r.transpose()) + I * Eigen::Matrix3d::Identity();
+  }
+  out.spin = J.ldlt().solve(L);
+  out.kinetic_energy = std::max(0.0, ke - 0.5 * out.mass * out.drift.squaredNorm() - 0.5 * out.spin.dot(L));
+  return out;
+}
+
+void RemoveRigidMotion(Particles& p, const InternalMotion& m) {
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    p.v(i) -= m.drift + m.spin.cross(p.x(i) - m.centre);
+    p.w(i) -= m.spin;
+  }
 }
 
 double SolidVolume(const Particles& p) {
@@ -107,14 +130,106 @@ ContactStatistics MeasureContacts(const Model& model, const State& state) {
   return s;
 }
 
-double BondShearToNormalRatio(const Bonds& b) {
-  double fn = 0.0, ft = 0.0;
+double BondShearToTensionRatio(const Bonds& b) {
+  double tension = 0.0, ft = 0.0;
+  std::size_t intact = 0, in_tension = 0;
   for (std::size_t k = 0; k < b.size(); ++k) {
     if (!b.intact[k]) continue;
-    fn += std::abs(b.state[k].fn);
+    ++intact;
     ft += b.state[k].ft.norm();
+    if (b.state[k].fn < 0.0) {  // compression is positive
+      tension -= b.state[k].fn;
+      ++in_tension;
+    }
   }
-  return fn > 0.0 ? ft / fn : 0.0;
+  if (in_tension == 0 || !(tension > 0.0)) return 0.0;
+  return (ft / static_cast<double>(intact)) / (tension / static_cast<double>(in_tension));
+}
+
+DeepContacts MeasureDeepContacts(const State& s) {
+  const Particles& p = s.particles;
+  Vec3 shifts[27];
+  ImageShifts(s.domain, shifts);
+  DeepContacts out;
+  for (std::size_t k = 0; k < s.pairs.size(); ++k) {
+    const std::uint32_t i = s.pairs.first[k], j = s.pairs.second[k];
+    const double delta = p.r(i) + p.r(j) - (p.x(j) + shifts[s.pairs.image[k]] - p.x(i)).norm();
+    if (delta <= 0.0) continue;
+    ++out.contacts;
+    const double ratio = delta / std::min(p.r(i), p.r(j));
+    if (ratio > 1.0) ++out.deeper_than_radius;
+    out.max_overlap_over_radius = std::max(out.max_overlap_over_radius, ratio);
+  }
+  return out;
+}
+
+double OccupiedFraction(const Particles& p, const Vec3& axis, double radius, double z_lo, double z_hi, double h) {
+  // Lattice points (ix + 1/2, iy + 1/2, iz + 1/2) h from the box corner; each sphere marks the points
+  // it covers, so the cost is the spheres' volume over h^3, not points x spheres.
+  const Vec3 lo(axis.x() - radius, axis.y() - radius, z_lo);
+  const auto nx = static_cast<std::int64_t>(std::ceil(2.0 * radius / h));
+  const auto nz = static_cast<std::int64_t>(std::ceil((z_hi - z_lo) / h));
+  if (nx <= 0 || nz <= 0) return 0.0;
+  std::vector<std::uint8_t> solid(static_cast<std::size_t>(nx * nx * nz), 0);
+  auto index = [&](std::int64_t a, std::int64_t b, std::int64_t c) { return static_cast<std::size_t>((c * nx + b) * nx + a); };
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const Vec3 x = p.x(i);
+    const double r = p.r(i), r2 = r * r;
+    auto range = [&](double centre, double origin, std::int64_t n, std::int64_t& first, std::int64_t& last) {
+      first = std::max<std::int64_t>(0, static_cast<std::int64_t>(std::ceil((centre - r - origin) / h - 0.5)));
+      last = std::min<std::int64_t>(n - 1, static_cast<std::int64_t>(std::floor((centre + r - origin) / h - 0.5)));
+    };
+    std::int64_t a0, a1, b0, b1, c0, c1;
+    range(x.x(), lo.x(), nx, a0, a1);
+    range(x.y(), lo.y(), nx, b0, b1);
+    range(x.z(), lo.z(), nz, c0, c1);
+    for (std::int64_t c = c0; c <= c1; ++c) {
+      const double dz = lo.z() + (c + 0.5) * h - x.z();
+      for (std::int64_t b = b0; b <= b1; ++b) {
+        const double dy = lo.y() + (b + 0.5) * h - x.y();
+        const double rest = r2 - dz * dz - dy * dy;
+        if (rest < 0.0) continue;
+        for (std::int64_t a = a0; a <= a1; ++a) {
+          const double dx = lo.x() + (a + 0.5) * h - x.x();
+          if (dx * dx <= rest) solid[index(a, b, c)] = 1;
+        }
+      }
+    }
+  }
+  std::size_t inside = 0, filled = 0;
+  for (std::int64_t c = 0; c < nz; ++c) {
+    const double z = lo.z() + (c + 0.5) * h;
+    if (z > z_hi) continue;
+    for (std::int64_t b = 0; b < nx; ++b)
+      for (std::int64_t a = 0; a < nx; ++a) {
+        const double dx = lo.x() + (a + 0.5) * h - axis.x(), dy = lo.y() + (b + 0.5) * h - axis.y();
+        if (dx * dx + dy * dy > radius * radius) continue;
+        ++inside;
+        filled += solid[index(a, b, c)];
+      }
+  }
+  return inside ? static_cast<double>(filled) / static_cast<double>(inside) : 0.0;
+}
+
+InteriorCoordination MeasureInteriorBondCoordination(const State& s, const TabletGeometry& g, double depth) {
+  const Particles& p = s.particles;
+  std::vector<std::uint8_t> interior(p.size(), 0);
+  InteriorCoordination out;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const Vec3 x = p.x(i);
+    const double from_side = g.radius - std::hypot(x.x() - g.centre.x(), x.y() - g.centre.y());
+    const double from_faces = std::min(x.z() - g.z_min, g.z_max - x.z());
+    interior[i] = std::min(from_side, from_faces) > depth;
+    out.particles += interior[i];
+  }
+  if (out.particles == 0) return out;
+  std::size_t ends = 0;  // bond ends on interior particles
+  for (std::size_t k = 0; k < s.bonds.size(); ++k) {
+    if (!s.bonds.intact[k]) continue;
+    ends += interior[s.bonds.first[k]] + interior[s.bonds.second[k]];
+  }
+  out.bond_coordination = static_cast<double>(ends) / static_cast<double>(out.particles);
+  return out;
 }
 
 }  // namespace agglofit::engine

@@ -22,9 +22,12 @@ std::string Num(double v, int precision = 4) {
 // radial stress is released as gently as the axial one was at unloading (removing the die at once
 // launches the outer particles off the tablet). Then the die and its floor go, and the tablet relaxes
 // until the kinetic energy of its internal motion (about its centre of mass) has decayed below a
-// fraction of the stage's peak, or its rms speed below a fraction of the release speed. The free tablet may drift as a whole (nothing holds it: the scaled
-// gravity is 1e-6 g), so at the end it is placed at rest: its mean velocity is subtracted, which
-// leaves its internal state untouched. Particles that have flown off the tablet are removed (counted).
+// fraction of the stage's peak, or its rms speed below a fraction of the release speed. The free
+// tablet may drift and spin as a whole (nothing holds it: the scaled gravity is 1e-6 g, and its
+// angular momentum is conserved), so the kinetic energy tested is that of the motion relative to the
+// rigid-body motion, and at the end the tablet is placed at rest: its rigid-body velocity and spin are
+// subtracted, which leaves its internal state untouched. Particles that have flown off the tablet are
+// removed (counted).
 bool TouchesWall(const State& s, std::size_t wall) {
   const Wall& w = s.walls[wall];
   double delta;
@@ -128,9 +131,9 @@ class Relaxation final : public StageRunner {
     }
     rec.dangling_removed = RemoveDanglingParticles(*c.sim);
     rec.removed_particles += rec.dangling_removed + RemoveEscapedParticles(*c.sim);
-    Particles& p = c.sim->mutable_state().particles;
-    const Vec3 drift = MeasureInternalMotion(c.sim->state()).drift;
-    for (std::size_t i = 0; i < p.size(); ++i) p.v(i) -= drift;
+    const InternalMotion whole = MeasureInternalMotion(c.sim->state());
+    RemoveRigidMotion(c.sim->mutable_state().particles, whole);
+    const Vec3 drift = whole.drift;
     // Relative velocities do not change, so the forces stay what they were (no walls are active).
     const TabletGeometry g = MeasureTablet(c.sim->state());
     rec.coordination_relaxed = ContactsPerParticle(c.sim->state());
@@ -142,15 +145,18 @@ class Relaxation final : public StageRunner {
     rec.relaxation_ke_peak = peak;
     rec.relaxation_ke_end = ke;
     rec.relaxation_drift_speed = drift.norm();
+    rec.relaxation_spin = whole.spin.norm();
     return "the die released the tablet in " + std::to_string(release_steps) + " steps; " + settled + " (peak " +
            Num(peak, 3) + " J); " +
            std::to_string(rec.removed_particles) + " particles off the tablet were removed (" +
-           std::to_string(rec.dangling_removed) + " hanging by one contact); the tablet, drifting at " + Num(drift.norm(), 3) + " m/s, was placed at rest";
+           std::to_string(rec.dangling_removed) + " hanging by one contact); the tablet, drifting at " + Num(drift.norm(), 3) + " m/s and spinning at " +
+           Num(whole.spin.norm(), 3) + " rad/s, was placed at rest";
   }
 };
 
-// Bonds form between the overlapping pairs; two platens normal to y close on the tablet at the platen
-// speed until sigma_1 has fallen below a fraction of its peak, or dL/D reaches its limit.
+// Bonds form between the overlapping pairs; two platens normal to y are placed at the tablet's
+// extent, seat it (scenario.h) and then close at the platen speed until sigma_1 has fallen below a
+// fraction of its peak, or dL/D reaches its limit.
 class Diametral final : public StageRunner {
  public:
   Stage id() const override { return Stage::kDiametral; }
@@ -164,6 +170,10 @@ class Diametral final : public StageRunner {
     const double n0 = static_cast<double>(out.formation.bonds);
     out.bond_coordination_initial = 2.0 * n0 / static_cast<double>(n);
     out.mean_overlap_over_r = out.formation.mean_overlap / rec.mean_radius;
+    const InteriorCoordination interior =
+        MeasureInteriorBondCoordination(sim.state(), MeasureTablet(sim.state()), 4.0 * rec.mean_radius);
+    out.bond_coordination_interior = interior.bond_coordination;
+    out.interior_particles = interior.particles;
 
     const double D = 2.0 * rec.tablet_radius, area = kPi * rec.tablet_radius * rec.tablet_thickness;
     const Vec3 centre = rec.tablet_centre;
@@ -172,8 +182,15 @@ class Diametral final : public StageRunner {
         Wall::Plane("platen_bottom", Vec3(centre.x(), rec.tablet_y_min - spec.initial_gap, centre.z()), Vec3::UnitY()));
     const std::size_t top = sim.AddWall(
         Wall::Plane("platen_top", Vec3(centre.x(), rec.tablet_y_max + spec.initial_gap, centre.z()), -Vec3::UnitY()));
-    sim.mutable_state().walls[bottom].velocity = Vec3(0, 0.5 * spec.platen_speed, 0);
-    sim.mutable_state().walls[top].velocity = Vec3(0, -0.5 * spec.platen_speed, 0);
+    auto gap = [&] { return sim.state().walls[top].point.y() - sim.state().walls[bottom].point.y(); };
+    const double gap_placed = gap() - 2.0 * spec.initial_gap;  // the tablet's extent
+    std::string seated;
+    if (spec.seating_sigma1 > 0.0) seated = Seat(c, bottom, top, spec.seating_sigma1 * area);
+    out.seating_travel_over_D = (gap_placed - gap()) / D;
+    out.seating_bonds_broken = sim.state().bonds.size() - sim.state().bonds.CountIntact();
+    // dL/D counts from the seated gap; without seating, from the tablet's extent.
+    const double gap0 = spec.seating_sigma1 > 0.0 ? gap() : gap_placed;
+    std::int64_t loading_steps = 0;
     const double dt = sim.model().dt;
     const auto steps_per_row =
         std::max<std::int64_t>(1, std::llround(spec.output_every_dLD * D / (spec.platen_speed * dt)));
@@ -183,13 +200,15 @@ class Diametral final : public StageRunner {
     std::size_t broken_prev = 0;
     std::string stop;
     while (stop.empty()) {
+      Balance(sim.mutable_state(), bottom, top, spec);
       c.Step("diametral");
+      ++loading_steps;
       const State& s = sim.state();
       f_top += s.walls[top].force.y();
       f_bottom -= s.walls[bottom].force.y();
-      if (c.stage_steps % steps_per_row != 0) continue;
-      const double t = static_cast<double>(c.stage_steps) * dt;
-      const double dLD = (spec.platen_speed * t - 2.0 * spec.initial_gap) / D;
+      if (loading_steps % steps_per_row != 0) continue;
+      const double t = static_cast<double>(loading_steps) * dt;
+      const double dLD = (gap0 - gap()) / D;
       const double rows = static_cast<double>(steps_per_row);
       CurveRow row{};
       row.step = s.step;
@@ -240,14 +259,65 @@ class Diametral final : public StageRunner {
     const State& s = sim.state();
     out.bonds_broken = s.bonds.size() - s.bonds.CountIntact();
     for (const BondBreakEvent& e : s.bonds.breaks) (e.mode == BondBreak::kTension ? out.tension_breaks : out.shear_breaks)++;
-    out.shear_to_normal_at_peak = BondShearToNormalRatio(out.peak_state.bonds);
+    out.shear_to_tension_at_peak = BondShearToTensionRatio(out.peak_state.bonds);
+    out.seating_check = CheckSeating(out.curve, out.peak_row);
     out.profile = SigmaXProfile(sim.model(), out.peak_state, Vec3(centre.x(), y_mid, centre.z()), D,
                                 rec.tablet_thickness, spec.rve_fraction, spec.profile_points);
     out.stop = stop;
-    return stop;
+    return seated.empty() ? stop : seated + "; " + stop;
   }
 
  private:
+  // The gap closes at the platen speed; the platens' common motion follows the tablet (scenario.h):
+  // u = gain (v/2) (F_top - F_bottom) / mean force, within +-v/2, so that at most one platen stands
+  // still while the other moves at the full speed, as in a machine with one fixed platen.
+  static void Balance(State& s, std::size_t bottom, std::size_t top, const DiametralSpec& spec) {
+    const double half = 0.5 * spec.platen_speed;
+    const double f_top = s.walls[top].force.y(), f_bottom = -s.walls[bottom].force.y();
+    const double mean = 0.5 * (f_top + f_bottom);
+    const double u =
+        mean > 0.0 ? std::clamp(spec.platen_balance_gain * half * (f_top - f_bottom) / mean, -half, half) : 0.0;
+    s.walls[bottom].velocity = Vec3(0, half + u, 0);
+    s.walls[top].velocity = Vec3(0, -half + u, 0);
+  }
+
+  // Each platen closes at half the platen speed while its force is below the preload and stands
+  // still once it has reached it (it never backs off: a proportional force control chatters on
+  // the first stiff sphere it meets, whose unloading spring turns one step of travel into more than
+  // the preload). Seated: both forces at least (1 - tolerance) x the preload and the tablet's centre
+  // of mass at rest, for seating_confirm steps in a row. A tablet that rolls or slides off a platen
+  // lets that platen's force fall, and the platen closes again.
+  static std::string Seat(StageContext& c, std::size_t bottom, std::size_t top, double preload) {
+    const DiametralSpec& spec = c.scenario.diametral;
+    DiametralResult& out = c.diametral;
+    Simulation& sim = c.Sim();
+    const double half = 0.5 * spec.platen_speed, reached = (1.0 - spec.seating_tolerance) * preload;
+    std::int64_t confirmed = 0;
+    double f_top = 0.0, f_bottom = 0.0;
+    while (confirmed < spec.seating_confirm) {
+      State& s = sim.mutable_state();
+      f_top = s.walls[top].force.y();
+      f_bottom = -s.walls[bottom].force.y();
+      s.walls[bottom].velocity = Vec3(0, f_bottom < preload ? half : 0.0, 0);
+      s.walls[top].velocity = Vec3(0, f_top < preload ? -half : 0.0, 0);
+      c.Step("diametral");
+      ++out.seating_steps;
+      confirmed = f_top >= reached && f_bottom >= reached ? confirmed + 1 : 0;
+      // The centre of mass only once the forces are right (it costs a pass over the particles).
+      if (confirmed == spec.seating_confirm && TotalMomentum(s.particles).norm() / s.particles.TotalMass() > 0.01 * half)
+        confirmed = 0;
+      if (out.seating_steps >= spec.seating_max_steps)
+        throw ProtocolError("diametral: the platens did not seat the tablet within diametral.seating_max_steps = " +
+                            std::to_string(spec.seating_max_steps) + " steps (platen forces " + Num(f_top) + " and " +
+                            Num(f_bottom) + " N against the preload " + Num(preload) + " N, diametral.seating_sigma1_Pa = " +
+                            Num(spec.seating_sigma1) + ")");
+      c.Progress("diametral", [&](ProgressInfo& p) {
+        p.quantity = "seating: platen forces " + Num(f_top / preload, 3) + " and " + Num(f_bottom / preload, 3) + " of the preload";
+      });
+    }
+    return "seated in " + std::to_string(out.seating_steps) + " steps at a preload of " + Num(preload, 3) + " N";
+  }
+
   // Eq. 12 sigma_xx in RVEs (f D) x (f D) x t centred on the tablet axis plane, moved along y.
   static std::vector<ProfilePoint> SigmaXProfile(const Model& model, const State& s, const Vec3& centre, double D,
                                                  double t, double f, int points) {
@@ -275,3 +345,24 @@ std::unique_ptr<StageRunner> MakeRelaxation() { return std::make_unique<Relaxati
 std::unique_ptr<StageRunner> MakeDiametral() { return std::make_unique<Diametral>(); }
 
 }  // namespace agglofit::engine::detail
+
+namespace agglofit::engine {
+
+SeatingCheck CheckSeating(const std::vector<CurveRow>& curve, std::size_t peak_row) {
+  SeatingCheck out;
+  if (curve.empty()) return out;
+  const double peak = curve[peak_row].sigma1;
+  if (!(peak > 0.0)) return out;
+  double running_max = 0.0;
+  for (std::size_t k = 0; k <= peak_row; ++k) {
+    const CurveRow& r = curve[k];
+    running_max = std::max(running_max, r.sigma1);
+    out.pre_peak_drop = std::max(out.pre_peak_drop, (running_max - r.sigma1) / peak);
+    const double mean = 0.5 * (r.force_top + r.force_bottom);
+    if (r.sigma1 >= 0.1 * peak && mean > 0.0)
+      out.force_imbalance = std::max(out.force_imbalance, std::abs(r.force_top - r.force_bottom) / mean);
+  }
+  return out;
+}
+
+}  // namespace agglofit::engine

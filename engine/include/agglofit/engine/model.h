@@ -32,10 +32,12 @@ struct Model {
   double viscous_drag = 0.0;                  // background drag -c v on every particle [kg/s] (off in the paper)
   int rebuild_every = 0;                       // force a list rebuild every n steps (0: skin only)
   int reorder_every_builds = 20;               // re-sort particles by grid cell every n list builds
-  // Runaway overlap: delta_n > this x min(ri, rj). Above 1 the smaller centre is inside the larger
-  // sphere; at 153 MPa the soft contact (k1 = 3e4 N/m, scaled with r*) legitimately squeezes small
-  // spheres against large ones to 0.85-1.2 of their radius, so the alarm sits at 1.5.
-  double max_overlap_fraction = 1.5;
+  // Pass-through guard: stop when delta_n > this x min(ri, rj). At 2 (the default) the smaller sphere
+  // lies wholly inside its neighbour, or a sphere wholly behind a wall: the contact no longer
+  // describes two touching surfaces and the sphere is on its way through. Deep overlaps below that
+  // are the paper's model at 153 MPa (Eq. 4: small spheres reach ~1.5 of their radius against a
+  // large one) and are counted, not stopped on (DeepContacts in tablet_measures.h).
+  double max_overlap_fraction = 2.0;
   bool allow_dt_above_bound = false;           // only for benchmarks that reproduce a peer's dt
 };
 

@@ -6,15 +6,17 @@
 //   "material": {"radius_mean_m": 20e-6, "radius_sd_m": 7.5e-6, "radius_min_m": 5e-6,
 //                "radius_max_m": 36e-6, "solid_density_kg_m3": 1540, "density_scale": 1e6},
 //   "contact": {"law": "paper", "k1_N_m": 3e4, "restitution": 0.5 | "k2_N_m": 1.2e5, "kc_N_m": 300,
-//               "kt": "k1" | "k2" | <N/m>, "stiffness_scaling": "equivalent_radius" | "uniform" | "eq4",
-//               "yield_strength_Pa": 300e6, "adhesion_energy_density_Pa": ..., "friction": 0.5,
+//               "kt": "k1" | "k2" | <N/m>, "stiffness_scaling": "eq4" | "equivalent_radius" | "uniform",
+//               "yield_strength_Pa": 300e6 (eq4; = k1_N_m / (5 r_mean)),
+//               "adhesion_energy_density_Pa": 4.77e6 (eq4; = kc_N_m / (pi r_mean)),
+//               "reference_equivalent_radius_m": (equivalent_radius only), "friction": 0.5,
 //               "wall_friction": 0.1, "rolling_friction": 0.01}
 //            | {"law": "linear", "kn_N_m", "kt_N_m", "gamma_n_per_s", "gamma_t_per_s", "friction", "wall_friction"},
 //   "bond": {"E_b_Pa": 220e6, "sigma_c_Pa": 12e6, "tau_c_Pa": sigma_c, "poisson_ratio": 0.25 | "shear_ratio",
 //            "radius_rule": "mean_overlap" | "fixed" | "local", "radius_m": (fixed only)},
 //   "time_step_s": 3e-6, "gravity_m_s2": 9.81 (along -z, divided by density_scale),
 //   "viscous_drag_kg_s": 0, "neighbour": {"skin_m": 4e-6, "rebuild_every": 0, "reorder_every_builds": 20},
-//   "checks": {"max_overlap_fraction": 0.5}
+//   "checks": {"max_overlap_fraction": 2.0}
 // }
 #include <nlohmann/json.hpp>
 

@@ -43,7 +43,7 @@ struct CompactionRow {
 // One row of curve.csv: the diametral stage, per output interval (forces are interval means).
 struct CurveRow {
   std::int64_t step;
-  double time;                 // [s], since the start of the stage
+  double time;                 // [s], since the loading began (after the seating)
   double dLD;                  // diametral deformation dL/D [-]
   double sigma1;               // P / (pi R t), Eq. 1 [Pa]
   double force_top, force_bottom;  // platen forces [N]
@@ -74,11 +74,17 @@ struct ProtocolRecord {
   // compaction and unloading
   std::vector<CompactionRow> compaction;
   double sigma_z_reached = 0.0, porosity_in_die = 0.0, coordination_in_die = 0.0, porosity_unloaded = 0.0;
+  // At the end of compaction: porosity from the occupied volume (overlaps counted once, on a lattice),
+  // beside porosity_in_die from the sum of the sphere volumes; contacts deeper than the smaller radius.
+  double porosity_in_die_occupied = 0.0;
+  std::size_t contacts_in_die = 0, deep_contacts_in_die = 0;
+  double max_overlap_over_radius_in_die = 0.0;
   // relaxation
   double tablet_radius = 0.0, tablet_thickness = 0.0, tablet_y_min = 0.0, tablet_y_max = 0.0;
   Vec3 tablet_centre = Vec3::Zero();
   double coordination_relaxed = 0.0, relaxation_ke_peak = 0.0, relaxation_ke_end = 0.0;
   double relaxation_drift_speed = 0.0;  // mean velocity removed at the end [m/s]
+  double relaxation_spin = 0.0;         // rigid rotation removed at the end [rad/s]
   std::size_t removed_particles = 0;    // off the tablet after relaxation: escaped, or dangling ...
   std::size_t dangling_removed = 0;     // ... of them: hanging from the tablet by a single contact
 
@@ -92,15 +98,33 @@ struct ProfilePoint {
   double normalised;     // sigma_x / max sigma_x of the profile
 };
 
+// Is the tablet seated between the platens while it loads? Over the rows before the peak with
+// sigma_1 >= 10 % of the peak: the largest |F_top - F_bottom| / mean force (a sliding or rolling
+// tablet is accelerated by the difference), and the largest fall of sigma_1 below its running
+// maximum over the peak (dead travel: the curve rising, falling back and only then loading).
+struct SeatingCheck {
+  double force_imbalance = 0.0;
+  double pre_peak_drop = 0.0;
+};
+SeatingCheck CheckSeating(const std::vector<CurveRow>& curve, std::size_t peak_row);
+
 struct DiametralResult {
   std::vector<CurveRow> curve;
   std::size_t peak_row = 0;
   std::vector<ProfilePoint> profile;  // at the peak
   BondFormation formation;
   double bond_coordination_initial = 0.0;
+  // BCN of the particles more than two mean diameters inside the tablet (the surface left out).
+  double bond_coordination_interior = 0.0;
+  std::size_t interior_particles = 0;
   double mean_overlap_over_r = 0.0;   // mean delta_n of the bonded pairs / mean radius
-  double shear_to_normal_at_peak = 0.0;
+  double shear_to_tension_at_peak = 0.0;  // BondShearToTensionRatio at the peak (Sec. 4.1.2)
   std::size_t bonds_broken = 0, tension_breaks = 0, shear_breaks = 0;
+  // Seating (scenario.h): its steps, the platen travel it took over D, the bonds it broke.
+  std::int64_t seating_steps = 0;
+  double seating_travel_over_D = 0.0;
+  std::size_t seating_bonds_broken = 0;
+  SeatingCheck seating_check;  // of the recorded curve
   std::string stop;
   State peak_state;  // the state at the peak row (for the crack-pattern snapshot)
 };

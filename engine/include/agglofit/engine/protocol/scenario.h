@@ -18,7 +18,9 @@
 //   "diametral": {"platen_speed_m_s": 1e-3, "stop_fraction_of_peak": 0.3, "min_dLD_for_stop": 0.005,
 //                 "min_broken_fraction": 0.01,
 //                 "max_dLD": 0.1, "output_every_dLD": 3.92e-5, "initial_gap_m": 0,
-//                 "rve_fraction_of_D": 0.1, "profile_points": 19}
+//                 "rve_fraction_of_D": 0.1, "profile_points": 19,
+//                 "seating_sigma1_Pa": 5e3, "seating_tolerance": 0.1, "seating_confirm_steps": 300,
+//                 "seating_max_steps": 300000, "platen_balance_gain": 10}
 // }
 //
 // Filling: the paper lets the inserted particles settle under gravity. With the density scaled by
@@ -28,6 +30,25 @@
 // removed; here it widens at the unloading speed until the tablet is free (relaxation stage).
 // platen_speed is the closing speed of the gap between the two platens (each moves at half of it),
 // so dL/D grows at platen_speed / D.
+// Seating (SPEC "Walls and stages"; the paper is silent): a lab tablet sits on its platen before the
+// test and the machine starts the displacement at a small contact load. Here the tablet floats (its
+// scaled weight is nothing against the contact forces) and weighs 1e6 times its real mass, so a
+// platen meeting its first protruding sphere throws it at the other platen: on a 2,000-particle
+// tablet the curve rose to 0.06 MPa, fell to zero and only then began, with the two platen forces
+// 2.5x apart. So each platen first closes at half the platen speed until its own force reaches the
+// preload seating_sigma1 (as sigma_1 = F / (pi R t)), then stands still, and closes again whenever
+// its force falls below it, until both forces are at least (1 - seating_tolerance) of the preload
+// and the tablet's centre of mass is at rest (below 1 % of the platen speed) for
+// seating_confirm_steps. The test then runs at the platen speed, and dL/D counts from that seated
+// gap. seating_sigma1_Pa = 0 skips seating (dL/D then counts from the tablet's extent).
+// Balance: for the same reason a tablet whose two sides yield differently would need a force to move
+// its heavy centre of mass where the compliances put it, and the two platen forces would differ
+// (by 24 % before the peak on one 2,000-particle tablet, in a rigid-body oscillation whose period
+// is about the length of the test). A lab tablet is massless at this scale, and only the closing of
+// the gap is prescribed. So the platens' common motion follows the tablet: it moves towards the
+// platen that pushes harder, at platen_balance_gain x (v/2) x the relative force difference, at
+// most v/2 (one platen at rest, the other at the full closing speed). The gap still closes at the
+// platen speed. 0: both platens at +-v/2.
 #include <nlohmann/json.hpp>
 
 #include <cstdint>
@@ -79,6 +100,11 @@ struct DiametralSpec {
   double initial_gap = 0.0;            // gap between each platen and the tablet at the start [m]
   double rve_fraction = 0.1;           // RVE of Eq. 12: (this x D)^2 x t
   int profile_points = 19;             // RVE centres along y for the sigma_x profile
+  double seating_sigma1 = 5e3;         // preload of the seating, as sigma_1 [Pa]; 0: no seating
+  double seating_tolerance = 0.1;      // each platen force at least (1 - this) x the preload
+  std::int64_t seating_confirm = 300;  // ... for this many consecutive steps, the tablet at rest
+  std::int64_t seating_max_steps = 300000;
+  double platen_balance_gain = 10.0;   // common platen motion per relative force difference [-]
 };
 
 struct Scenario {

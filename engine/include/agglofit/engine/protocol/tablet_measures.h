@@ -25,15 +25,23 @@ TabletGeometry MeasureTablet(const State& s);
 std::vector<std::uint8_t> InContact(const State& s);
 // How many other particles each particle touches.
 std::vector<std::uint32_t> ContactCounts(const State& s);
-// The tablet's internal motion: the particles that touch another one, relative to their centre of
-// mass (translation and spin), without particles flying off it.
+// The tablet's internal motion: the particles that touch another one, without the motion of the
+// whole (the translation of their centre of mass and the rigid rotation about it), and without
+// particles flying off it. A free tablet keeps its angular momentum: the die release leaves it
+// spinning slowly, and that spin is no motion that could decay.
 struct InternalMotion {
-  double kinetic_energy = 0.0;  // [J]
+  double kinetic_energy = 0.0;  // [J], of the motion relative to the rigid-body motion
   double mass = 0.0;            // of the particles in contact [kg]
   Vec3 drift = Vec3::Zero();    // their centre-of-mass velocity [m/s]
+  Vec3 centre = Vec3::Zero();   // their centre of mass [m]
+  Vec3 spin = Vec3::Zero();     // the rigid rotation I^-1 L about the centre of mass [rad/s]
   double RmsSpeed() const { return mass > 0.0 ? std::sqrt(2.0 * kinetic_energy / mass) : 0.0; }
 };
 InternalMotion MeasureInternalMotion(const State& s);
+// Subtracts the rigid-body motion of `m` from every particle (v -= drift + spin x (x - centre),
+// w -= spin). Relative velocities at the contacts do not change: the lever arms of a contact add up
+// to the centre distance, so a rigid rotation moves both contact points alike.
+void RemoveRigidMotion(Particles& p, const InternalMotion& m);
 // Sum of the sphere volumes [m^3] (overlaps counted twice, as a mass / solid density would).
 double SolidVolume(const Particles& p);
 
@@ -59,7 +67,33 @@ struct ContactStatistics {
 };
 ContactStatistics MeasureContacts(const Model& model, const State& state);
 
-// Mean |F_t| over mean |F_n| of the intact bonds (0 without bonds): how much of the bond load is shear.
-double BondShearToNormalRatio(const Bonds& bonds);
+// Sec. 4.1.2: the mean bond tangential force |F_t| of the intact bonds over the mean normal tension
+// -F_n of the intact bonds in tension (0 when none is in tension): how much of the bond load is shear.
+double BondShearToTensionRatio(const Bonds& bonds);
+
+// Contacts deeper than the smaller sphere's radius. Under Eq. 4 at 153 MPa small spheres overlap
+// large ones that far: the paper's model, reported so that it is visible (the pass-through guard
+// of Model::max_overlap_fraction stops only a sphere wholly inside its neighbour).
+struct DeepContacts {
+  std::size_t contacts = 0;          // touching particle pairs
+  std::size_t deeper_than_radius = 0;  // ... with delta_n > min(ri, rj)
+  double max_overlap_over_radius = 0.0;  // max delta_n / min(ri, rj)
+};
+DeepContacts MeasureDeepContacts(const State& s);
+
+// The solid fraction of a cylinder (axis z through `axis`, radius R, z in [z_lo, z_hi]) counted on
+// a lattice of spacing h: a lattice point is solid when it lies in any sphere, so overlap volume
+// counts once (SolidVolume counts it twice). Accurate to about h / r_min of the sphere surfaces'
+// share; h = r_min / 2 is the default of the protocol.
+double OccupiedFraction(const Particles& p, const Vec3& axis, double radius, double z_lo, double z_hi, double h);
+
+// Bonds per particle 2 B_i / N_i over the particles whose centre lies deeper than `depth` inside the
+// tablet (from its curved face and both flat faces), with their count: the bond coordination number
+// without the surface, where particles have fewer neighbours.
+struct InteriorCoordination {
+  std::size_t particles = 0;
+  double bond_coordination = 0.0;
+};
+InteriorCoordination MeasureInteriorBondCoordination(const State& s, const TabletGeometry& g, double depth);
 
 }  // namespace agglofit::engine
