@@ -63,6 +63,8 @@ void RunSynth(const SynthOptions& o) {
   std::filesystem::create_directories(o.out);
   const nlohmann::json base = BaseScenario(o.config, o.sets);
   std::vector<Tablet> tablets = PreparePackings(base, o.seed, static_cast<std::size_t>(o.replicates), o.cache);
+  // What each simulated tablet measured (porosity, BCN, r_b, seating checks ...), beside the curves.
+  nlohmann::json record = {{"E_b_MPa", o.E_b_MPa}, {"sigma_c_MPa", o.sigma_c_MPa}, {"replicates", nlohmann::json::array()}};
   for (int r = 0; r < o.replicates; ++r) {
     Tablet& tablet = tablets[static_cast<std::size_t>(r)];
     const auto seed = tablet.state.scenario.at("sample").at("seed").get<std::uint64_t>();
@@ -85,6 +87,10 @@ void RunSynth(const SynthOptions& o) {
       s << row.dLD << ',' << row.sigma1 / 1e6 << ',' << row.break_rate << ',' << row.kinetic_energy_ratio << '\n';
     const std::string path = o.out + "/replicate_" + std::to_string(r + 1) + ".csv";
     WriteFileAtomically(path, s.str());
+    nlohmann::json summary = Summary(res);
+    summary.erase("scenario");
+    record["replicates"].push_back({{"file", path}, {"packing_seed", seed}, {"summary", std::move(summary)}});
+    WriteFileAtomically(o.out + "/synth.json", record.dump(2) + "\n");
     std::fprintf(stderr, "\r\033[K  %s (packing seed %llu): sigma_f %.4f MPa at dL/D %.4f\n", path.c_str(),
                  static_cast<unsigned long long>(seed),
                  res.diametral.curve[res.diametral.peak_row].sigma1 / 1e6, res.diametral.curve[res.diametral.peak_row].dLD);

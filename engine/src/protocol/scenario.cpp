@@ -57,6 +57,8 @@ RelaxationSpec ParseRelaxation(JsonReader r, double unloading_speed) {
   x.max_steps = r.Integer("max_steps", 1, std::numeric_limits<std::int64_t>::max(), 1000000);
   if (x.max_steps < x.min_steps) r.Fail("max_steps", "must not be below min_steps = " + std::to_string(x.min_steps));
   x.check_every = r.Integer("check_every_steps", 1, 1000000, 50);
+  x.ringing_after = r.Integer("ringing_after_steps", 0, std::numeric_limits<std::int64_t>::max(), 200000);
+  x.ringing_amplitude_fraction = r.Number("ringing_amplitude_fraction", "-", Range::NonNegative(), 1e-3);
   r.Finish();
   return x;
 }
@@ -75,6 +77,7 @@ DiametralSpec ParseDiametral(JsonReader r) {
   d.seating_sigma1 = r.Number("seating_sigma1_Pa", "Pa", Range::NonNegative(), 5e3);
   d.seating_tolerance = r.Number("seating_tolerance", "-", {0.0, 1.0, true, true}, 0.1);
   d.seating_confirm = r.Integer("seating_confirm_steps", 1, 100000000, 300);
+  d.seating_max_travel = r.Number("seating_max_travel_over_D", "-", {0.0, 1.0, true, true}, 0.1);
   d.platen_balance_gain = r.Number("platen_balance_gain", "-", Range::NonNegative(), 10.0);
   d.seating_max_steps = r.Integer("seating_max_steps", 1, std::numeric_limits<std::int64_t>::max(), 300000);
   r.Finish();

@@ -2,6 +2,8 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <type_traits>
+#include <variant>
 
 #include "agglofit/engine/observables.h"
 #include "agglofit/engine/protocol/tablet_measures.h"
@@ -28,6 +30,19 @@ std::string Num(double v, int precision = 4) {
 // rigid-body motion, and at the end the tablet is placed at rest: its rigid-body velocity and spin are
 // subtracted, which leaves its internal state untouched. Particles that have flown off the tablet are
 // removed (counted).
+// The angular frequency of two mean spheres on the unloading spring (k2 of the paper's law, kn of the
+// linear one) [rad/s].
+double ContactFrequency(const Model& m, double r_mean, double density) {
+  const double k = std::visit(
+      [&](const auto& law) {
+        if constexpr (std::is_same_v<std::decay_t<decltype(law)>, PaperContactLaw>) return law.Stiffness(0.5 * r_mean).k2;
+        else return law.kn;
+      },
+      m.particle_contact);
+  const double m_eff = 0.5 * density * 4.0 / 3.0 * kPi * r_mean * r_mean * r_mean;
+  return std::sqrt(k / m_eff);
+}
+
 bool TouchesWall(const State& s, std::size_t wall) {
   const Wall& w = s.walls[wall];
   double delta;
@@ -103,6 +118,7 @@ class Relaxation final : public StageRunner {
     double peak = motion.kinetic_energy, ke = peak;
     // Quasi-static: the internal motion is slow against the loading speeds of the protocol.
     const double slow = spec.rms_speed_fraction * spec.die_release_speed;
+    const double omega = ContactFrequency(c.sim->model(), rec.mean_radius, c.scenario.engine.material.Density());
     std::string settled;
     while (true) {
       c.Step("relaxation");
@@ -114,6 +130,10 @@ class Relaxation final : public StageRunner {
         if (c.stage_steps - release_steps >= spec.min_steps) {
           if (ke <= spec.kinetic_energy_ratio * peak) settled = "E_k fell to " + Num(peak > 0 ? ke / peak : 0.0, 3) + " of its peak";
           else if (motion.RmsSpeed() <= slow) settled = "the rms speed fell to " + Num(motion.RmsSpeed(), 3) + " m/s";
+          else if (c.stage_steps - release_steps >= spec.ringing_after &&
+                   motion.RmsSpeed() / omega <= spec.ringing_amplitude_fraction * rec.mean_radius)
+            settled = "only elastic ringing is left (amplitude " + Num(motion.RmsSpeed() / omega / rec.mean_radius, 3) +
+                      " of the mean radius, rms speed " + Num(motion.RmsSpeed(), 3) + " m/s)";
           if (!settled.empty()) break;
         }
       }
@@ -185,7 +205,7 @@ class Diametral final : public StageRunner {
     auto gap = [&] { return sim.state().walls[top].point.y() - sim.state().walls[bottom].point.y(); };
     const double gap_placed = gap() - 2.0 * spec.initial_gap;  // the tablet's extent
     std::string seated;
-    if (spec.seating_sigma1 > 0.0) seated = Seat(c, bottom, top, spec.seating_sigma1 * area);
+    if (spec.seating_sigma1 > 0.0) seated = Seat(c, bottom, top, spec.seating_sigma1 * area, gap_placed - spec.seating_max_travel * D);
     out.seating_travel_over_D = (gap_placed - gap()) / D;
     out.seating_bonds_broken = sim.state().bonds.size() - sim.state().bonds.CountIntact();
     // dL/D counts from the seated gap; without seating, from the tablet's extent.
@@ -287,7 +307,7 @@ class Diametral final : public StageRunner {
   // the preload). Seated: both forces at least (1 - tolerance) x the preload and the tablet's centre
   // of mass at rest, for seating_confirm steps in a row. A tablet that rolls or slides off a platen
   // lets that platen's force fall, and the platen closes again.
-  static std::string Seat(StageContext& c, std::size_t bottom, std::size_t top, double preload) {
+  static std::string Seat(StageContext& c, std::size_t bottom, std::size_t top, double preload, double min_gap) {
     const DiametralSpec& spec = c.scenario.diametral;
     DiametralResult& out = c.diametral;
     Simulation& sim = c.Sim();
@@ -306,6 +326,15 @@ class Diametral final : public StageRunner {
       // The centre of mass only once the forces are right (it costs a pass over the particles).
       if (confirmed == spec.seating_confirm && TotalMomentum(s.particles).norm() / s.particles.TotalMass() > 0.01 * half)
         confirmed = 0;
+      const double gap = s.walls[top].point.y() - s.walls[bottom].point.y();
+      if (gap <= min_gap && f_top <= 0.0 && f_bottom <= 0.0)
+        throw ProtocolError("diametral: the platens never touched the tablet (no platen force while they closed by "
+                            "diametral.seating_max_travel_over_D x D; diametral.initial_gap_m = " + Num(spec.initial_gap) + " m)");
+      if (gap <= min_gap)
+        throw ProtocolError("diametral: the platens did not seat the tablet before they had closed by "
+                            "diametral.seating_max_travel_over_D x D "
+                            "(platen forces " + Num(f_top) + " and " + Num(f_bottom) + " N against the preload " +
+                            Num(preload) + " N, diametral.seating_sigma1_Pa = " + Num(spec.seating_sigma1) + ")");
       if (out.seating_steps >= spec.seating_max_steps)
         throw ProtocolError("diametral: the platens did not seat the tablet within diametral.seating_max_steps = " +
                             std::to_string(spec.seating_max_steps) + " steps (platen forces " + Num(f_top) + " and " +

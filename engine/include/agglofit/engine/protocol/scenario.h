@@ -14,13 +14,14 @@
 //   "unloading": {"piston_speed_m_s": <compaction piston speed>, "max_steps": 5000000},
 //   "relaxation": {"die_release_speed_m_s": <unloading piston speed>, "kinetic_energy_ratio": 0.01,
 //                  "rms_speed_fraction": 0.01,
-//                  "min_steps": 2000, "max_steps": 1000000, "check_every_steps": 50},
+//                  "min_steps": 2000, "max_steps": 1000000, "check_every_steps": 50,
+//                  "ringing_after_steps": 200000, "ringing_amplitude_fraction": 1e-3},
 //   "diametral": {"platen_speed_m_s": 1e-3, "stop_fraction_of_peak": 0.3, "min_dLD_for_stop": 0.005,
 //                 "min_broken_fraction": 0.01,
 //                 "max_dLD": 0.1, "output_every_dLD": 3.92e-5, "initial_gap_m": 0,
 //                 "rve_fraction_of_D": 0.1, "profile_points": 19,
 //                 "seating_sigma1_Pa": 5e3, "seating_tolerance": 0.1, "seating_confirm_steps": 300,
-//                 "seating_max_steps": 300000, "platen_balance_gain": 10}
+//                 "seating_max_steps": 300000, "seating_max_travel_over_D": 0.1, "platen_balance_gain": 10}
 // }
 //
 // Filling: the paper lets the inserted particles settle under gravity. With the density scaled by
@@ -88,6 +89,13 @@ struct RelaxationSpec {
   std::int64_t min_steps = 2000;
   std::int64_t max_steps = 1000000;
   std::int64_t check_every = 50;
+  // The paper's normal contact dissipates nothing on its elastic branch, so a loose compact (1 or
+  // 21 MPa) keeps ringing: its rms speed stays above the thresholds above while the particles move by
+  // nanometres. After ringing_after steps the tablet also counts as settled once the amplitude of that
+  // motion, rms speed / omega (omega of two mean spheres on the unloading spring k2), is below
+  // ringing_amplitude_fraction x the mean radius.
+  std::int64_t ringing_after = 200000;
+  double ringing_amplitude_fraction = 1e-3;
 };
 
 struct DiametralSpec {
@@ -104,6 +112,7 @@ struct DiametralSpec {
   double seating_tolerance = 0.1;      // each platen force at least (1 - this) x the preload
   std::int64_t seating_confirm = 300;  // ... for this many consecutive steps, the tablet at rest
   std::int64_t seating_max_steps = 300000;
+  double seating_max_travel = 0.1;     // the platens may close by this x D while seating [-]
   double platen_balance_gain = 10.0;   // common platen motion per relative force difference [-]
 };
 
