@@ -17,9 +17,10 @@ pressures=("$@")
 for p in "${pressures[@]}"; do
   [ -f "$out/p$p/summary.json" ] || [ -f "$out/p$p/failed.txt" ] && continue
   echo "== sigma_z = $p MPa" >&2
-  # Only the bond formation is needed here: the diametral stage stops early, except at 153 MPa,
+  # Only the bond formation is needed here: the diametral stage stops early and skips the seating (a
+  # 1 MPa compact cannot carry the 5 kPa preload), except at 153 MPa,
   # which is the default scenario and the base of the runs below.
-  cut=(--set diametral.max_dLD=0.01)
+  cut=(--set diametral.max_dLD=0.01 --set diametral.seating_sigma1_Pa=0)
   [ "$p" = 153 ] && cut=()
   $bin simulate --out "$out/p$p" --quiet --no-vtk --set compaction.sigma_z_Pa="${p}e6" "${cut[@]}" >/dev/null \
     2>"$out/p$p.log" || cp "$out/p$p.log" "$out/p$p/failed.txt"

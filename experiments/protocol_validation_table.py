@@ -46,6 +46,7 @@ for p in pressures:
 xs = [r["sigma_z_MPa"] for r in res["pressures"]]
 res["alpha_bond_area"] = exponent(xs, [r["bond_area_um2"] for r in res["pressures"]])
 res["beta_BCN"] = exponent(xs, [r["BCN"] for r in res["pressures"]])
+res["beta_BCN_interior"] = exponent(xs, [r["BCN_interior"] for r in res["pressures"]])
 for m in ["brittle", "semi_brittle", "ductile"]:
     res["fig11"][m] = curve(m)
     prof = list(csv.DictReader(open(f"{out}/{m}/profile_sigma_x.csv")))
@@ -67,8 +68,8 @@ for r in res["pressures"]:
              f"({r['paper_BCN']}) | {r['rb_um']:.2f} ({r['paper_rb_um']}) | {r['deep_contacts']} of {r['contacts']} "
              f"({r['max_overlap_over_r']:.2f}) |")
 L = ["| quantity | paper | agglofit |", "|---|---|---|"]
-L.append(f"| Eq. 14 exponent of Delta A^b | 0.794 | {res['alpha_bond_area']:.3f} |")
-L.append(f"| Eq. 15 exponent of Delta BCN | 0.725 | {res['beta_BCN']:.3f} |")
+L.append(f"| Eq. 14 exponent of Delta A^b (from {xs[0]:g} MPa) | 0.794 | {res['alpha_bond_area']:.3f} |")
+L.append(f"| Eq. 15 exponent of Delta BCN (from {xs[0]:g} MPa): whole / interior | 0.725 | {res['beta_BCN']:.3f} / {res['beta_BCN_interior']:.3f} |")
 for m, shape in [("brittle", "sharp post-peak drop"), ("semi_brittle", "round peak"), ("ductile", "plateau")]:
     c = res["fig11"][m]
     L.append(f"| Fig. 11 {m}: {shape} | - | sigma_f {c['sigma_f_MPa']:.3f} MPa at dL/D {c['dLD_at_peak']:.4f}; "

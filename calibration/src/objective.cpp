@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <optional>
@@ -68,6 +69,7 @@ std::vector<Tablet> PrepareTablets(const nlohmann::json& scenario, std::uint64_t
                           " packing seeds; the last failure: " + last_failure);
     std::vector<std::optional<Tablet>> round(n);
     std::vector<std::string> failures(n);
+    std::vector<std::exception_ptr> errors(n);  // anything else: no exception may leave an OpenMP region
     const bool parallel = WholeTabletsPerThread(n);
 #pragma omp parallel for schedule(dynamic, 1) if (parallel)
     for (std::size_t i = 0; i < n; ++i) {
@@ -75,8 +77,12 @@ std::vector<Tablet> PrepareTablets(const nlohmann::json& scenario, std::uint64_t
         round[i] = PrepareTablet(scenario, next + i, cache_dir, parallel ? ProtocolOptions::Progress{} : progress);
       } catch (const ProtocolError& e) {
         failures[i] = e.what();
+      } catch (...) {
+        errors[i] = std::current_exception();
       }
     }
+    for (const std::exception_ptr& e : errors)
+      if (e) std::rethrow_exception(e);
     for (std::size_t i = 0; i < n; ++i) {
       if (round[i]) done.emplace(next + i, std::move(*round[i]));
       else {

@@ -43,7 +43,8 @@ TEST(FitResume, AKilledFitResumesFromItsLogWithoutRerunningAnEvaluation) {
       {"sample", {{"particles", 250}, {"seed", 3}}},
       {"compaction", {{"sigma_z_Pa", 38e6}, {"piston_speed_m_s", 4e-3}}},
       {"relaxation", {{"kinetic_energy_ratio", 0.05}, {"min_steps", 500}}},
-      {"diametral", {{"platen_speed_m_s", 4e-3}, {"max_dLD", 0.03}, {"output_every_dLD", 2e-4}}}}.dump();
+      {"diametral", {{"platen_speed_m_s", 4e-3}, {"max_dLD", 0.03}, {"output_every_dLD", 2e-4},
+                         {"seating_max_travel_over_D", 0.3}}}}.dump();
   const std::string common = " --cache " + dir + "/tablets --config " + scenario;
   ASSERT_EQ(std::system((kBinary + " synth --Eb 220 --sigma-c 12 --replicates 1 --out " + dir + "/lab" + common +
                          " 2>" + dir + "/synth.log").c_str()),

@@ -29,11 +29,14 @@ TEST(ParameterSpace, LogTransformMapsTheBoundsAndItsDerivativeIsExact) {
   EXPECT_THROW(ParameterSpace::Make({"Young"}), std::invalid_argument);
 }
 
+// 250 loose particles at 38 MPa: a rough tablet whose seating may take more platen travel than the
+// default guard of 0.1 D (as the protocol tests' 300-particle tablet, ~0.13 D).
 nlohmann::json SmallTablet() {
   return {{"sample", {{"particles", 250}, {"seed", 3}}},
           {"compaction", {{"sigma_z_Pa", 38e6}, {"piston_speed_m_s", 4e-3}}},
           {"relaxation", {{"kinetic_energy_ratio", 0.05}, {"min_steps", 500}}},
-          {"diametral", {{"platen_speed_m_s", 4e-3}, {"max_dLD", 0.03}, {"output_every_dLD", 2e-4}}}};
+          {"diametral", {{"platen_speed_m_s", 4e-3}, {"max_dLD", 0.03}, {"output_every_dLD", 2e-4},
+                         {"seating_max_travel_over_D", 0.3}}}};
 }
 
 std::string Scratch(const std::string& name) {

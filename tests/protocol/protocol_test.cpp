@@ -15,12 +15,16 @@
 namespace agglofit::testing {
 namespace {
 
-// 300 particles at 38 MPa, fast walls: the whole protocol in a few seconds.
+// 300 particles at 38 MPa, fast walls: the whole protocol in a few seconds. The tablet is ten spheres
+// across and loose (porosity ~0.34): its rough surface crushes under the seating preload, and the
+// platens close by ~0.13 D before it is seated (0.1 D is the default guard; 2,000-particle and larger
+// tablets seat within 0.015 D).
 nlohmann::json SmallTablet() {
   return {{"sample", {{"particles", 300}, {"seed", 7}}},
           {"compaction", {{"sigma_z_Pa", 38e6}, {"piston_speed_m_s", 4e-3}, {"record_every_steps", 200}}},
           {"relaxation", {{"kinetic_energy_ratio", 0.05}, {"min_steps", 500}}},
-          {"diametral", {{"platen_speed_m_s", 4e-3}, {"max_dLD", 0.06}, {"output_every_dLD", 2e-4}}}};
+          {"diametral",
+           {{"platen_speed_m_s", 4e-3}, {"max_dLD", 0.06}, {"output_every_dLD", 2e-4}, {"seating_max_travel_over_D", 0.3}}}};
 }
 
 // A folder of this test process (ctest runs the tests of this file side by side).
