@@ -20,16 +20,6 @@ std::string Num(double v, int precision = 4) {
   return s.str();
 }
 
-// The piston is removed and the die widens at the release speed until no particle touches it: the
-// radial stress is released as gently as the axial one was at unloading (removing the die at once
-// launches the outer particles off the tablet). Then the die and its floor go, and the tablet relaxes
-// until the kinetic energy of its internal motion (about its centre of mass) has decayed below a
-// fraction of the stage's peak, or its rms speed below a fraction of the release speed. The free
-// tablet may drift and spin as a whole (nothing holds it: the scaled gravity is 1e-6 g, and its
-// angular momentum is conserved), so the kinetic energy tested is that of the motion relative to the
-// rigid-body motion, and at the end the tablet is placed at rest: its rigid-body velocity and spin are
-// subtracted, which leaves its internal state untouched. Particles that have flown off the tablet are
-// removed (counted).
 // The angular frequency of two mean spheres on the unloading spring (k2 of the paper's law, kn of the
 // linear one) [rad/s].
 double ContactFrequency(const Model& m, double r_mean, double density) {
@@ -43,6 +33,16 @@ double ContactFrequency(const Model& m, double r_mean, double density) {
   return std::sqrt(k / m_eff);
 }
 
+// The piston is removed and the die widens at the release speed until no particle touches it: the
+// radial stress is released as gently as the axial one was at unloading (removing the die at once
+// launches the outer particles off the tablet). Then the die and its floor go, and the tablet relaxes
+// until the kinetic energy of its internal motion (about its centre of mass) has decayed below a
+// fraction of the stage's peak, or its rms speed below a fraction of the release speed. The free
+// tablet may drift and spin as a whole (nothing holds it: the scaled gravity is 1e-6 g, and its
+// angular momentum is conserved), so the kinetic energy tested is that of the motion relative to the
+// rigid-body motion, and at the end the tablet is placed at rest: its rigid-body velocity and spin are
+// subtracted, which leaves its internal state untouched. Particles that have flown off the tablet are
+// removed (counted).
 bool TouchesWall(const State& s, std::size_t wall) {
   const Wall& w = s.walls[wall];
   double delta;
