@@ -23,6 +23,7 @@ find_package(NLopt REQUIRED)
 find_package(Ceres REQUIRED)
 
 add_subdirectory(engine)
+add_subdirectory(protocol)
 add_subdirectory(calibration)
 add_subdirectory(app)
 

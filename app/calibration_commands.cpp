@@ -24,6 +24,7 @@ namespace agglofit::app {
 namespace {
 
 using namespace agglofit::engine;
+using namespace agglofit::protocol;
 using namespace agglofit::calibration;
 
 nlohmann::json BaseScenario(const std::string& config, const std::vector<std::string>& sets) {

@@ -24,7 +24,7 @@ struct FitCommandOptions {
 struct FitOutcome {
   calibration::FitResult result;
   calibration::CurveSet data;
-  std::vector<engine::CurveRow> fitted;  // full-resolution curve of the first tablet at the fitted values
+  std::vector<protocol::CurveRow> fitted;  // full-resolution curve of the first tablet at the fitted values
   nlohmann::json json;           // what fit.json holds
 };
 

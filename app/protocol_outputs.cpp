@@ -10,6 +10,7 @@
 namespace agglofit::app {
 
 using namespace agglofit::engine;
+using namespace agglofit::protocol;
 
 void WriteFileAtomically(const std::string& path, const std::string& text) {
   const std::string tmp = path + ".tmp";

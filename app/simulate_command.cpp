@@ -8,7 +8,7 @@
 #include <filesystem>
 #include <iostream>
 
-#include "agglofit/engine/protocol/protocol.h"
+#include "agglofit/protocol/protocol.h"
 #include "agglofit/engine/vtk_writer.h"
 #include "commands.h"
 #include "protocol_outputs.h"
@@ -18,6 +18,7 @@ namespace agglofit::app {
 namespace {
 
 using namespace agglofit::engine;
+using namespace agglofit::protocol;
 
 struct SimulateOptions {
   std::string config;  // empty: the default scenario (or, with --from, the checkpoint's)

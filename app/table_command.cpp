@@ -30,6 +30,7 @@ namespace agglofit::app {
 namespace {
 
 using namespace agglofit::engine;
+using namespace agglofit::protocol;
 using namespace agglofit::calibration;
 
 struct TableOptions {

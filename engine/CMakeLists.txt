@@ -16,11 +16,6 @@ add_library(agglofit_engine
   src/model_config.cpp
   src/packing.cpp
   src/contact_forces.cpp
-  src/protocol/scenario.cpp
-  src/protocol/tablet_measures.cpp
-  src/protocol/die_stages.cpp
-  src/protocol/tablet_stages.cpp
-  src/protocol/protocol.cpp
 )
 add_library(agglofit::engine ALIAS agglofit_engine)
 target_include_directories(agglofit_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -29,6 +29,6 @@ target_include_directories(agglofit_engine_tests PRIVATE ${CMAKE_CURRENT_SOURCE_
 target_compile_definitions(agglofit_engine_tests PRIVATE AGGLOFIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                                    AGGLOFIT_BINARY="$<TARGET_FILE:agglofit>")
 add_dependencies(agglofit_engine_tests agglofit)  # the resume test runs the command line
-target_link_libraries(agglofit_engine_tests PRIVATE agglofit::engine agglofit::calibration GTest::gtest_main)
+target_link_libraries(agglofit_engine_tests PRIVATE agglofit::engine agglofit::protocol agglofit::calibration GTest::gtest_main)
 # ctest runs test processes side by side: threads that wait passively do not steal the cores.
 gtest_discover_tests(agglofit_engine_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT OMP_WAIT_POLICY=passive)

@@ -213,9 +213,9 @@ EnsembleClassification CombineClassifications(const std::vector<BreakageClassifi
   return e;
 }
 
-SimulatedCurve FromCurveRows(const std::vector<engine::CurveRow>& rows, std::string source) {
+SimulatedCurve FromCurveRows(const std::vector<protocol::CurveRow>& rows, std::string source) {
   SimulatedCurve s{{std::move(source), {}, {}}, {}};
-  for (const engine::CurveRow& row : rows) {
+  for (const protocol::CurveRow& row : rows) {
     s.curve.dLD.push_back(row.dLD);
     s.curve.sigma1.push_back(row.sigma1);
     s.extras.break_rate_norm.push_back(row.break_rate);

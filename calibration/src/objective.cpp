@@ -15,6 +15,7 @@
 namespace agglofit::calibration {
 
 using namespace agglofit::engine;
+using namespace agglofit::protocol;
 
 namespace {
 

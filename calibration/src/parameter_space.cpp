@@ -4,7 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "agglofit/engine/protocol/scenario.h"
+#include "agglofit/protocol/scenario.h"
 
 namespace agglofit::calibration {
 
@@ -52,9 +52,9 @@ void ParameterSpace::Apply(const std::vector<double>& values, nlohmann::json& sc
   for (std::size_t k = 0; k < params_.size(); ++k) {
     for (const std::string& path : params_[k].paths) {
       nlohmann::json v = values[k] * params_[k].to_si;
-      engine::ApplyOverride(scenario, path + "=" + v.dump());
+      protocol::ApplyOverride(scenario, path + "=" + v.dump());
     }
-    if (params_[k].name == "bond_radius") engine::ApplyOverride(scenario, "engine.bond.radius_rule=\"fixed\"");
+    if (params_[k].name == "bond_radius") protocol::ApplyOverride(scenario, "engine.bond.radius_rule=\"fixed\"");
   }
 }
 

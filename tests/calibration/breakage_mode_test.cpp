@@ -14,6 +14,8 @@
 namespace agglofit::testing {
 namespace {
 
+using namespace agglofit::protocol;
+
 using namespace agglofit::calibration;
 
 constexpr double kStep = 1e-5;   // dL/D spacing of the analytic curves

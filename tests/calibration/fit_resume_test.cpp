@@ -21,6 +21,7 @@ extern char** environ;
 namespace agglofit::testing {
 namespace {
 
+
 const std::string kBinary = AGGLOFIT_BINARY;
 
 std::string Scratch() { return ::testing::TempDir() + "agglofit_resume_" + std::to_string(getpid()); }

@@ -13,6 +13,8 @@
 namespace agglofit::testing {
 namespace {
 
+using namespace agglofit::protocol;
+
 using namespace agglofit::calibration;
 
 constexpr double kEb = 220.0, kSigmaC = 12.0;  // [MPa], the paper's constant fit (Sec. 4.2.2)

@@ -11,6 +11,8 @@
 namespace agglofit::testing {
 namespace {
 
+using namespace agglofit::protocol;
+
 using namespace agglofit::calibration;
 
 TEST(ParameterSpace, LogTransformMapsTheBoundsAndItsDerivativeIsExact) {

@@ -8,12 +8,14 @@
 #include <unistd.h>
 
 #include "agglofit/engine/observables.h"
-#include "agglofit/engine/protocol/protocol.h"
-#include "agglofit/engine/protocol/tablet_measures.h"
+#include "agglofit/protocol/protocol.h"
+#include "agglofit/protocol/tablet_measures.h"
 #include "test_util.h"
 
 namespace agglofit::testing {
 namespace {
+
+using namespace agglofit::protocol;
 
 // 300 particles at 38 MPa, fast walls: the whole protocol in a few seconds. The tablet is ten spheres
 // across and loose (porosity ~0.34): its rough surface crushes under the seating preload, and the

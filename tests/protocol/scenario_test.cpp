@@ -1,11 +1,13 @@
 // The scenario configuration: defaults from the paper and SPEC.md, errors that name the JSON path.
 #include <cmath>
 
-#include "agglofit/engine/protocol/scenario.h"
+#include "agglofit/protocol/scenario.h"
 #include "test_util.h"
 
 namespace agglofit::testing {
 namespace {
+
+using namespace agglofit::protocol;
 
 TEST(Scenario, DefaultsAreThePapersPlainStarchAt153MPa) {
   const Scenario s = ParseScenario(nlohmann::json::object());

@@ -1,10 +1,12 @@
 // Measurements of a tablet against closed forms: the Eq. 12 stress of a compressed cubic lattice,
 // the caliper measures, the internal kinetic energy.
-#include "agglofit/engine/protocol/tablet_measures.h"
+#include "agglofit/protocol/tablet_measures.h"
 #include "test_util.h"
 
 namespace agglofit::testing {
 namespace {
+
+using namespace agglofit::protocol;
 
 // A periodic simple cubic lattice of equal spheres, each pair of neighbours overlapping by delta.
 State CubicLattice(int cells, double r, double delta) {

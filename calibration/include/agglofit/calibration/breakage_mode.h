@@ -33,7 +33,7 @@
 #include <vector>
 
 #include "agglofit/calibration/curves.h"
-#include "agglofit/engine/protocol/protocol.h"
+#include "agglofit/protocol/protocol.h"
 
 namespace agglofit::calibration {
 
@@ -53,7 +53,7 @@ struct SimulatedCurve {
   Curve curve;
   SimulationExtras extras;
 };
-SimulatedCurve FromCurveRows(const std::vector<engine::CurveRow>& rows, std::string source);
+SimulatedCurve FromCurveRows(const std::vector<protocol::CurveRow>& rows, std::string source);
 
 // Thresholds and scales of the rule. The values were set on the simulated Fig. 11 curves (E_b 400, 200
 // and 25 MPa) and on analytic shapes, and are justified by the mode descriptions above.

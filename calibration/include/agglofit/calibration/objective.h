@@ -21,7 +21,7 @@
 
 #include "agglofit/calibration/curves.h"
 #include "agglofit/calibration/parameter_space.h"
-#include "agglofit/engine/protocol/protocol.h"
+#include "agglofit/protocol/protocol.h"
 
 namespace agglofit::calibration {
 
@@ -46,13 +46,13 @@ struct ObjectiveOptions {
 // A relaxed tablet to run the diametral stage on.
 struct Tablet {
   std::string checkpoint;          // its relaxation checkpoint
-  engine::ProtocolCheckpoint state;
+  protocol::ProtocolCheckpoint state;
 };
 
 // Runs the protocol up to relaxation for the scenario and seed, or reuses the checkpoint that an
 // earlier call left in cache_dir (keyed by the settings the first four stages use).
 Tablet PrepareTablet(const nlohmann::json& scenario, std::uint64_t seed, const std::string& cache_dir,
-                     const engine::ProtocolOptions::Progress& progress = {});
+                     const protocol::ProtocolOptions::Progress& progress = {});
 
 // The first `count` packings from seed `first_seed` on whose stages 1-4 complete. A seed whose
 // compaction or relaxation fails (a runaway overlap of a small sphere at high pressure) is reported
@@ -60,7 +60,7 @@ Tablet PrepareTablet(const nlohmann::json& scenario, std::uint64_t seed, const s
 std::vector<Tablet> PrepareTablets(const nlohmann::json& scenario, std::uint64_t first_seed, std::size_t count,
                                    const std::string& cache_dir,
                                    const std::function<void(std::uint64_t seed, const std::string& why)>& on_skip = {},
-                                   const engine::ProtocolOptions::Progress& progress = {});
+                                   const protocol::ProtocolOptions::Progress& progress = {});
 
 // Whether `tablets` independent runs go one per thread (each single-threaded) rather than one after the
 // other on all threads: when they share the threads evenly or are at least twice as many. A small
@@ -86,10 +86,10 @@ class CurveObjective {
   // The ensemble mean of the simulated tablets at the grid, from an evaluation.
   std::vector<double> SimulatedMean(const Evaluation& e) const;
   // The simulated curve (full resolution) of the first tablet at the given values.
-  std::vector<engine::CurveRow> Curve(const std::vector<double>& values);
+  std::vector<protocol::CurveRow> Curve(const std::vector<double>& values);
 
  private:
-  engine::ProtocolResult Simulate(const std::vector<double>& values, std::size_t tablet, double max_dLD) const;
+  protocol::ProtocolResult Simulate(const std::vector<double>& values, std::size_t tablet, double max_dLD) const;
   // One tablet's curve over the data window, interpolated at the grid points (safe to run concurrently).
   std::vector<double> SimulateOnGrid(const std::vector<double>& values, std::size_t tablet) const;
   void LoadLog();

@@ -56,8 +56,9 @@
 #include <string>
 
 #include "agglofit/engine/model_config.h"
+#include "agglofit/protocol/engine_names.h"
 
-namespace agglofit::engine {
+namespace agglofit::protocol {
 
 struct SampleSpec {
   std::size_t particles = 5000;
@@ -133,4 +134,4 @@ Scenario ParseScenario(const nlohmann::json& j, const std::string& path = "$");
 // not valid JSON. Throws ConfigError for a malformed assignment.
 void ApplyOverride(nlohmann::json& j, const std::string& assignment);
 
-}  // namespace agglofit::engine
+}  // namespace agglofit::protocol

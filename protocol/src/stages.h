@@ -6,9 +6,9 @@
 #include <optional>
 #include <string>
 
-#include "agglofit/engine/protocol/protocol.h"
+#include "agglofit/protocol/protocol.h"
 
-namespace agglofit::engine::detail {
+namespace agglofit::protocol::detail {
 
 struct StageContext {
   StageContext(const Scenario& s, const ProtocolOptions& o) : scenario(s), options(o) {}
@@ -58,4 +58,4 @@ std::unique_ptr<StageRunner> MakeDiametral();
 double PistonStress(const StageContext& c);
 double InDiePorosity(const StageContext& c);
 
-}  // namespace agglofit::engine::detail
+}  // namespace agglofit::protocol::detail

@@ -4,10 +4,12 @@
 
 #include "agglofit/engine/observables.h"
 #include "agglofit/engine/packing.h"
-#include "agglofit/engine/protocol/tablet_measures.h"
+#include "agglofit/protocol/tablet_measures.h"
 #include "stages.h"
 
-namespace agglofit::engine::detail {
+namespace agglofit::protocol::detail {
+
+using namespace agglofit::engine;
 
 double PistonStress(const StageContext& c) {
   const double area = kPi * c.record.die_radius * c.record.die_radius;
@@ -159,4 +161,4 @@ std::unique_ptr<StageRunner> MakeFilling() { return std::make_unique<Filling>();
 std::unique_ptr<StageRunner> MakeCompaction() { return std::make_unique<Compaction>(); }
 std::unique_ptr<StageRunner> MakeUnloading() { return std::make_unique<Unloading>(); }
 
-}  // namespace agglofit::engine::detail
+}  // namespace agglofit::protocol::detail

@@ -15,10 +15,11 @@
 #include <string>
 #include <vector>
 
-#include "agglofit/engine/protocol/scenario.h"
+#include "agglofit/protocol/scenario.h"
 #include "agglofit/engine/simulation.h"
+#include "agglofit/protocol/engine_names.h"
 
-namespace agglofit::engine {
+namespace agglofit::protocol {
 
 enum class Stage : int { kFilling = 0, kCompaction = 1, kUnloading = 2, kRelaxation = 3, kDiametral = 4 };
 inline constexpr int kStageCount = 5;
@@ -171,4 +172,4 @@ void CheckResumable(const nlohmann::json& from_scenario, int completed, const nl
 ProtocolResult RunProtocol(const Scenario& scenario, const ProtocolOptions& options,
                            std::optional<ProtocolCheckpoint> from = std::nullopt);
 
-}  // namespace agglofit::engine
+}  // namespace agglofit::protocol

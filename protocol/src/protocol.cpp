@@ -1,4 +1,4 @@
-#include "agglofit/engine/protocol/protocol.h"
+#include "agglofit/protocol/protocol.h"
 
 #include <filesystem>
 #include <sstream>
@@ -6,7 +6,9 @@
 #include "agglofit/engine/checkpoint.h"
 #include "stages.h"
 
-namespace agglofit::engine {
+namespace agglofit::protocol {
+
+using namespace agglofit::engine;
 
 namespace {
 
@@ -203,4 +205,4 @@ void StageContext::Step(const char* stage) {
 
 }  // namespace detail
 
-}  // namespace agglofit::engine
+}  // namespace agglofit::protocol

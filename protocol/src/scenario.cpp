@@ -1,9 +1,11 @@
-#include "agglofit/engine/protocol/scenario.h"
+#include "agglofit/protocol/scenario.h"
 
 #include <cmath>
 #include <sstream>
 
-namespace agglofit::engine {
+namespace agglofit::protocol {
+
+using namespace agglofit::engine;
 
 namespace {
 
@@ -132,4 +134,4 @@ void ApplyOverride(nlohmann::json& j, const std::string& assignment) {
   *node = value;
 }
 
-}  // namespace agglofit::engine
+}  // namespace agglofit::protocol

@@ -6,10 +6,12 @@
 #include <variant>
 
 #include "agglofit/engine/observables.h"
-#include "agglofit/engine/protocol/tablet_measures.h"
+#include "agglofit/protocol/tablet_measures.h"
 #include "stages.h"
 
-namespace agglofit::engine::detail {
+namespace agglofit::protocol::detail {
+
+using namespace agglofit::engine;
 
 namespace {
 
@@ -373,9 +375,9 @@ class Diametral final : public StageRunner {
 std::unique_ptr<StageRunner> MakeRelaxation() { return std::make_unique<Relaxation>(); }
 std::unique_ptr<StageRunner> MakeDiametral() { return std::make_unique<Diametral>(); }
 
-}  // namespace agglofit::engine::detail
+}  // namespace agglofit::protocol::detail
 
-namespace agglofit::engine {
+namespace agglofit::protocol {
 
 SeatingCheck CheckSeating(const std::vector<CurveRow>& curve, std::size_t peak_row) {
   SeatingCheck out;
@@ -394,4 +396,4 @@ SeatingCheck CheckSeating(const std::vector<CurveRow>& curve, std::size_t peak_r
   return out;
 }
 
-}  // namespace agglofit::engine
+}  // namespace agglofit::protocol

@@ -1,4 +1,4 @@
-#include "agglofit/engine/protocol/tablet_measures.h"
+#include "agglofit/protocol/tablet_measures.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +7,9 @@
 #include "agglofit/engine/contact_forces.h"
 #include "agglofit/engine/observables.h"
 
-namespace agglofit::engine {
+namespace agglofit::protocol {
+
+using namespace agglofit::engine;
 
 std::vector<std::uint32_t> ContactCounts(const State& s) {
   const Particles& p = s.particles;
@@ -232,4 +234,4 @@ InteriorCoordination MeasureInteriorBondCoordination(const State& s, const Table
   return out;
 }
 
-}  // namespace agglofit::engine
+}  // namespace agglofit::protocol

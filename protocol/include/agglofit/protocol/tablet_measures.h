@@ -6,8 +6,9 @@
 
 #include "agglofit/engine/model.h"
 #include "agglofit/engine/state.h"
+#include "agglofit/protocol/engine_names.h"
 
-namespace agglofit::engine {
+namespace agglofit::protocol {
 
 struct TabletGeometry {
   Vec3 centre = Vec3::Zero();  // mean particle position [m]
@@ -96,4 +97,4 @@ struct InteriorCoordination {
 };
 InteriorCoordination MeasureInteriorBondCoordination(const State& s, const TabletGeometry& g, double depth);
 
-}  // namespace agglofit::engine
+}  // namespace agglofit::protocol
