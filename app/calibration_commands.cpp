@@ -13,6 +13,7 @@
 #include "agglofit/calibration/breakage_mode.h"
 #include "agglofit/calibration/fitters.h"
 #include "agglofit/engine/json_reader.h"
+#include "agglofit/protocol/bonded_stage.h"
 #include "classification_report.h"
 #include "commands.h"
 #include "fit_run.h"
@@ -69,13 +70,12 @@ void RunSynth(const SynthOptions& o) {
   for (int r = 0; r < o.replicates; ++r) {
     Tablet& tablet = tablets[static_cast<std::size_t>(r)];
     const auto seed = tablet.state.scenario.at("sample").at("seed").get<std::uint64_t>();
-    nlohmann::json j = tablet.state.scenario;
+    nlohmann::json j = base;
     ApplyOverride(j, "engine.bond.E_b_Pa=" + nlohmann::json(o.E_b_MPa * 1e6).dump());
     ApplyOverride(j, "engine.bond.sigma_c_Pa=" + nlohmann::json(o.sigma_c_MPa * 1e6).dump());
     ApplyOverride(j, "engine.bond.tau_c_Pa=" + nlohmann::json(o.sigma_c_MPa * 1e6).dump());
-    if (base.contains("diametral")) j["diametral"] = base["diametral"];
-    const Scenario sc = ParseScenario(j);
-    const ProtocolResult res = RunProtocol(sc, ProtocolOptions{}, std::move(tablet.state));
+    const ProtocolResult res = RunBondedStage(std::move(tablet.state), j);
+    const Scenario sc = ParseScenario(res.scenario);
     std::ostringstream s;
     s.precision(9);
     s << "# synthetic twin curve made by agglofit synth: a simulation, not a measurement\n"

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <iostream>
 
+#include "agglofit/protocol/bonded_stage.h"
 #include "agglofit/protocol/protocol.h"
 #include "agglofit/engine/vtk_writer.h"
 #include "commands.h"
@@ -89,7 +90,13 @@ void RunSimulate(const SimulateOptions& o) {
                  omp_get_max_threads(), from ? (", from " + o.from).c_str() : "");
   ProtocolResult r;
   try {
-    r = RunProtocol(sc, opt, std::move(from));
+    // From a relaxed tablet, the bonded stage alone (the same runner as fit, synth and table).
+    if (from && from->record.completed == static_cast<int>(Stage::kDiametral)) {
+      CheckResumable(from->scenario, from->record.completed, sc.resolved);
+      r = RunBondedStage(std::move(*from), sc.resolved, opt);
+    } else {
+      r = RunProtocol(sc, opt, std::move(from));
+    }
   } catch (const ProtocolError& e) {
     std::string kept;
     for (int k = 0; k < kStageCount; ++k)

@@ -21,6 +21,7 @@
 
 #include "agglofit/calibration/breakage_mode.h"
 #include "agglofit/engine/json_reader.h"
+#include "agglofit/protocol/bonded_stage.h"
 #include "commands.h"
 #include "fit_run.h"
 #include "protocol_outputs.h"
@@ -80,10 +81,9 @@ class Simulator {
   Simulator(const nlohmann::json& base, std::uint64_t seed, const std::string& cache)
       : base_(base), tablet_(PrepareTablet(base, seed, cache)) {}
   Point Run(double E_b, double sigma_c) {
-    nlohmann::json j = tablet_.state.scenario;
-    if (base_.contains("diametral")) j["diametral"] = base_["diametral"];
+    nlohmann::json j = base_;
     ParameterSpace::Default().Apply({E_b, sigma_c}, j);
-    const ProtocolResult r = RunProtocol(ParseScenario(j), ProtocolOptions{}, tablet_.state);
+    const ProtocolResult r = RunBondedStage(tablet_.state, j);
     const SimulatedCurve c = FromCurveRows(r.diametral.curve, "simulated");
     ++runs_;
     return {E_b, sigma_c, r.diametral.curve[r.diametral.peak_row].sigma1 / 1e6,

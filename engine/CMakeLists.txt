@@ -7,6 +7,7 @@ add_library(agglofit_engine
   src/neighbour_list.cpp
   src/walls.cpp
   src/bonds.cpp
+  src/bond_formation.cpp
   src/simulation.cpp
   src/time_step_guard.cpp
   src/observables.cpp

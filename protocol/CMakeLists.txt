@@ -1,4 +1,9 @@
+# One file per effect (effects/effect.h): a new effect's file is picked up without editing this list.
+file(GLOB AGGLOFIT_EFFECT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/effects/*.cpp)
 add_library(agglofit_protocol
+  ${AGGLOFIT_EFFECT_SOURCES}
+  src/stage_settings.cpp
+  src/bonded_stage.cpp
   src/scenario.cpp
   src/tablet_measures.cpp
   src/die_stages.cpp

@@ -11,6 +11,8 @@
 #include <sstream>
 
 #include "agglofit/engine/observables.h"
+#include "agglofit/protocol/bonded_stage.h"
+#include "agglofit/protocol/stage_settings.h"
 
 namespace agglofit::calibration {
 
@@ -34,22 +36,26 @@ Tablet PrepareTablet(const nlohmann::json& scenario, std::uint64_t seed, const s
   nlohmann::json j = scenario;
   ApplyOverride(j, "sample.seed=" + std::to_string(seed));
   Scenario sc = ParseScenario(j);
-  // The key: what the first four stages read (CheckResumable's rule), not the bonds or the platens.
-  nlohmann::json key = sc.resolved;
-  key["engine"].erase("bond");
-  key.erase("diametral");
+  // The key: what the first four stages read (stage_settings.h), not the bonds or the platens.
+  nlohmann::json key = WithoutBondedStageSettings(sc.resolved);
   // Bumped when the protocol's stages 1-4 change behaviour, so older cached tablets are not reused.
   key["tablet_protocol_revision"] = 3;
   const std::string dir = cache_dir + "/tablet_" + Fingerprint(key.dump());
   const std::string ckpt = CheckpointPath(dir, Stage::kRelaxation);
-  if (!std::filesystem::exists(ckpt)) {
-    ProtocolOptions opt;
-    opt.checkpoint_dir = dir;
-    opt.last_stage = Stage::kRelaxation;
-    opt.progress = progress;
-    RunProtocol(sc, opt);
-    std::ofstream(dir + "/tablet.json") << key.dump(2) << '\n';
+  if (std::filesystem::exists(ckpt)) {
+    try {
+      return {ckpt, ReadProtocolCheckpoint(ckpt)};
+    } catch (const std::exception& e) {
+      // A tablet this build cannot read (an older format, a damaged file) is made again.
+      if (progress) progress({"relaxation", 0, std::string("rebuilding the cached tablet: ") + e.what(), -1.0, 0.0});
+    }
   }
+  ProtocolOptions opt;
+  opt.checkpoint_dir = dir;
+  opt.last_stage = Stage::kRelaxation;
+  opt.progress = progress;
+  RunProtocol(sc, opt);
+  std::ofstream(dir + "/tablet.json") << key.dump(2) << '\n';
   return {ckpt, ReadProtocolCheckpoint(ckpt)};
 }
 
@@ -174,14 +180,12 @@ std::vector<double> CurveObjective::SimulateOnGrid(const std::vector<double>& va
 }
 
 ProtocolResult CurveObjective::Simulate(const std::vector<double>& values, std::size_t tablet, double max_dLD) const {
-  // The tablet's own settings for stages 1-4; the bonds and the platens from the fit's scenario.
-  nlohmann::json j = tablets_[tablet].state.scenario;
-  if (scenario_.contains("engine") && scenario_["engine"].contains("bond")) j["engine"]["bond"] = scenario_["engine"]["bond"];
-  if (scenario_.contains("diametral")) j["diametral"] = scenario_["diametral"];
+  // The fit's scenario at these values; the tablet keeps its own settings for stages 1-4.
+  nlohmann::json j = scenario_;
   space_.Apply(values, j);
   ApplyOverride(j, "diametral.max_dLD=" + nlohmann::json(max_dLD).dump());
   ApplyOverride(j, "diametral.stop_fraction_of_peak=0");  // cover the whole window
-  return RunProtocol(ParseScenario(j), ProtocolOptions{}, tablets_[tablet].state);
+  return RunBondedStage(tablets_[tablet].state, j);
 }
 
 const Evaluation& CurveObjective::Evaluate(const std::vector<double>& values) {

@@ -69,6 +69,7 @@ class Reader {
     pos_ += n * sizeof(T);
   }
   bool AtEnd() const { return pos_ == buf_.size(); }
+  const std::string& path() const { return path_; }
 
  private:
   void Need(std::uint64_t n, const char* what) {
@@ -130,7 +131,7 @@ std::string Serialise(const State& s, const std::string& metadata) {
   return w.bytes();
 }
 
-State Deserialise(Reader& r, std::string& metadata) {
+State Deserialise(Reader& r, std::uint32_t version, std::string& metadata) {
   State s;
   metadata = r.GetString("metadata");
   s.domain.lo = r.GetVec3("domain");
@@ -167,6 +168,9 @@ State Deserialise(Reader& r, std::string& metadata) {
   Bonds& b = s.bonds;
   b.formed = r.Get<std::uint8_t>("bonds") != 0;
   r.GetArray(b.first, "bonds"); r.GetArray(b.second, "bonds"); r.GetArray(b.image, "bonds");
+  if (version < 3 && !b.first.empty())
+    throw CheckpointError(r.path() + ": checkpoint format version " + std::to_string(version) +
+                          " holds bonds without their own strengths; this build reads bonds of version 3");
   r.GetArray(b.state, "bonds"); r.GetArray(b.intact, "bonds");
   const auto n_breaks = r.Get<std::uint64_t>("bond breaks");
   for (std::uint64_t k = 0; k < n_breaks; ++k) {
@@ -213,9 +217,9 @@ LoadedCheckpoint LoadCheckpoint(const std::string& path) {
     throw CheckpointError(path + ": not an agglofit checkpoint (bad magic)");
   std::uint32_t version;
   std::memcpy(&version, file.data() + sizeof(kMagic), sizeof(version));
-  if (version != kCheckpointVersion)
-    throw CheckpointError(path + ": checkpoint format version " + std::to_string(version) +
-                          ", this build reads version " + std::to_string(kCheckpointVersion));
+  if (version < kOldestReadableCheckpointVersion || version > kCheckpointVersion)
+    throw CheckpointError(path + ": checkpoint format version " + std::to_string(version) + ", this build reads versions " +
+                          std::to_string(kOldestReadableCheckpointVersion) + " to " + std::to_string(kCheckpointVersion));
   std::uint64_t length;
   std::memcpy(&length, file.data() + sizeof(kMagic) + sizeof(version), sizeof(length));
   if (file.size() != kHeader + length + sizeof(std::uint64_t))
@@ -228,7 +232,7 @@ LoadedCheckpoint LoadCheckpoint(const std::string& path) {
     throw CheckpointError(path + ": checksum mismatch (file damaged)");
   Reader r(payload, path);
   LoadedCheckpoint out;
-  out.state = Deserialise(r, out.metadata);
+  out.state = Deserialise(r, version, out.metadata);
   if (!r.AtEnd()) throw CheckpointError(path + ": trailing bytes after the state");
   return out;
 }

@@ -1,6 +1,7 @@
 #include "agglofit/engine/model_config.h"
 
 #include <cmath>
+#include <limits>
 #include <fstream>
 #include <sstream>
 
@@ -139,6 +140,7 @@ BondModel ParseBond(JsonReader r) {
                                                                               : BondRadiusRule::kMeanOverlap;
   if (b.radius_rule == BondRadiusRule::kFixed) b.fixed_radius = r.Number("radius_m", "m", Range::Positive(), std::nullopt);
   else if (r.Has("radius_m")) r.Fail("radius_m", "only used with \"radius_rule\": \"fixed\"");
+  b.seed = static_cast<std::uint64_t>(r.Integer("seed", 0, std::numeric_limits<std::int64_t>::max(), 1));
   r.Finish();
   return b;
 }

@@ -91,8 +91,8 @@ std::uint32_t PairForces(const Law& law, Particles& p, PairList& list, const Vec
 
 // Parallel bonds, looping over i like the contacts; adds the i side to f[i], t[i]. Returns the
 // number of bonds that broke in this step (marked in broke_now).
-std::size_t BondForces(const ParallelBondStrength& strength, Particles& p, Bonds& b, const Vec3* shifts,
-                       double dt) {
+// A bond whose stress has passed its strength breaks unless an extension keeps it (bond_hooks.h).
+std::size_t BondForces(const BondModel& model, Particles& p, Bonds& b, const Vec3* shifts, double dt) {
   const auto n = static_cast<std::int64_t>(p.size());
   std::size_t broken = 0;
 #pragma omp parallel for schedule(static) reduction(+ : broken) if (n >= kParallelMin)
@@ -114,7 +114,16 @@ std::size_t BondForces(const ParallelBondStrength& strength, Particles& p, Bonds
       const Vec3 wj = p.w(j);
       const Vec3 v_rel = p.v(j) - vi - (ri * wi + rj * wj).cross(n_ij);
       ContactResult c;
-      const BondBreak brk = UpdateParallelBond(strength, n_ij, v_rel, wj - wi, ri, rj, dt, b.state[k], c);
+      ParallelBondState& bond = b.state[k];
+      BondBreak brk = UpdateParallelBond(bond.Strength(), n_ij, v_rel, wj - wi, ri, rj, dt, bond, c);
+      if (brk != BondBreak::kNone && !model.hooks.empty()) {
+        bool breaks = true;
+        for (const auto& hook : model.hooks) breaks = hook->OnStrengthReached(bond, brk) && breaks;
+        if (!breaks) {
+          brk = BondBreak::kNone;
+          ParallelBondLoads(n_ij, ri, rj, bond, c);
+        }
+      }
       if (brk != BondBreak::kNone) {
         b.intact[k] = 0;
         b.broke_now[k] = static_cast<std::uint8_t>(brk);
@@ -366,7 +375,7 @@ StepStatus Simulation::ComputeForces(double kick) {
   if (state_.bonds.formed) {
     Bonds& b = state_.bonds;
     const std::size_t broken =
-        BondForces({model_.bond.sigma_c, model_.bond.tau_c}, p, b, shifts, model_.dt);
+        BondForces(model_.bond, p, b, shifts, model_.dt);
     if (broken) {
       for (std::size_t k = 0; k < b.size(); ++k) {
         if (!b.broke_now[k]) continue;

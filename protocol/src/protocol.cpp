@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "agglofit/engine/checkpoint.h"
+#include "agglofit/protocol/stage_settings.h"
 #include "stages.h"
 
 namespace agglofit::protocol {
@@ -17,21 +18,6 @@ constexpr const char* kStageNames[kStageCount] = {"filling", "compaction", "unlo
 
 nlohmann::json VecJson(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
 Vec3 JsonVec(const nlohmann::json& j) { return Vec3(j.at(0).get<double>(), j.at(1).get<double>(), j.at(2).get<double>()); }
-
-// The settings of the scenario that a completed stage has used, as (JSON pointer, first stage).
-// engine.bond is only read when the bonds form, at the start of the diametral stage.
-bool UsedBefore(const std::string& pointer, int completed) {
-  auto under = [&](const char* prefix) {
-    const std::string p(prefix);
-    return pointer == p || pointer.rfind(p + "/", 0) == 0;
-  };
-  if (under("/engine/bond") || under("/diametral")) return false;
-  if (under("/engine") || under("/sample")) return completed > static_cast<int>(Stage::kFilling);
-  if (under("/compaction")) return completed > static_cast<int>(Stage::kCompaction);
-  if (under("/unloading")) return completed > static_cast<int>(Stage::kUnloading);
-  if (under("/relaxation")) return completed > static_cast<int>(Stage::kRelaxation);
-  return true;
-}
 
 std::vector<std::unique_ptr<detail::StageRunner>> Stages() {
   std::vector<std::unique_ptr<detail::StageRunner>> s;
@@ -146,7 +132,7 @@ void CheckResumable(const nlohmann::json& from, int completed, const nlohmann::j
   std::string conflicts;
   for (const auto& op : nlohmann::json::diff(from, scenario)) {
     const std::string pointer = op.at("path").get<std::string>();
-    if (!UsedBefore(pointer, completed)) continue;
+    if (static_cast<int>(FirstStageReading(pointer)) >= completed) continue;  // not read yet
     const nlohmann::json::json_pointer ptr(pointer);
     std::string path = "$" + pointer;
     for (char& ch : path) if (ch == '/') ch = '.';

@@ -86,6 +86,40 @@ DiametralSpec ParseDiametral(JsonReader r) {
   return d;
 }
 
+// effects.<name>: a registered effect, on unless "enabled": false, with its declared parameters.
+// Only the effects given appear in the resolved scenario, so a scenario without effects resolves as
+// it did before effects existed.
+std::vector<ActiveEffect> ParseEffects(JsonReader r, const nlohmann::json* given) {
+  std::vector<ActiveEffect> out;
+  if (!given) return out;
+  for (const auto& [name, value] : given->items()) {
+    if (!FindEffect(name)) {
+      std::string known;
+      for (const EffectSpec& e : EffectRegistry()) known += (known.empty() ? "" : ", ") + e.name;
+      r.Fail(name, "unknown effect; known: " + known);
+    }
+  }
+  for (const EffectSpec& spec : EffectRegistry()) {
+    if (!given->contains(spec.name)) continue;
+    JsonReader er = r.Object(spec.name);
+    bool enabled = true;
+    if (const nlohmann::json* e = er.Raw("enabled")) {
+      if (!e->is_boolean()) er.Fail("enabled", "got " + e->dump() + "; expected true or false");
+      enabled = e->get<bool>();
+    }
+    er.Record("enabled", enabled);
+    ActiveEffect a;
+    a.spec = &spec;
+    for (const EffectParameter& p : spec.parameters)
+      a.values.values.emplace_back(p.key, er.Number(p.key, p.unit, {p.lo, p.hi, false, false}, p.default_value));
+    er.Finish();
+    if (!enabled) continue;
+    a.effect = spec.make(a.values);
+    out.push_back(std::move(a));
+  }
+  return out;
+}
+
 }  // namespace
 
 Scenario ParseScenario(const nlohmann::json& j, const std::string& path) {
@@ -102,6 +136,12 @@ Scenario ParseScenario(const nlohmann::json& j, const std::string& path) {
   s.unloading = ParseUnloading(r.Object("unloading"), s.compaction.piston_speed);
   s.relaxation = ParseRelaxation(r.Object("relaxation"), s.unloading.piston_speed);
   s.diametral = ParseDiametral(r.Object("diametral"));
+  if (const nlohmann::json* e = r.Raw("effects")) {
+    if (!e->is_object()) r.Fail("effects", "got " + e->dump() + "; expected an object of effects by name");
+    s.effects = ParseEffects(JsonReader(*e, r.PathOf("effects"), &s.resolved["effects"]), e);
+  }
+  for (const ActiveEffect& a : s.effects)
+    if (auto hooks = a.effect->BondHooks()) s.engine.model.bond.hooks.push_back(std::move(hooks));
   r.Finish();
   return s;
 }

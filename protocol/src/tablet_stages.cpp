@@ -189,6 +189,14 @@ class Diametral final : public StageRunner {
     Simulation& sim = c.Sim();
     const std::size_t n = sim.state().particles.size();
     out.formation = sim.FormBonds();
+    {
+      // The bonded stage's contact law: the paper's switches the adhesion off (SPEC "Parallel bonds");
+      // effects may change it (effects/effect.h).
+      Model bonded = sim.model();
+      bonded.particle_contact = WithoutAdhesion(sim.model().particle_contact);
+      for (const ActiveEffect& e : c.scenario.effects) e.effect->BondedContactLaw(sim.model().particle_contact, bonded.particle_contact);
+      sim.SetModel(std::move(bonded));
+    }
     const double n0 = static_cast<double>(out.formation.bonds);
     out.bond_coordination_initial = 2.0 * n0 / static_cast<double>(n);
     out.mean_overlap_over_r = out.formation.mean_overlap / rec.mean_radius;
@@ -221,8 +229,10 @@ class Diametral final : public StageRunner {
     double f_top = 0.0, f_bottom = 0.0, peak = 0.0, dLD_prev = 0.0;
     std::size_t broken_prev = 0;
     std::string stop;
+    const MeasureContext measure{D, area};
     while (stop.empty()) {
       Balance(sim.mutable_state(), bottom, top, spec);
+      if (!c.scenario.effects.empty()) MovePlatens(c, bottom, top, gap(), gap0, D);
       c.Step("diametral");
       ++loading_steps;
       const State& s = sim.state();
@@ -239,13 +249,14 @@ class Diametral final : public StageRunner {
       row.force_top = f_top / rows;
       row.force_bottom = f_bottom / rows;
       f_top = f_bottom = 0.0;
-      if (dLD >= 0.0) {
+      for (const ActiveEffect& e : c.scenario.effects) e.effect->Measure(measure, row);
+      if (row.dLD >= 0.0) {
         row.sigma1 = 0.5 * (row.force_top + row.force_bottom) / area;
         row.bonds_intact = s.bonds.CountIntact();
         row.bonds_broken = s.bonds.size() - row.bonds_intact;
         for (const BondBreakEvent& e : s.bonds.breaks) (e.mode == BondBreak::kTension ? row.tension_breaks : row.shear_breaks)++;
-        row.break_rate = n0 > 0 && dLD > dLD_prev
-                             ? static_cast<double>(row.bonds_broken - broken_prev) / (dLD - dLD_prev) / n0
+        row.break_rate = n0 > 0 && row.dLD > dLD_prev
+                             ? static_cast<double>(row.bonds_broken - broken_prev) / (row.dLD - dLD_prev) / n0
                              : 0.0;
         row.kinetic_energy = ComputeKineticEnergy(s.particles).total();
         row.kinetic_energy_ratio = ke0 > 0.0 ? row.kinetic_energy / ke0 : 0.0;
@@ -254,7 +265,7 @@ class Diametral final : public StageRunner {
         row.coordination = cs.coordination;
         row.bond_coordination = 2.0 * static_cast<double>(row.bonds_intact) / static_cast<double>(n);
         broken_prev = row.bonds_broken;
-        dLD_prev = dLD;
+        dLD_prev = row.dLD;
         out.curve.push_back(row);
         if (row.sigma1 > peak) {
           peak = row.sigma1;
@@ -263,7 +274,7 @@ class Diametral final : public StageRunner {
         }
         // A drop only counts once bonds break: the first touches of single protruding particles make
         // small early peaks that are not the tablet's failure.
-        if (peak > 0.0 && dLD >= spec.min_dLD_for_stop && row.sigma1 < spec.stop_fraction * peak &&
+        if (peak > 0.0 && row.dLD >= spec.min_dLD_for_stop && row.sigma1 < spec.stop_fraction * peak &&
             static_cast<double>(row.bonds_broken) >= spec.min_broken_fraction * n0)
           stop = "sigma_1 fell below " + Num(spec.stop_fraction) + " of its peak";
       }
@@ -290,6 +301,16 @@ class Diametral final : public StageRunner {
   }
 
  private:
+  // The effects' platen motion (effects/effect.h), after Balance.
+  static void MovePlatens(StageContext& c, std::size_t bottom, std::size_t top, double gap, double gap0, double D) {
+    State& s = c.Sim().mutable_state();
+    PlatenState ps{gap, gap0, s.walls[top].force.y(), -s.walls[bottom].force.y(), c.scenario.diametral.platen_speed, D};
+    double v_bottom = s.walls[bottom].velocity.y(), v_top = -s.walls[top].velocity.y();
+    for (const ActiveEffect& e : c.scenario.effects) e.effect->PlatenMotion(ps, v_bottom, v_top);
+    s.walls[bottom].velocity = Vec3(0, v_bottom, 0);
+    s.walls[top].velocity = Vec3(0, -v_top, 0);
+  }
+
   // The gap closes at the platen speed; the platens' common motion follows the tablet (scenario.h):
   // u = gain (v/2) (F_top - F_bottom) / mean force, within +-v/2, so that at most one platen stands
   // still while the other moves at the full speed, as in a machine with one fixed platen.

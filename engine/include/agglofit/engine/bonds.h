@@ -10,12 +10,6 @@
 
 namespace agglofit::engine {
 
-enum class BondRadiusRule : std::uint8_t {
-  kMeanOverlap = 0,  // pi rb^2 = pi r_mean delta_mean over the bonded pairs (Eq. 13), one rb for all
-  kFixed = 1,        // a given rb (e.g. Fig. 14's values)
-  kLocal = 2,        // per bond rb^2 = r* delta_n (an extension)
-};
-
 struct BondBreakEvent {
   std::int64_t id_i, id_j;  // stable particle ids
   Vec3 position;            // bond centre at the break [m]

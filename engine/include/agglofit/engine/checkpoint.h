@@ -14,7 +14,10 @@
 
 namespace agglofit::engine {
 
-inline constexpr std::uint32_t kCheckpointVersion = 2;  // 2: walls carry radial_speed
+// 2: walls carry radial_speed; 3: each bond carries its own strength. A version-2 file without
+// bonds (a prepared tablet) reads the same in version 3, so it is still read.
+inline constexpr std::uint32_t kCheckpointVersion = 3;
+inline constexpr std::uint32_t kOldestReadableCheckpointVersion = 2;
 
 class CheckpointError : public std::runtime_error {
  public:

@@ -1,10 +1,13 @@
 #pragma once
 // The constant part of a simulation: laws and their parameters, time step, gravity, neighbour
 // settings and state checks (as MuJoCo separates mjModel from mjData). Mutable data lives in State.
+#include <cstdint>
+#include <memory>
 #include <optional>
 #include <variant>
+#include <vector>
 
-#include "agglofit/engine/bonds.h"
+#include "agglofit/engine/effects/bond_hooks.h"
 #include "agglofit/engine/laws/linear_spring_dashpot.h"
 #include "agglofit/engine/laws/paper_contact.h"
 
@@ -13,6 +16,12 @@ namespace agglofit::engine {
 // The contact laws the engine knows; the choice is resolved once per force loop by std::visit.
 using ContactLaw = std::variant<PaperContactLaw, LinearContactLaw>;
 
+enum class BondRadiusRule : std::uint8_t {
+  kMeanOverlap = 0,  // pi rb^2 = pi r_mean delta_mean over the bonded pairs (Eq. 13), one rb for all
+  kFixed = 1,        // a given rb (e.g. Fig. 14's values)
+  kLocal = 2,        // per bond rb^2 = r* delta_n (an extension)
+};
+
 struct BondModel {
   double E_b = 220e6;          // bond Young's modulus [Pa], Eq. (10)
   double sigma_c = 12e6;       // tensile strength [Pa], Eq. (11)
@@ -20,6 +29,11 @@ struct BondModel {
   double shear_ratio = 0.4;    // kt_b / kn_b = 1/(2(1+nu)) with nu = 0.25
   BondRadiusRule radius_rule = BondRadiusRule::kMeanOverlap;
   double fixed_radius = 0.0;   // [m], for BondRadiusRule::kFixed
+  // Seed of anything random about the bonds (per-bond draws of the effects): a bond's draw depends
+  // on this seed and its two particle ids only, so it is the same whatever the order or the threads.
+  std::uint64_t seed = 1;
+  // Extensions of the bond model (effects/bond_hooks.h), called in this order; none: the paper's bonds.
+  std::vector<std::shared_ptr<const BondHooks>> hooks;
 };
 
 struct Model {

@@ -39,8 +39,9 @@ class Simulation {
 
   // Replaces the model (e.g. a new stage's laws); rechecks the time step.
   void SetModel(Model model);
-  // Creates bonds between every overlapping pair with the model's bond parameters and switches
-  // the adhesion off. Throws if bonds exist already (bonds form once).
+  // Creates bonds between every overlapping pair with the model's bond parameters (and its bond
+  // hooks' per-bond properties). The model is not changed: the bonded stage's contact law (the
+  // paper's: without adhesion) is the caller's to set. Throws if bonds exist already (bonds form once).
   BondFormation FormBonds();
   // Discards contact histories of a wall and deactivates it.
   void RemoveWall(std::size_t wall);

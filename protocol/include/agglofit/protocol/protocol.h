@@ -16,14 +16,11 @@
 #include <vector>
 
 #include "agglofit/protocol/scenario.h"
+#include "agglofit/protocol/stage.h"
 #include "agglofit/engine/simulation.h"
 #include "agglofit/protocol/engine_names.h"
 
 namespace agglofit::protocol {
-
-enum class Stage : int { kFilling = 0, kCompaction = 1, kUnloading = 2, kRelaxation = 3, kDiametral = 4 };
-inline constexpr int kStageCount = 5;
-const char* StageName(Stage s);
 
 class ProtocolError : public std::runtime_error {
  public:

@@ -21,7 +21,8 @@
 //                 "max_dLD": 0.1, "output_every_dLD": 3.92e-5, "initial_gap_m": 0,
 //                 "rve_fraction_of_D": 0.1, "profile_points": 19,
 //                 "seating_sigma1_Pa": 5e3, "seating_tolerance": 0.1, "seating_confirm_steps": 300,
-//                 "seating_max_steps": 300000, "seating_max_travel_over_D": 0.1, "platen_balance_gain": 10}
+//                 "seating_max_steps": 300000, "seating_max_travel_over_D": 0.1, "platen_balance_gain": 10},
+//   "effects": {"<name>": {"enabled": true, <its parameters>}, ...}   (effects/effect.h; none by default)
 // }
 //
 // Filling: the paper lets the inserted particles settle under gravity. With the density scaled by
@@ -56,6 +57,7 @@
 #include <string>
 
 #include "agglofit/engine/model_config.h"
+#include "agglofit/protocol/effects/effect.h"
 #include "agglofit/protocol/engine_names.h"
 
 namespace agglofit::protocol {
@@ -124,6 +126,7 @@ struct Scenario {
   UnloadingSpec unloading;
   RelaxationSpec relaxation;
   DiametralSpec diametral;
+  std::vector<ActiveEffect> effects;  // switched on, in the registry's order (effects/effect.h)
   nlohmann::json resolved;  // the whole configuration with every default filled in
 };
 

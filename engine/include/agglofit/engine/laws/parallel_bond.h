@@ -26,11 +26,14 @@ struct ParallelBondState {
   double rb = 0.0;           // bond radius [m]
   double kn_b = 0.0;         // normal stiffness per area E_b / (ri + rj) [Pa/m]
   double kt_b = 0.0;         // shear stiffness per area [Pa/m]
+  double sigma_c = 0.0;      // this bond's tensile strength [Pa]
+  double tau_c = 0.0;        // this bond's shear strength [Pa]
   double fn = 0.0;           // normal force, > 0 compression [N]
   Vec3 ft = Vec3::Zero();    // shear force on j [N]
   double mn = 0.0;           // twisting moment on j about n [N m]
   Vec3 mt = Vec3::Zero();    // bending moment on j [N m]
 
+  ParallelBondStrength Strength() const { return {sigma_c, tau_c}; }
   double Area() const { return kPi * rb * rb; }
   double PolarMoment() const { return 0.5 * kPi * rb * rb * rb * rb; }
 };
@@ -43,6 +46,16 @@ struct BondStress {
 inline BondStress ParallelBondStresses(const ParallelBondState& b) {
   const double a = b.Area(), j = b.PolarMoment();
   return {-b.fn / a + 2.0 * b.mt.norm() * b.rb / j, b.ft.norm() / a + std::abs(b.mn) * b.rb / j};
+}
+
+// The force on j and the torques that the bond's current loads exert.
+AGGLOFIT_KERNEL void ParallelBondLoads(const Vec3& n, double r_i, double r_j, const ParallelBondState& b,
+                                       ContactResult& out) {
+  const Vec3 moment = b.mn * n + b.mt;
+  const Vec3 nxft = n.cross(b.ft);
+  out.force_on_j = b.fn * n + b.ft;
+  out.torque_i = -r_i * nxft - moment;
+  out.torque_j = -r_j * nxft + moment;
 }
 
 // Advances the bond by one step. w_ji = w_j - w_i. Returns the break, if any; a broken bond exerts
@@ -65,12 +78,7 @@ AGGLOFIT_KERNEL BondBreak UpdateParallelBond(const ParallelBondStrength& strengt
   const BondStress s = ParallelBondStresses(b);
   if (s.sigma_max > strength.sigma_c) return BondBreak::kTension;
   if (s.tau_max > strength.tau_c) return BondBreak::kShear;
-
-  const Vec3 moment = b.mn * n + b.mt;
-  const Vec3 nxft = n.cross(b.ft);
-  out.force_on_j = b.fn * n + b.ft;
-  out.torque_i = -r_i * nxft - moment;
-  out.torque_j = -r_j * nxft + moment;
+  ParallelBondLoads(n, r_i, r_j, b, out);
   return BondBreak::kNone;
 }
 

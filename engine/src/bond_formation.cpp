@@ -1,0 +1,69 @@
+// Bond formation (SPEC "Parallel bonds"): a bond between every overlapping pair, once.
+#include <cmath>
+#include <numeric>
+#include <stdexcept>
+
+#include "agglofit/engine/simulation.h"
+
+namespace agglofit::engine {
+
+namespace {
+
+// The bond radius of the mean-overlap and fixed rules (one for all bonds); 0 for the local rule.
+double CommonRadius(const BondModel& m, double r_mean, double mean_overlap) {
+  switch (m.radius_rule) {
+    case BondRadiusRule::kMeanOverlap: return std::sqrt(r_mean * mean_overlap);  // Eq. 13
+    case BondRadiusRule::kFixed: return m.fixed_radius;
+    case BondRadiusRule::kLocal: return 0.0;
+  }
+  return 0.0;
+}
+
+}  // namespace
+
+BondFormation Simulation::FormBonds() {
+  Bonds& b = state_.bonds;
+  if (b.formed) throw std::logic_error("bonds are formed once; this sample already has bonds");
+  if (!state_.forces_valid) EvaluateForces();
+  const Particles& p = state_.particles;
+  const PairList& list = state_.pairs;
+  Vec3 shifts[27];
+  ImageShifts(state_.domain, shifts);
+  std::vector<double> overlap;
+  for (std::size_t k = 0; k < list.size(); ++k) {
+    const std::uint32_t i = list.first[k], j = list.second[k];
+    const double delta = p.r(i) + p.r(j) - (p.x(j) + shifts[list.image[k]] - p.x(i)).norm();
+    if (delta <= 0.0) continue;
+    b.first.push_back(i);
+    b.second.push_back(j);
+    b.image.push_back(list.image[k]);
+    overlap.push_back(delta);
+  }
+  BondFormation out;
+  out.bonds = b.first.size();
+  out.mean_overlap = out.bonds ? std::accumulate(overlap.begin(), overlap.end(), 0.0) / out.bonds : 0.0;
+  const double r_mean = p.size() ? std::accumulate(p.place.begin(), p.place.end(), 0.0, [](double s, const Placement& q) { return s + q.r; }) / p.size() : 0.0;
+  const BondModel& m = model_.bond;
+  out.radius = CommonRadius(m, r_mean, out.mean_overlap);
+  b.state.resize(out.bonds);
+  for (std::size_t k = 0; k < out.bonds; ++k) {
+    const double ri = p.r(b.first[k]), rj = p.r(b.second[k]);
+    ParallelBondState& s = b.state[k];
+    s.rb = m.radius_rule == BondRadiusRule::kLocal ? std::sqrt(ri * rj / (ri + rj) * overlap[k]) : out.radius;
+    s.kn_b = m.E_b / (ri + rj);  // Eq. 10
+    s.kt_b = m.shear_ratio * s.kn_b;
+    s.sigma_c = m.sigma_c;
+    s.tau_c = m.tau_c;
+    if (!m.hooks.empty()) {
+      const std::int64_t id_i = p.id[b.first[k]], id_j = p.id[b.second[k]];
+      const BondSite site{id_i, id_j, ri, rj, overlap[k], MixSeed(m.seed, id_i, id_j)};
+      for (const auto& hook : m.hooks) hook->OnCreate(site, s);
+    }
+  }
+  b.intact.assign(out.bonds, 1);
+  b.formed = true;
+  b.Reindex(p.size());
+  return out;
+}
+
+}  // namespace agglofit::engine

@@ -1,0 +1,146 @@
+// The one bonded-stage runner and the stage table behind it: which settings a cached tablet keeps,
+// which the run brings, and what a resumed run may change.
+#include <unistd.h>
+
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+
+#include "agglofit/calibration/objective.h"
+#include "agglofit/engine/checkpoint.h"
+#include "agglofit/protocol/bonded_stage.h"
+#include "agglofit/protocol/stage_settings.h"
+#include "fixtures/shared_tablets.h"
+#include "test_util.h"
+
+namespace agglofit::testing {
+namespace {
+
+using namespace agglofit::protocol;
+
+std::string ScratchDir(const std::string& name) {
+  return ::testing::TempDir() + "agglofit_bonded_" + name + "_" + std::to_string(getpid());
+}
+
+TEST(StageSettings, EachSettingIsFirstReadByTheStageThatUsesIt) {
+  EXPECT_EQ(Stage::kFilling, FirstStageReading("/engine/contact/k1_N_m"));
+  EXPECT_EQ(Stage::kFilling, FirstStageReading("/engine/time_step_s"));
+  EXPECT_EQ(Stage::kFilling, FirstStageReading("/sample/particles"));
+  EXPECT_EQ(Stage::kCompaction, FirstStageReading("/compaction/sigma_z_Pa"));
+  EXPECT_EQ(Stage::kUnloading, FirstStageReading("/unloading/piston_speed_m_s"));
+  EXPECT_EQ(Stage::kRelaxation, FirstStageReading("/relaxation/max_steps"));
+  // The bonds form at the start of the diametral stage: nothing before reads them.
+  EXPECT_EQ(Stage::kDiametral, FirstStageReading("/engine/bond"));
+  EXPECT_EQ(Stage::kDiametral, FirstStageReading("/engine/bond/radius_rule"));
+  EXPECT_EQ(Stage::kDiametral, FirstStageReading("/diametral/platen_speed_m_s"));
+  EXPECT_EQ(Stage::kDiametral, FirstStageReading("/effects/bond_strength_spread/weibull_modulus"));
+  // Not listed: read from the first stage on, the side on which a stale tablet cannot arise.
+  EXPECT_EQ(Stage::kFilling, FirstStageReading("/something_new"));
+  EXPECT_EQ(Stage::kFilling, FirstStageReading("/effects/not_registered"));
+}
+
+TEST(StageSettings, TheOverlayKeepsTheTabletsStagesAndTakesTheRunsBondedStage) {
+  const nlohmann::json tablet = {
+      {"engine", {{"time_step_s", 2e-6}, {"bond", {{"E_b_Pa", 1e8}, {"radius_rule", "local"}}}}},
+      {"sample", {{"particles", 300}}},
+      {"diametral", {{"platen_speed_m_s", 1e-3}, {"max_dLD", 0.05}}},
+      {"effects", {{"bond_strength_spread", {{"weibull_modulus", 3}}}}}};
+  const nlohmann::json run = {{"engine", {{"time_step_s", 1e-6}, {"bond", {{"E_b_Pa", 3e8}}}}},
+                              {"sample", {{"particles", 5000}}},
+                              {"diametral", {{"platen_speed_m_s", 2e-3}}}};
+  const nlohmann::json j = BondedScenario(tablet, run);
+  // Stages 1-4 as the tablet was made ...
+  EXPECT_EQ(2e-6, j["engine"]["time_step_s"].get<double>());
+  EXPECT_EQ(300, j["sample"]["particles"].get<int>());
+  // ... and the bonded stage wholly the run's: its settings, and the defaults of what it leaves out
+  // (the tablet's radius rule, max_dLD and Weibull spread are not carried over).
+  EXPECT_EQ(nlohmann::json({{"E_b_Pa", 3e8}}), j["engine"]["bond"]);
+  EXPECT_EQ(nlohmann::json({{"platen_speed_m_s", 2e-3}}), j["diametral"]);
+  EXPECT_FALSE(j.contains("effects"));
+  // What a cached tablet is keyed by leaves the bonded stage out.
+  const nlohmann::json key = WithoutBondedStageSettings(tablet);
+  EXPECT_FALSE(key["engine"].contains("bond"));
+  EXPECT_FALSE(key.contains("diametral"));
+  EXPECT_FALSE(key.contains("effects"));
+  EXPECT_EQ(tablet["sample"], key["sample"]);
+}
+
+// The stale-tablet bug: a second run on a cached tablet with other bond and platen settings must get
+// its own settings, not those of the run that made the tablet.
+TEST(BondedStage, ALaterRunOnACachedTabletUsesItsOwnBondAndPlatenSettings) {
+  const std::string cache = ScratchDir("cache");
+  const nlohmann::json first = shared::ProtocolScenario();
+  const calibration::Tablet made = calibration::PrepareTablet(first, 7, cache);
+  nlohmann::json second = first;
+  ApplyOverride(second, "engine.bond.radius_rule=\"fixed\"");
+  ApplyOverride(second, "engine.bond.radius_m=7e-6");
+  ApplyOverride(second, "diametral.platen_speed_m_s=2e-3");
+  const calibration::Tablet reused = calibration::PrepareTablet(second, 7, cache);
+  EXPECT_EQ(made.checkpoint, reused.checkpoint) << "bond and platen settings must not key the tablet";
+
+  const ProtocolResult r = RunBondedStage(reused.state, second);
+  EXPECT_EQ(7e-6, r.diametral.formation.radius);
+  EXPECT_EQ(2e-3, r.scenario["diametral"]["platen_speed_m_s"].get<double>());
+  // The platens close at the run's speed: dL/D = v t / D from the seated gap, row after row.
+  const double D = 2.0 * r.record.tablet_radius;
+  ASSERT_FALSE(r.diametral.curve.empty());
+  for (const CurveRow& row : r.diametral.curve) ExpectRelNear(2e-3 * row.time / D, row.dLD, 1e-9, "dL/D of a row");
+  std::filesystem::remove_all(cache);
+}
+
+// The same through the command line, as the bug was found: `synth` on a tablet cached by an earlier
+// `synth` with other bond settings.
+TEST(BondedStage, SynthOnATabletCachedByAnotherRunUsesItsOwnBondRadius) {
+  const std::string dir = ScratchDir("synth");
+  std::filesystem::create_directories(dir);
+  const std::string config = dir + "/scenario.json";
+  std::ofstream(config) << shared::ProtocolScenario().dump();
+  auto synth = [&](const std::string& out, const std::string& sets) {
+    const std::string cmd = std::string(AGGLOFIT_BINARY) + " synth --Eb 220 --sigma-c 12 --replicates 1 --seed 7 --config " +
+                            config + " --cache " + dir + "/tablets --out " + dir + "/" + out + " " + sets + " 2>/dev/null";
+    EXPECT_EQ(0, std::system(cmd.c_str())) << cmd;
+    std::ifstream in(dir + "/" + out + "/synth.json");
+    return nlohmann::json::parse(in).at("replicates").at(0).at("summary");
+  };
+  const nlohmann::json first = synth("first", "");
+  const nlohmann::json second =
+      synth("second", "--set engine.bond.radius_rule=fixed --set engine.bond.radius_m=7e-6");
+  EXPECT_EQ(1, std::distance(std::filesystem::directory_iterator(dir + "/tablets"), std::filesystem::directory_iterator{}))
+      << "both runs share one cached tablet";
+  EXPECT_NE(7.0, first.at("rb_um").get<double>());
+  EXPECT_DOUBLE_EQ(7.0, second.at("rb_um").get<double>()) << "the second run's bond radius rule";
+  std::filesystem::remove_all(dir);
+}
+
+TEST(BondedStage, RunsOnlyOnARelaxedTablet) {
+  ProtocolCheckpoint compacted = ReadProtocolCheckpoint(CheckpointPath(shared::ProtocolRunDir(), Stage::kCompaction));
+  try {
+    RunBondedStage(std::move(compacted), shared::ProtocolScenario());
+    FAIL() << "expected a ProtocolError";
+  } catch (const ProtocolError& e) {
+    EXPECT_NE(std::string(e.what()).find("relaxed tablet"), std::string::npos) << e.what();
+  }
+}
+
+// A cached tablet this build cannot read (here: a format version from the future, as an older build
+// reads a newer file) is made again instead of ending the run.
+TEST(BondedStage, ACachedTabletThatCannotBeReadIsMadeAgain) {
+  const std::string cache = ScratchDir("unreadable");
+  const calibration::Tablet t = calibration::PrepareTablet(shared::ProtocolScenario(), 7, cache);
+  {
+    std::fstream f(t.checkpoint, std::ios::in | std::ios::out | std::ios::binary);
+    const std::uint32_t future = engine::kCheckpointVersion + 1;
+    f.seekp(16);
+    f.write(reinterpret_cast<const char*>(&future), sizeof(future));
+  }
+  EXPECT_THROW(engine::LoadCheckpoint(t.checkpoint), engine::CheckpointError);
+  const calibration::Tablet again = calibration::PrepareTablet(shared::ProtocolScenario(), 7, cache);
+  EXPECT_EQ(t.checkpoint, again.checkpoint);
+  EXPECT_NO_THROW(engine::LoadCheckpoint(again.checkpoint));
+  EXPECT_EQ(t.state.state.particles.size(), again.state.state.particles.size()) << "the same packing, made again";
+  std::filesystem::remove_all(cache);
+}
+
+}  // namespace
+}  // namespace agglofit::testing
