@@ -207,11 +207,7 @@ void RunCharacterise(const CharacteriseOptions& o) {
   const nlohmann::json facts = ReadJsonFile(o.facts);
   const double E = facts.at("table_1").at("particles").at("youngs_modulus_MPa").get<double>();  // particle E
   const ParameterSpace space = ParameterSpace::Make(o.fit.parameters);
-  std::size_t ie = space.size(), is = space.size();  // E_b and sigma_c among the fitted parameters
-  for (std::size_t k = 0; k < space.size(); ++k) {
-    if (space[k].name == "E_b") ie = k;
-    if (space[k].name == "sigma_c") is = k;
-  }
+  const std::size_t ie = space.Find("E_b"), is = space.Find("sigma_c");  // among the fitted parameters
   if (ie == space.size() || is == space.size())
     throw std::invalid_argument("characterise places E_b and sigma_c on the mode map: --parameters must include both");
   const FitOutcome f = RunFit(o.fit, true);
@@ -300,7 +296,8 @@ void AddFitOptions(CLI::App* cmd, FitCommandOptions& o) {
       ->capture_default_str()
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
   cmd->add_option("--method", o.fit.method, "nlopt or ceres")->check(CLI::IsMember({"nlopt", "ceres"}))->capture_default_str();
-  cmd->add_option("--parameters", o.parameters, "parameters to fit: E_b sigma_c tau_c bond_radius")->delimiter(',');
+  cmd->add_option("--parameters", o.parameters, "parameters to fit, NAME[:LO:HI[:log|lin]]: E_b, sigma_c (tau_c follows it unless fitted), tau_c, "
+                  "bond_radius, <effect>.<parameter>, or any dotted scenario key with bounds")->delimiter(',');
   cmd->add_option("--max-evaluations", o.fit.max_evaluations, "DEM evaluation budget")->capture_default_str();
   cmd->add_option("--global-evaluations", o.fit.global_evaluations, "NLopt: evaluations of the global stage")
       ->capture_default_str();

@@ -12,7 +12,8 @@
 //    "facts": "data/paper_facts.json",
 //    "tablet_seed": 1,
 //    "grid": {"E_b_MPa": [...], "sigma_c_MPa": [...]},
-//    "fits": {"PS": {"curves": ["a.csv", ...], "method": "ceres", "label": "synthetic twins"}}}
+//    "fits": {"PS": {"curves": ["a.csv", ...], "method": "ceres", "label": "synthetic twins",
+//                    "parameters": ["E_b", "sigma_c", ...] (as fit --parameters; E_b and sigma_c included)}}}
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -205,8 +206,14 @@ void RunTable(const TableOptions& o) {
         WriteFileAtomically(fo.config, base.dump(2) + "\n");
       }
       std::fprintf(stderr, "fitting %s to %zu curve file(s) (%.0f s)\n", v.name.c_str(), fo.curves.size(), elapsed());
+      if (f.contains("parameters")) fo.parameters = f["parameters"].get<std::vector<std::string>>();
       const FitOutcome out = RunFit(fo);
-      fit_e = out.result.values[0], fit_es = out.result.sigma[0], fit_s = out.result.values[1], fit_ss = out.result.sigma[1];
+      // The table's columns by name: the fit may vary more than these two.
+      const ParameterSpace space = ParameterSpace::Make(fo.parameters);
+      const std::size_t ie = space.Find("E_b"), is = space.Find("sigma_c");
+      if (ie == space.size() || is == space.size())
+        throw std::invalid_argument(o.config + ": fits." + v.name + ".parameters must include E_b and sigma_c (the table's columns)");
+      fit_e = out.result.values[ie], fit_es = out.result.sigma[ie], fit_s = out.result.values[is], fit_ss = out.result.sigma[is];
       const std::string label = f.value("label", std::string("curves"));
       fe = Fixed(fit_e, 0) + " +- " + Fixed(fit_es, 0) + " (" + label + ")";
       fs = Fixed(fit_s, 2) + " +- " + Fixed(fit_ss, 2);

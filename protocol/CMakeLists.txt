@@ -3,6 +3,7 @@ file(GLOB AGGLOFIT_EFFECT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/
 add_library(agglofit_protocol
   ${AGGLOFIT_EFFECT_SOURCES}
   src/stage_settings.cpp
+  src/fittable_settings.cpp
   src/bonded_stage.cpp
   src/scenario.cpp
   src/tablet_measures.cpp

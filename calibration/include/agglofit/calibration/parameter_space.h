@@ -15,6 +15,7 @@ struct Parameter {
   std::vector<std::string> paths;   // scenario keys set to the value, e.g. engine.bond.sigma_c_Pa and tau_c_Pa
   double lo = 0.0, hi = 0.0;        // bounds [unit]
   bool log = true;                  // log-uniform transform
+  std::vector<std::string> fixes;   // assignments the value needs (e.g. engine.bond.radius_rule="fixed")
 
   double FromUnit(double u) const;  // u in [0, 1] -> value [unit]
   double ToUnit(double value) const;
@@ -23,15 +24,20 @@ struct Parameter {
 
 class ParameterSpace {
  public:
-  // Known names: E_b [MPa], sigma_c [MPa] (tau_c follows it unless tau_c is fitted too), tau_c [MPa],
-  // bond_radius [um] (switches the bond radius rule to "fixed"). Bounds may be overridden by the config.
-  static ParameterSpace Make(const std::vector<std::string>& names);
+  // Each item NAME[:LO:HI[:log|lin]]. NAME is a short name of protocol::FittableSettings() (E_b,
+  // sigma_c, tau_c, bond_radius, and every effect parameter as <effect>.<parameter>), whose unit and
+  // default bounds it takes, or any dotted scenario key (in its SI unit, bounds required). A setting
+  // that follows another (tau_c follows sigma_c) is set with it unless fitted itself. Throws
+  // std::invalid_argument naming the item and what was expected.
+  static ParameterSpace Make(const std::vector<std::string>& items);
   // The default: E_b in 10-3000 MPa and sigma_c = tau_c in 1-100 MPa, both log.
   static ParameterSpace Default() { return Make({"E_b", "sigma_c"}); }
 
   std::size_t size() const { return params_.size(); }
   const Parameter& operator[](std::size_t k) const { return params_[k]; }
   Parameter& operator[](std::size_t k) { return params_[k]; }
+  // The index of the parameter of this name; size() when it is not fitted.
+  std::size_t Find(const std::string& name) const;
   std::vector<double> Values(const std::vector<double>& u) const;
   std::vector<double> Normalised(const std::vector<double>& values) const;
   // Writes the values into a scenario JSON (dotted paths created as needed).
