@@ -6,6 +6,7 @@ add_library(agglofit_protocol
   src/fittable_settings.cpp
   src/bonded_stage.cpp
   src/scenario.cpp
+  src/scenario_file.cpp
   src/tablet_measures.cpp
   src/die_stages.cpp
   src/tablet_stages.cpp

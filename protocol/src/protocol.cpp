@@ -33,6 +33,12 @@ std::vector<std::unique_ptr<detail::StageRunner>> Stages() {
 
 const char* StageName(Stage s) { return kStageNames[static_cast<int>(s)]; }
 
+Stage StageNamed(const std::string& name) {
+  for (int k = 0; k < kStageCount; ++k)
+    if (name == kStageNames[k]) return static_cast<Stage>(k);
+  throw ProtocolError("unknown stage '" + name + "' in a protocol record");
+}
+
 std::string CheckpointPath(const std::string& dir, Stage s) {
   return dir + "/" + std::to_string(static_cast<int>(s) + 1) + "_" + StageName(s) + ".ckpt";
 }
@@ -47,10 +53,11 @@ nlohmann::json ProtocolRecord::ToJson() const {
   j["fill_height_m"] = fill_height;
   j["solid_volume_m3"] = solid_volume;
   j["mean_radius_m"] = mean_radius;
-  j["walls"] = {die_wall, floor_wall, piston_wall};
+  j["walls"] = {{"die", die_wall}, {"floor", floor_wall}, {"piston", piston_wall}};
   nlohmann::json rows = nlohmann::json::array();
   for (const CompactionRow& r : compaction)
-    rows.push_back({static_cast<int>(r.stage), r.step, r.time, r.piston_z, r.sigma_z, r.porosity, r.coordination});
+    rows.push_back({{"stage", StageName(r.stage)}, {"step", r.step}, {"time_s", r.time}, {"piston_z_m", r.piston_z},
+                    {"sigma_z_Pa", r.sigma_z}, {"porosity", r.porosity}, {"coordination", r.coordination}});
   j["compaction_rows"] = std::move(rows);
   j["sigma_z_reached_Pa"] = sigma_z_reached;
   j["porosity_in_die"] = porosity_in_die;
@@ -62,10 +69,12 @@ nlohmann::json ProtocolRecord::ToJson() const {
   j["max_overlap_over_radius_in_die"] = max_overlap_over_radius_in_die;
   j["tablet_radius_m"] = tablet_radius;
   j["tablet_thickness_m"] = tablet_thickness;
-  j["tablet_y_range_m"] = {tablet_y_min, tablet_y_max};
+  j["tablet_y_min_m"] = tablet_y_min;
+  j["tablet_y_max_m"] = tablet_y_max;
   j["tablet_centre_m"] = VecJson(tablet_centre);
   j["coordination_relaxed"] = coordination_relaxed;
-  j["relaxation_ke_J"] = {relaxation_ke_peak, relaxation_ke_end};
+  j["relaxation_ke_peak_J"] = relaxation_ke_peak;
+  j["relaxation_ke_end_J"] = relaxation_ke_end;
   j["relaxation_drift_speed_m_s"] = relaxation_drift_speed;
   j["relaxation_spin_rad_s"] = relaxation_spin;
   j["removed_particles"] = removed_particles;
@@ -83,12 +92,22 @@ ProtocolRecord ProtocolRecord::FromJson(const nlohmann::json& j) {
   r.fill_height = j.at("fill_height_m").get<double>();
   r.solid_volume = j.at("solid_volume_m3").get<double>();
   r.mean_radius = j.at("mean_radius_m").get<double>();
-  r.die_wall = j.at("walls").at(0).get<std::size_t>();
-  r.floor_wall = j.at("walls").at(1).get<std::size_t>();
-  r.piston_wall = j.at("walls").at(2).get<std::size_t>();
-  for (const auto& a : j.at("compaction_rows"))
-    r.compaction.push_back({static_cast<Stage>(a.at(0).get<int>()), a.at(1).get<std::int64_t>(), a.at(2).get<double>(),
-                            a.at(3).get<double>(), a.at(4).get<double>(), a.at(5).get<double>(), a.at(6).get<double>()});
+  // Records written before the fields had names hold positional arrays (cached tablets stay readable).
+  const nlohmann::json& walls = j.at("walls");
+  const bool named = walls.is_object();
+  r.die_wall = (named ? walls.at("die") : walls.at(0)).get<std::size_t>();
+  r.floor_wall = (named ? walls.at("floor") : walls.at(1)).get<std::size_t>();
+  r.piston_wall = (named ? walls.at("piston") : walls.at(2)).get<std::size_t>();
+  for (const auto& a : j.at("compaction_rows")) {
+    if (a.is_object()) {
+      r.compaction.push_back({StageNamed(a.at("stage").get<std::string>()), a.at("step").get<std::int64_t>(),
+                              a.at("time_s").get<double>(), a.at("piston_z_m").get<double>(), a.at("sigma_z_Pa").get<double>(),
+                              a.at("porosity").get<double>(), a.at("coordination").get<double>()});
+    } else {
+      r.compaction.push_back({static_cast<Stage>(a.at(0).get<int>()), a.at(1).get<std::int64_t>(), a.at(2).get<double>(),
+                              a.at(3).get<double>(), a.at(4).get<double>(), a.at(5).get<double>(), a.at(6).get<double>()});
+    }
+  }
   r.sigma_z_reached = j.at("sigma_z_reached_Pa").get<double>();
   r.porosity_in_die = j.at("porosity_in_die").get<double>();
   r.coordination_in_die = j.at("coordination_in_die").get<double>();
@@ -99,12 +118,12 @@ ProtocolRecord ProtocolRecord::FromJson(const nlohmann::json& j) {
   r.max_overlap_over_radius_in_die = j.value("max_overlap_over_radius_in_die", 0.0);
   r.tablet_radius = j.at("tablet_radius_m").get<double>();
   r.tablet_thickness = j.at("tablet_thickness_m").get<double>();
-  r.tablet_y_min = j.at("tablet_y_range_m").at(0).get<double>();
-  r.tablet_y_max = j.at("tablet_y_range_m").at(1).get<double>();
+  r.tablet_y_min = j.contains("tablet_y_min_m") ? j.at("tablet_y_min_m").get<double>() : j.at("tablet_y_range_m").at(0).get<double>();
+  r.tablet_y_max = j.contains("tablet_y_max_m") ? j.at("tablet_y_max_m").get<double>() : j.at("tablet_y_range_m").at(1).get<double>();
   r.tablet_centre = JsonVec(j.at("tablet_centre_m"));
   r.coordination_relaxed = j.at("coordination_relaxed").get<double>();
-  r.relaxation_ke_peak = j.at("relaxation_ke_J").at(0).get<double>();
-  r.relaxation_ke_end = j.at("relaxation_ke_J").at(1).get<double>();
+  r.relaxation_ke_peak = j.contains("relaxation_ke_peak_J") ? j.at("relaxation_ke_peak_J").get<double>() : j.at("relaxation_ke_J").at(0).get<double>();
+  r.relaxation_ke_end = j.contains("relaxation_ke_end_J") ? j.at("relaxation_ke_end_J").get<double>() : j.at("relaxation_ke_J").at(1).get<double>();
   r.relaxation_drift_speed = j.at("relaxation_drift_speed_m_s").get<double>();
   r.relaxation_spin = j.value("relaxation_spin_rad_s", 0.0);
   r.removed_particles = j.at("removed_particles").get<std::size_t>();

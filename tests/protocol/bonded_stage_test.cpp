@@ -142,5 +142,38 @@ TEST(BondedStage, ACachedTabletThatCannotBeReadIsMadeAgain) {
   std::filesystem::remove_all(cache);
 }
 
+// The record a checkpoint carries names its fields; a record written with positional arrays (the
+// cached tablets of earlier versions) reads to the same values.
+TEST(ProtocolRecord, NamedFieldsRoundTripAndPositionalRecordsStillRead) {
+  ProtocolRecord r;
+  r.completed = 4;
+  r.die_wall = 0, r.floor_wall = 1, r.piston_wall = 2;
+  r.compaction.push_back({Stage::kUnloading, 1200, 3.6e-3, 1.1e-3, 2.5e7, 0.21, 5.4});
+  r.tablet_y_min = -1e-3, r.tablet_y_max = 2e-3;
+  r.relaxation_ke_peak = 3e-9, r.relaxation_ke_end = 1e-11;
+  const nlohmann::json named = r.ToJson();
+  EXPECT_TRUE(named.at("walls").is_object());
+  EXPECT_EQ("unloading", named.at("compaction_rows").at(0).at("stage").get<std::string>());
+  nlohmann::json positional = named;
+  positional["walls"] = {0, 1, 2};
+  positional["compaction_rows"] = nlohmann::json::array({{2, 1200, 3.6e-3, 1.1e-3, 2.5e7, 0.21, 5.4}});
+  positional["tablet_y_range_m"] = {-1e-3, 2e-3};
+  positional["relaxation_ke_J"] = {3e-9, 1e-11};
+  for (const char* k : {"tablet_y_min_m", "tablet_y_max_m", "relaxation_ke_peak_J", "relaxation_ke_end_J"}) positional.erase(k);
+  for (const nlohmann::json& j : {named, positional}) {
+    const ProtocolRecord back = ProtocolRecord::FromJson(j);
+    EXPECT_EQ(2u, back.piston_wall);
+    ASSERT_EQ(1u, back.compaction.size());
+    EXPECT_EQ(Stage::kUnloading, back.compaction[0].stage);
+    EXPECT_EQ(1200, back.compaction[0].step);
+    EXPECT_EQ(2.5e7, back.compaction[0].sigma_z);
+    EXPECT_EQ(5.4, back.compaction[0].coordination);
+    EXPECT_EQ(-1e-3, back.tablet_y_min);
+    EXPECT_EQ(2e-3, back.tablet_y_max);
+    EXPECT_EQ(3e-9, back.relaxation_ke_peak);
+    EXPECT_EQ(1e-11, back.relaxation_ke_end);
+  }
+}
+
 }  // namespace
 }  // namespace agglofit::testing

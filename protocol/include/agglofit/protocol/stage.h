@@ -1,12 +1,14 @@
 #pragma once
 // The five stages of the paper's protocol (Sec. 3, Fig. 3), in order.
 #include <cstdint>
+#include <string>
 
 namespace agglofit::protocol {
 
 enum class Stage : int { kFilling = 0, kCompaction = 1, kUnloading = 2, kRelaxation = 3, kDiametral = 4 };
 inline constexpr int kStageCount = 5;
 const char* StageName(Stage s);
+Stage StageNamed(const std::string& name);  // the inverse of StageName
 
 // A set of stages (e.g. those an effect acts in).
 class StageMask {
