@@ -7,6 +7,8 @@
 #include <sstream>
 #include <string>
 
+#include <unistd.h>
+
 #include "agglofit/engine/model_config.h"
 #include "agglofit/engine/simulation.h"
 
@@ -51,6 +53,12 @@ inline ContactGeometry RestingGeometry(double delta, double r_i, double r_j, dou
   g.inv_I_j = 1.0 / (0.4 * m_j * r_j * r_j);
   g.dt = dt;
   return g;
+}
+
+// A path of this test process in the temporary folder: ctest runs test processes side by side,
+// so two processes never share a name.
+inline std::string ScratchPath(const std::string& name) {
+  return ::testing::TempDir() + "agglofit_" + std::to_string(getpid()) + "_" + name;
 }
 
 // The whole text of a file ("" if it cannot be read).

@@ -51,7 +51,18 @@ Curve RoundPeak() {
   });
 }
 
-double Sum(const BreakageClassification& c) { return c.p_brittle + c.p_semi_brittle + c.p_ductile; }
+// The rule of breakage_mode.h: P(fail) = L(g m_fail), P(brittle | fail) = L(g m_brittle), L(z) = 1 / (1 + e^-z),
+// with the gain g = 2. Each margin is the mean of its feature terms (f - threshold) / scale, each clamped
+// to [-2, 2]; a margin whose terms all pass the clamp is +-2.
+double L(double z) { return 1.0 / (1.0 + std::exp(-z)); }
+constexpr double kGain = 2.0;
+
+void ExpectProbabilities(double m_fail, double m_brittle, const BreakageClassification& c, double tol) {
+  const double fail = L(kGain * m_fail), brittle = L(kGain * m_brittle);
+  EXPECT_NEAR(fail * brittle, c.p_brittle, tol) << "P(brittle)";
+  EXPECT_NEAR(fail * (1 - brittle), c.p_semi_brittle, tol) << "P(semi-brittle)";
+  EXPECT_NEAR(1 - fail, c.p_ductile, tol) << "P(ductile)";
+}
 
 TEST(BreakageMode, StepDropFeaturesMatchTheConstruction) {
   const BreakageFeatures f = MeasureBreakageFeatures(StepDrop());
@@ -71,7 +82,14 @@ TEST(BreakageMode, StepDropIsBrittle) {
   const BreakageClassification c = ClassifyBreakage(StepDrop());
   EXPECT_EQ(c.mode, BreakageMode::kBrittle);
   EXPECT_GT(c.p_brittle, 0.9);
-  EXPECT_NEAR(Sum(c), 1.0, 1e-12);
+  // Every term passes its clamp (features of StepDropFeaturesMatchTheConstruction): failure: drop 0.8
+  // of the peak (threshold 0.10, scale 0.05), 90 % band ~0.0025 long (0.02, 0.005); brittleness: drop
+  // (0.31, 0.05), roundness 1 (2.9, 0.6, lower is brittler), fall rate > 1 (0.30, 0.08). Both margins
+  // are 2: P(brittle) = L(4)^2 = 0.9643, P(semi-brittle) = L(4) L(-4) = 0.0177, P(ductile) = L(-4) = 0.0180.
+  EXPECT_DOUBLE_EQ(c.failure_margin, 2.0);
+  EXPECT_DOUBLE_EQ(c.brittleness_margin, 2.0);
+  ExpectProbabilities(2.0, 2.0, c, 1e-12);
+  EXPECT_NEAR(0.9643, c.p_brittle, 1e-4);
 }
 
 TEST(BreakageMode, RoundPeakFeaturesMatchTheConstruction) {
@@ -101,7 +119,18 @@ TEST(BreakageMode, RoundPeakWithGradualDeclineIsSemiBrittle) {
   EXPECT_EQ(c.mode, BreakageMode::kSemiBrittle);
   EXPECT_GT(c.failure_margin, 0.0);
   EXPECT_LT(c.brittleness_margin, 0.0);
-  EXPECT_NEAR(Sum(c), 1.0, 1e-12);
+  // The margins from the hand features of RoundPeakFeaturesMatchTheConstruction (steepest drop and fall
+  // rate 25 x 0.005 = 0.125, roundness sqrt(12) = 3.464, 90 % band sqrt(0.1 / c) + 25 / 2c + 0.001 =
+  // 0.013928 with c = 50 / 0.024):
+  //   m_fail = [(0.125 - 0.10) / 0.05 - (0.013928 - 0.02) / 0.005] / 2 = (0.5 + 1.2144) / 2 = 0.8572,
+  //   m_brittle = [clamp((0.125 - 0.31) / 0.05) - (3.464 - 2.9) / 0.6 + clamp((0.125 - 0.30) / 0.08)] / 3
+  //             = (-2 - 0.9402 - 2) / 3 = -1.6467.
+  // The features hold to 1-2 %, which moves m_fail by up to 0.03 and m_brittle by 0.01.
+  EXPECT_NEAR(0.8572, c.failure_margin, 0.03);
+  EXPECT_NEAR(-1.6467, c.brittleness_margin, 0.01);
+  // P(ductile) = L(-1.714) = 0.153, P(brittle) = L(1.714) L(-3.293) = 0.030; a margin error of 0.03 moves
+  // a probability by at most g x 0.03 / 4 = 0.015.
+  ExpectProbabilities(0.8572, -1.6467, c, 0.015);
 }
 
 TEST(BreakageMode, LongPlateauIsDuctile) {
@@ -112,7 +141,11 @@ TEST(BreakageMode, LongPlateauIsDuctile) {
   EXPECT_NEAR(c.features.steepest_drop, 0.0, 1e-9);
   EXPECT_EQ(c.mode, BreakageMode::kDuctile);
   EXPECT_GT(c.p_ductile, 0.9);
-  EXPECT_NEAR(Sum(c), 1.0, 1e-12);
+  // Both failure terms pass the clamp on the ductile side: no drop (0 against 0.10, scale 0.05) and a
+  // band of 0.042 (0.02, 0.005); so does a record that still rises at its end, past 0.05: m_fail = -2,
+  // P(ductile) = L(4) = 0.9820.
+  EXPECT_DOUBLE_EQ(c.failure_margin, -2.0);
+  EXPECT_NEAR(L(4.0), c.p_ductile, 1e-12);
 }
 
 TEST(BreakageMode, SaturatingRiseIsDuctileAndConclusiveOnlyWhenLong) {
@@ -121,11 +154,41 @@ TEST(BreakageMode, SaturatingRiseIsDuctileAndConclusiveOnlyWhenLong) {
   EXPECT_TRUE(long_record.features.peak_at_end);
   EXPECT_EQ(long_record.mode, BreakageMode::kDuctile);
   EXPECT_TRUE(long_record.conclusive);
-  EXPECT_NEAR(Sum(long_record), 1.0, 1e-12);
+  // Still rising at dL/D 0.1, twice the conclusive record of 0.05: the full ductile margin, P = L(4).
+  EXPECT_NEAR(L(4.0), long_record.p_ductile, 1e-12);
   // Stopped at dL/D 0.01, before any failure could show: a lean towards ductile, flagged.
   const BreakageClassification short_record = ClassifyBreakage(Sample(0.01, rise));
   EXPECT_FALSE(short_record.conclusive);
   EXPECT_LT(short_record.p_ductile, long_record.p_ductile);
+}
+
+TEST(BreakageMode, HandMadeFeaturesGiveTheMarginsAndProbabilitiesOfTheRule) {
+  // Failure terms: drop (0.15 - 0.10) / 0.05 = 1, band -(0.015 - 0.02) / 0.005 = 1: m_fail = 1, which the
+  // rule's comment puts at P(fail) = 0.88. Brittleness terms: drop (0.15 - 0.31) / 0.05 = -3.2, clamped
+  // to -2, roundness -(2.9 - 2.9) / 0.6 = 0, no fall rate or energy jump: m_brittle = -1.
+  // P(brittle) = L(2) L(-2) = 0.1050, P(semi-brittle) = L(2)^2 = 0.7758, P(ductile) = L(-2) = 0.1192.
+  BreakageFeatures f;
+  f.peak_Pa = 1e6;
+  f.peak_dLD = 0.02;
+  f.record_end_dLD = 0.06;
+  f.steepest_drop = 0.15;
+  f.plateau_length = 0.015;
+  f.peak_roundness = 2.9;
+  const BreakageClassification c = ClassifyBreakage(f);
+  EXPECT_NEAR(1.0, c.failure_margin, 1e-12);
+  EXPECT_NEAR(-1.0, c.brittleness_margin, 1e-12);
+  EXPECT_NEAR(0.8808, 1.0 - c.p_ductile, 1e-4);
+  EXPECT_NEAR(0.1050, c.p_brittle, 1e-4);
+  EXPECT_NEAR(0.7758, c.p_semi_brittle, 1e-4);
+  EXPECT_NEAR(0.1192, c.p_ductile, 1e-4);
+  EXPECT_EQ(c.mode, BreakageMode::kSemiBrittle);
+  // A fall rate of 0.46 adds a brittleness term (0.46 - 0.30) / 0.08 = 2: m_brittle = (-2 + 0 + 2) / 3 = 0,
+  // an even split of the failed tablet: P(brittle) = P(semi-brittle) = L(2) / 2 = 0.4404.
+  f.fall_rate = 0.46;
+  const BreakageClassification even = ClassifyBreakage(f);
+  EXPECT_NEAR(0.0, even.brittleness_margin, 1e-12);
+  EXPECT_NEAR(0.4404, even.p_brittle, 1e-4);
+  EXPECT_NEAR(0.4404, even.p_semi_brittle, 1e-4);
 }
 
 TEST(BreakageMode, KineticEnergyJumpOfAConstructedSeries) {
@@ -225,7 +288,6 @@ BreakageClassification ClassifyShipped(const std::string& name) {
   const std::vector<Curve> curves = ReadCurves(path, {}, warnings);
   EXPECT_EQ(curves.size(), 1u);
   const BreakageClassification c = ClassifyBreakage(curves.at(0), ReadSimulationExtras(path));
-  EXPECT_NEAR(Sum(c), 1.0, 1e-12);
   EXPECT_TRUE(c.conclusive) << name;
   return c;
 }

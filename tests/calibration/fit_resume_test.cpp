@@ -14,6 +14,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "fixtures/shared_tablets.h"
 #include "test_util.h"
 
 extern char** environ;
@@ -40,12 +41,10 @@ TEST(FitResume, AKilledFitResumesFromItsLogWithoutRerunningAnEvaluation) {
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   const std::string scenario = dir + "/small.json";
-  std::ofstream(scenario) << nlohmann::json{
-      {"sample", {{"particles", 250}, {"seed", 3}}},
-      {"compaction", {{"sigma_z_Pa", 38e6}, {"piston_speed_m_s", 4e-3}}},
-      {"relaxation", {{"kinetic_energy_ratio", 0.05}, {"min_steps", 500}}},
-      {"diametral", {{"platen_speed_m_s", 4e-3}, {"max_dLD", 0.03}, {"output_every_dLD", 2e-4},
-                         {"seating_max_travel_over_D", 0.3}}}}.dump();
+  std::ofstream(scenario) << shared::LooseScenario().dump();
+  // The relaxed tablet of packing seed 1 that synth and fit use, from the fixture loose_tablets: a
+  // copy, so that this test writes nothing into the shared folder.
+  std::filesystem::copy(shared::LooseCache(), dir + "/tablets", std::filesystem::copy_options::recursive);
   const std::string common = " --cache " + dir + "/tablets --config " + scenario;
   ASSERT_EQ(std::system((kBinary + " synth --Eb 220 --sigma-c 12 --replicates 1 --out " + dir + "/lab" + common +
                          " 2>" + dir + "/synth.log").c_str()),
@@ -54,7 +53,7 @@ TEST(FitResume, AKilledFitResumesFromItsLogWithoutRerunningAnEvaluation) {
 
   const std::string log = dir + "/fit/evaluations.jsonl";
   const std::vector<std::string> args{kBinary, "fit", scenario, "--curves", dir + "/lab/replicate_1.csv", "--out",
-                                      dir + "/fit", "--cache", dir + "/tablets", "--max-evaluations", "8"};
+                                      dir + "/fit", "--cache", dir + "/tablets", "--max-evaluations", "5"};
   std::vector<char*> argv;
   for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
   argv.push_back(nullptr);
@@ -72,10 +71,10 @@ TEST(FitResume, AKilledFitResumesFromItsLogWithoutRerunningAnEvaluation) {
   waitpid(pid, &status, 0);
   const std::size_t finished = CompleteLines(log);
   ASSERT_GE(finished, 3u);
-  ASSERT_LT(finished, 8u) << "the kill came after the fit had finished";
+  ASSERT_LT(finished, 5u) << "the kill came after the fit had finished";
 
   ASSERT_EQ(std::system((kBinary + " fit " + scenario + " --curves " + dir + "/lab/replicate_1.csv --out " + dir +
-                         "/fit --cache " + dir + "/tablets --max-evaluations 8 >/dev/null 2>" + dir + "/second.log")
+                         "/fit --cache " + dir + "/tablets --max-evaluations 5 >/dev/null 2>" + dir + "/second.log")
                             .c_str()),
             0)
       << ReadTextFile(dir + "/second.log");

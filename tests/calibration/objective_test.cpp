@@ -6,6 +6,7 @@
 
 #include "agglofit/calibration/objective.h"
 #include "agglofit/calibration/parameter_space.h"
+#include "fixtures/shared_tablets.h"
 #include "test_util.h"
 
 namespace agglofit::testing {
@@ -31,15 +32,11 @@ TEST(ParameterSpace, LogTransformMapsTheBoundsAndItsDerivativeIsExact) {
   EXPECT_THROW(ParameterSpace::Make({"Young"}), std::invalid_argument);
 }
 
-// 250 loose particles at 38 MPa: a rough tablet whose seating may take more platen travel than the
-// default guard of 0.1 D (as the protocol tests' 300-particle tablet, ~0.13 D).
-nlohmann::json SmallTablet() {
-  return {{"sample", {{"particles", 250}, {"seed", 3}}},
-          {"compaction", {{"sigma_z_Pa", 38e6}, {"piston_speed_m_s", 4e-3}}},
-          {"relaxation", {{"kinetic_energy_ratio", 0.05}, {"min_steps", 500}}},
-          {"diametral", {{"platen_speed_m_s", 4e-3}, {"max_dLD", 0.03}, {"output_every_dLD", 2e-4},
-                         {"seating_max_travel_over_D", 0.3}}}};
-}
+nlohmann::json SmallTablet() { return shared::LooseScenario(); }
+
+// The relaxed tablets of SmallTablet() at seeds 1, 3 and 4, prepared once per ctest run by the fixture
+// loose_tablets (fixtures/shared_tablets.h).
+std::string SharedCache() { return shared::LooseCache(); }
 
 std::string Scratch(const std::string& name) {
   return ::testing::TempDir() + "agglofit_objective_" + name + "_" + std::to_string(getpid());
@@ -78,7 +75,7 @@ CurveSet TwinData(const Tablet& t, const nlohmann::json& scenario) {
 // The first `count` seeds that complete, in seed order; a failing seed is replaced by the next one,
 // and after `count` spares the call gives up.
 TEST(PrepareTablets, TakesTheFirstSeedsThatCompleteAndGivesUpAfterAsManySpares) {
-  const std::vector<Tablet> t = PrepareTablets(SmallTablet(), 3, 2, Scratch("cache"));
+  const std::vector<Tablet> t = PrepareTablets(SmallTablet(), 3, 2, SharedCache());
   ASSERT_EQ(t.size(), 2u);
   EXPECT_EQ(t[0].state.scenario["sample"]["seed"], 3);
   EXPECT_EQ(t[1].state.scenario["sample"]["seed"], 4);
@@ -94,7 +91,7 @@ TEST(PrepareTablets, TakesTheFirstSeedsThatCompleteAndGivesUpAfterAsManySpares) 
 
 TEST(CurveObjective, IsZeroAtTheParametersThatMadeTheDataAndPositiveElsewhere) {
   const nlohmann::json sc = SmallTablet();
-  Tablet t = PrepareTablet(sc, 3, Scratch("cache"));
+  Tablet t = PrepareTablet(sc, 3, SharedCache());
   const CurveSet data = TwinData(t, sc);
   CurveObjective o(sc, {t}, data, ParameterSpace::Default());
   const Evaluation& at_truth = o.Evaluate({220.0, 12.0});
@@ -108,13 +105,13 @@ TEST(CurveObjective, IsZeroAtTheParametersThatMadeTheDataAndPositiveElsewhere) {
   o.Evaluate({220.0, 12.0});
   EXPECT_EQ(o.simulations(), 2u) << "a repeated point must come from the cache";
   // The prepared tablet is reused, not made again.
-  const Tablet again = PrepareTablet(sc, 3, Scratch("cache"));
+  const Tablet again = PrepareTablet(sc, 3, SharedCache());
   EXPECT_EQ(again.checkpoint, t.checkpoint);
 }
 
 TEST(CurveObjective, AnUnstablePointIsInfeasibleAndTheLogResumesWithoutReruns) {
   const nlohmann::json sc = SmallTablet();
-  Tablet t = PrepareTablet(sc, 3, Scratch("cache"));
+  Tablet t = PrepareTablet(sc, 3, SharedCache());
   const CurveSet data = TwinData(t, sc);
   ParameterSpace space = ParameterSpace::Default();
   space[0].hi = 1e9;  // MPa: bonds so stiff that the time step guard refuses the run

@@ -10,10 +10,6 @@
 namespace agglofit::testing {
 namespace {
 
-std::string TempPath(const std::string& name) {
-  return (std::filesystem::temp_directory_path() / ("agglofit_test_" + name)).string();
-}
-
 TEST(Checkpoint, ContinuingFromACheckpointIsBitExact) {
   DieScenario d = SmallDie(500, 8);
   const Model model = d.model;
@@ -25,15 +21,13 @@ TEST(Checkpoint, ContinuingFromACheckpointIsBitExact) {
   first_half.FormBonds();
   { const StepStatus st_ = straight.Run(150); ASSERT_TRUE(st_.ok()) << st_.message; }
   { const StepStatus st_ = first_half.Run(150); ASSERT_TRUE(st_.ok()) << st_.message; }
-  const std::string path = TempPath("continue.ckpt");
+  const std::string path = ScratchPath("continue.ckpt");
   SaveCheckpoint(path, first_half.state(), "{\"stage\": \"test\"}");
   { const StepStatus st_ = straight.Run(250); ASSERT_TRUE(st_.ok()) << st_.message; }
 
   LoadedCheckpoint loaded = LoadCheckpoint(path);
   EXPECT_EQ("{\"stage\": \"test\"}", loaded.metadata);
-  Model resumed_model = model;
-  resumed_model.particle_contact = WithoutAdhesion(model.particle_contact);  // as FormBonds left it
-  Simulation resumed(resumed_model, std::move(loaded.state));
+  Simulation resumed(model, std::move(loaded.state));  // FormBonds leaves the model as it was
   { const StepStatus st_ = resumed.Run(250); ASSERT_TRUE(st_.ok()) << st_.message; }
   EXPECT_EQ(TrajectoryHash(straight.state().particles), TrajectoryHash(resumed.state().particles));
   EXPECT_EQ(straight.state().bonds.CountIntact(), resumed.state().bonds.CountIntact());
@@ -64,7 +58,7 @@ class DamagedCheckpoint : public ::testing::Test {
     }
     return "";
   }
-  std::string path_ = TempPath("damaged.ckpt");
+  std::string path_ = ScratchPath("damaged.ckpt");
   std::string bytes_;
 };
 

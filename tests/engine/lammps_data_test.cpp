@@ -10,7 +10,7 @@ namespace agglofit::testing {
 namespace {
 
 std::string WriteFile(const std::string& name, const std::string& text) {
-  const std::string path = (std::filesystem::temp_directory_path() / name).string();
+  const std::string path = ScratchPath(name);
   std::ofstream(path) << text;
   return path;
 }

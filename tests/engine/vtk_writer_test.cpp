@@ -16,7 +16,7 @@ TEST(VtkWriter, ParticlesAndBondsFilesDeclareAndHoldAllItems) {
   { const StepStatus st_ = sim.Run(1500); ASSERT_TRUE(st_.ok()) << st_.message; }
   const BondFormation bonds = sim.FormBonds();
   ASSERT_GT(bonds.bonds, 0u);
-  const std::string stem = (std::filesystem::temp_directory_path() / "agglofit_vtk").string();
+  const std::string stem = ScratchPath("vtk");
   WriteVtkSnapshot(stem, sim.state());
   const std::string particles = ReadTextFile(stem + "_particles.vtp");
   const std::string lines = ReadTextFile(stem + "_bonds.vtp");
@@ -24,6 +24,8 @@ TEST(VtkWriter, ParticlesAndBondsFilesDeclareAndHoldAllItems) {
   EXPECT_NE(std::string::npos, lines.find("NumberOfLines=\"" + std::to_string(bonds.bonds) + "\""));
   EXPECT_NE(std::string::npos, particles.find("</VTKFile>"));
   EXPECT_NE(std::string::npos, lines.find("Name=\"intact\""));
+  std::filesystem::remove(stem + "_particles.vtp");
+  std::filesystem::remove(stem + "_bonds.vtp");
 }
 
 }  // namespace

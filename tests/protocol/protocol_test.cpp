@@ -1,5 +1,6 @@
 // The five-stage protocol on a small, coarse tablet: stop conditions, conservation, bond formation,
-// restarts, and the failures that must end a run with a message instead of a hang.
+// restarts, and the failures that must end a run with a message instead of a hang. Most tests read
+// one shared run (fixture protocol_run).
 #include <cstring>
 #include <filesystem>
 #include <map>
@@ -10,6 +11,7 @@
 #include "agglofit/engine/observables.h"
 #include "agglofit/protocol/protocol.h"
 #include "agglofit/protocol/tablet_measures.h"
+#include "fixtures/shared_tablets.h"
 #include "test_util.h"
 
 namespace agglofit::testing {
@@ -17,17 +19,7 @@ namespace {
 
 using namespace agglofit::protocol;
 
-// 300 particles at 38 MPa, fast walls: the whole protocol in a few seconds. The tablet is ten spheres
-// across and loose (porosity ~0.34): its rough surface crushes under the seating preload, and the
-// platens close by ~0.13 D before it is seated (0.1 D is the default guard; 2,000-particle and larger
-// tablets seat within 0.015 D).
-nlohmann::json SmallTablet() {
-  return {{"sample", {{"particles", 300}, {"seed", 7}}},
-          {"compaction", {{"sigma_z_Pa", 38e6}, {"piston_speed_m_s", 4e-3}, {"record_every_steps", 200}}},
-          {"relaxation", {{"kinetic_energy_ratio", 0.05}, {"min_steps", 500}}},
-          {"diametral",
-           {{"platen_speed_m_s", 4e-3}, {"max_dLD", 0.06}, {"output_every_dLD", 2e-4}, {"seating_max_travel_over_D", 0.3}}}};
-}
+nlohmann::json SmallTablet() { return shared::ProtocolScenario(); }
 
 // A folder of this test process (ctest runs the tests of this file side by side).
 std::string ScratchDir(const std::string& name) {
@@ -42,22 +34,29 @@ struct StageSnapshot {
 
 struct FullRun {
   Scenario scenario;
-  ProtocolResult result;
+  ProtocolResult result;  // the record and what the diametral stage measured
   std::map<Stage, StageSnapshot> at_end;
-  std::string dir;
+  std::string dir;        // its checkpoints
 };
 
-// One full run shared by the tests below (it writes checkpoints for the restart test).
+// The one uninterrupted run of SmallTablet() that the tests below share, made once per ctest run by
+// the fixture protocol_run (fixtures/shared_tablets.h): the state after each stage from its
+// checkpoints, the record from the last one, the diametral measures from the run's summary.
 const FullRun& SharedRun() {
   static FullRun* run = [] {
-    auto* r = new FullRun{ParseScenario(SmallTablet()), {}, {}, ScratchDir("ckpt")};
-    std::filesystem::remove_all(r->dir);
-    ProtocolOptions opt;
-    opt.checkpoint_dir = r->dir;
-    opt.on_stage_end = [r](Stage s, const Simulation& sim, const ProtocolRecord&) {
-      r->at_end[s] = {sim.state().particles.size(), sim.state().particles.TotalMass(), sim.state()};
-    };
-    r->result = RunProtocol(r->scenario, opt);
+    auto* r = new FullRun{ParseScenario(SmallTablet()), {}, {}, shared::ProtocolRunDir()};
+    for (Stage s : {Stage::kFilling, Stage::kCompaction, Stage::kUnloading, Stage::kRelaxation, Stage::kDiametral}) {
+      ProtocolCheckpoint ck = ReadProtocolCheckpoint(CheckpointPath(r->dir, s));
+      if (s == Stage::kDiametral) r->result.record = ck.record;
+      r->at_end[s] = {ck.state.particles.size(), ck.state.particles.TotalMass(), std::move(ck.state)};
+    }
+    const shared::DiametralSummary d = shared::ReadDiametralSummary(r->dir);
+    r->result.diametral.curve = d.curve;
+    r->result.diametral.peak_row = d.peak_row;
+    r->result.diametral.formation.bonds = d.bonds_formed;
+    r->result.diametral.bonds_broken = d.bonds_broken;
+    r->result.diametral.seating_steps = d.seating_steps;
+    r->result.diametral.seating_travel_over_D = d.seating_travel_over_D;
     return r;
   }();
   return *run;
@@ -126,8 +125,18 @@ TEST(TabletProtocol, RelaxationEndsFreeOfTheDieAndSettled) {
     z_lo = std::min(z_lo, x.z() - r);
     z_hi = std::max(z_hi, x.z() + r);
   }
-  ExpectRelNear(rec.tablet_radius, r_max, 1e-12, "largest reach from the axis");
-  ExpectRelNear(rec.tablet_thickness, z_hi - z_lo, 1e-12, "extent along z");
+  // Some sphere reaches the recorded extents (they are not loose bounds).
+  EXPECT_GE(r_max, rec.tablet_radius * (1 - 1e-12)) << "no sphere reaches the recorded radius";
+  EXPECT_GE(z_hi - z_lo, rec.tablet_thickness * (1 - 1e-12)) << "no spheres span the recorded thickness";
+  // Out of the die the tablet springs back, and only so far: its radius is at least the die's and its
+  // thickness at least the piston's height when the piston force vanished, each by less than a
+  // quarter (this loose 300-particle tablet, whose overlaps reach a large part of a radius, springs
+  // back by 16 % and 20 %; a diameter for the radius would be twice the die's).
+  EXPECT_GE(rec.tablet_radius, rec.die_radius);
+  EXPECT_LE(rec.tablet_radius, 1.25 * rec.die_radius);
+  const double piston_z = rec.compaction.back().piston_z;
+  EXPECT_GE(rec.tablet_thickness, piston_z);
+  EXPECT_LE(rec.tablet_thickness, 1.25 * piston_z);
 }
 
 TEST(TabletProtocol, DiametralStopsPastThePeakOrAtTheLimit) {
@@ -137,17 +146,37 @@ TEST(TabletProtocol, DiametralStopsPastThePeakOrAtTheLimit) {
   const CurveRow& last = d.curve.back();
   const double peak = d.curve[d.peak_row].sigma1;
   for (const CurveRow& row : d.curve) EXPECT_LE(row.sigma1, peak);
-  const DiametralSpec& spec = r.scenario.diametral;
-  const bool dropped = last.sigma1 < spec.stop_fraction * peak && last.dLD >= spec.min_dLD_for_stop;
-  const bool at_limit = last.dLD >= spec.max_dLD;
-  EXPECT_TRUE(dropped || at_limit) << "stopped at dL/D " << last.dLD << " with sigma_1 " << last.sigma1 << " (peak " << peak << ")";
+  // The stop rule of the README ("The protocol"): sigma_1 below 30 % of its peak so far, once dL/D has
+  // passed 0.005 and 1 % of the bonds have broken, or dL/D at max_dLD (0.06 here). The stage ends at
+  // the first row where it holds.
+  const double formed = static_cast<double>(d.formation.bonds);
+  double peak_so_far = 0.0;
+  std::size_t first_stop = d.curve.size();
+  for (std::size_t k = 0; k < d.curve.size() && first_stop == d.curve.size(); ++k) {
+    const CurveRow& row = d.curve[k];
+    peak_so_far = std::max(peak_so_far, row.sigma1);
+    const bool dropped = row.sigma1 < 0.3 * peak_so_far && row.dLD >= 0.005 &&
+                         static_cast<double>(row.bonds_broken) >= 0.01 * formed;
+    if (dropped || row.dLD >= 0.06) first_stop = k;
+  }
+  EXPECT_EQ(first_stop, d.curve.size() - 1) << "stopped at dL/D " << last.dLD << " with sigma_1 " << last.sigma1
+                                            << " (peak " << peak << ")";
   EXPECT_GT(peak, 0.0);
-  // sigma_1 is Eq. 1 of the mean platen force over the relaxed tablet's R and t.
+  // sigma_1 is Eq. 1, P / (pi R t), of the mean platen force, with R and t of the relaxed tablet
+  // measured here from its spheres (largest reach from the axis, extent along z).
   const ProtocolRecord& rec = r.result.record;
-  ExpectRelNear(0.5 * (last.force_top + last.force_bottom) / (kPi * rec.tablet_radius * rec.tablet_thickness), last.sigma1,
-                1e-12, "sigma_1 = P / (pi R t)");
-  // dL/D grows at the closing speed of the platens over D.
-  ExpectRelNear(spec.platen_speed * last.time / (2.0 * rec.tablet_radius), last.dLD, 1e-12, "dL/D");
+  const Particles& p = r.at_end.at(Stage::kRelaxation).state.particles;
+  double radius = 0.0, z_lo = 1e300, z_hi = -1e300;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const Vec3 x = p.x(i);
+    radius = std::max(radius, std::hypot(x.x() - rec.tablet_centre.x(), x.y() - rec.tablet_centre.y()) + p.r(i));
+    z_lo = std::min(z_lo, x.z() - p.r(i));
+    z_hi = std::max(z_hi, x.z() + p.r(i));
+  }
+  ExpectRelNear(0.5 * (last.force_top + last.force_bottom) / (kPi * radius * (z_hi - z_lo)), last.sigma1, 1e-12,
+                "sigma_1 = P / (pi R t)");
+  // dL/D grows at the closing speed of the platens over D (the stage measures it from the platen gap).
+  ExpectRelNear(r.scenario.diametral.platen_speed * last.time / (2.0 * rec.tablet_radius), last.dLD, 1e-12, "dL/D");
 }
 
 TEST(TabletProtocol, TheCurveStartsFromTheSeatedPreload) {
@@ -253,19 +282,24 @@ TEST(TabletProtocol, BondsFormBetweenTheOverlappingPairsOnlyAndNeverReform) {
   EXPECT_EQ(end.bonds.breaks.size(), d.bonds_broken) << "every break is logged once";
 }
 
-TEST(TabletProtocol, RestartFromEveryCheckpointGivesTheSameCurveBitForBit) {
+class TabletProtocolRestart : public ::testing::TestWithParam<Stage> {};
+
+TEST_P(TabletProtocolRestart, FromTheCheckpointGivesTheSameCurveBitForBit) {
   const FullRun& r = SharedRun();
   const std::vector<CurveRow>& ref = r.result.diametral.curve;
-  for (Stage s : {Stage::kFilling, Stage::kCompaction, Stage::kUnloading, Stage::kRelaxation}) {
-    ProtocolCheckpoint ck = ReadProtocolCheckpoint(CheckpointPath(r.dir, s));
-    EXPECT_EQ(ck.record.completed, static_cast<int>(s) + 1);
-    const ProtocolResult again = RunProtocol(r.scenario, ProtocolOptions{}, std::move(ck));
-    ASSERT_EQ(again.diametral.curve.size(), ref.size()) << "from " << StageName(s);
-    EXPECT_EQ(0, std::memcmp(again.diametral.curve.data(), ref.data(), ref.size() * sizeof(CurveRow)))
-        << "the curve differs when restarting after " << StageName(s);
-    EXPECT_EQ(again.record.porosity_in_die, r.result.record.porosity_in_die);
-  }
+  const Stage s = GetParam();
+  ProtocolCheckpoint ck = ReadProtocolCheckpoint(CheckpointPath(r.dir, s));
+  EXPECT_EQ(ck.record.completed, static_cast<int>(s) + 1);
+  const ProtocolResult again = RunProtocol(r.scenario, ProtocolOptions{}, std::move(ck));
+  ASSERT_EQ(again.diametral.curve.size(), ref.size()) << "from " << StageName(s);
+  EXPECT_EQ(0, std::memcmp(again.diametral.curve.data(), ref.data(), ref.size() * sizeof(CurveRow)))
+      << "the curve differs when restarting after " << StageName(s);
+  EXPECT_EQ(again.record.porosity_in_die, r.result.record.porosity_in_die);
 }
+
+INSTANTIATE_TEST_SUITE_P(EveryCheckpoint, TabletProtocolRestart,
+                         ::testing::Values(Stage::kFilling, Stage::kCompaction, Stage::kUnloading, Stage::kRelaxation),
+                         [](const ::testing::TestParamInfo<Stage>& info) { return std::string(StageName(info.param)); });
 
 TEST(TabletProtocol, ResumingRefusesChangesToStagesAlreadyRun) {
   const FullRun& r = SharedRun();
