@@ -5,6 +5,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "agglofit/calibration/curve_csv.h"
 #include "plot.h"
 
 namespace agglofit::app {
@@ -43,13 +44,7 @@ void WriteCompactionCsv(const std::string& path, const ProtocolRecord& rec) {
 
 void WriteCurveCsv(const std::string& path, const DiametralResult& d) {
   std::ostringstream s = Csv();
-  s << "dLD,sigma1_MPa,force_top_N,force_bottom_N,bonds_intact,bonds_broken,tension_breaks,shear_breaks,"
-       "break_rate_norm,kinetic_energy_J,kinetic_energy_ratio,mean_abs_fn_N,CN,BCN,step,time_s\n";
-  for (const CurveRow& r : d.curve)
-    s << r.dLD << ',' << r.sigma1 / 1e6 << ',' << r.force_top << ',' << r.force_bottom << ',' << r.bonds_intact << ','
-      << r.bonds_broken << ',' << r.tension_breaks << ',' << r.shear_breaks << ',' << r.break_rate << ','
-      << r.kinetic_energy << ',' << r.kinetic_energy_ratio << ',' << r.mean_abs_fn << ',' << r.coordination << ','
-      << r.bond_coordination << ',' << r.step << ',' << r.time << '\n';
+  calibration::WriteCurveRows(s, d.curve, calibration::SimulatedCurveColumns());
   WriteFileAtomically(path, s.str());
 }
 

@@ -10,6 +10,7 @@
 
 #include "agglofit/protocol/bonded_stage.h"
 #include "agglofit/protocol/protocol.h"
+#include "agglofit/protocol/scenario_file.h"
 #include "agglofit/engine/vtk_writer.h"
 #include "commands.h"
 #include "protocol_outputs.h"
@@ -45,18 +46,11 @@ ProtocolOptions::Progress MakeProgress(bool tty) {
   };
 }
 
+// The config file, else the checkpoint's own scenario, else the default one; then the overrides.
 Scenario ResolveScenario(const SimulateOptions& o, const ProtocolCheckpoint* from) {
-  nlohmann::json j = nlohmann::json::object();
-  std::string where = "$";
-  if (!o.config.empty()) {
-    j = ReadJsonFile(o.config);
-    where = o.config + ": $";
-  } else if (from) {
-    j = from->scenario;
-    where = o.from + " (its scenario): $";
-  }
-  for (const std::string& s : o.sets) ApplyOverride(j, s);
-  return ParseScenario(j, where);
+  std::optional<ScenarioFallback> fallback;
+  if (from) fallback = ScenarioFallback{from->scenario, o.from + " (its scenario): $"};
+  return LoadScenario(o.config, o.sets, fallback).parsed;
 }
 
 void RunSimulate(const SimulateOptions& o) {

@@ -4,6 +4,11 @@ add_library(agglofit_calibration
   src/objective.cpp
   src/fitters.cpp
   src/breakage_mode.cpp
+  src/curve_csv.cpp
+  src/fit_run.cpp
+  src/mode_map.cpp
+  src/paper_table.cpp
+  src/twins.cpp
 )
 add_library(agglofit::calibration ALIAS agglofit_calibration)
 target_include_directories(agglofit_calibration PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -1,9 +1,82 @@
+# The test suite: GoogleTest executables run through CTest, each test labelled `fast` or `slow`.
+#   ctest -j2            everything (scripts/test.sh, CI)
+#   ctest -j2 -L fast    the fast subset, for every change (scripts/test_fast.sh)
+# Tablets that several test processes need are prepared once per ctest run by the setup tests of
+# agglofit_test_tablets (fixtures/prepare_tablets.cpp) into ${AGGLOFIT_TEST_TABLETS}; a test that
+# reads them requires their fixture (fixtures/shared_tablets.h lists the fixtures and what they hold).
+#
+# A new test file goes into the sources of the executable of its folder below; its tests get the label
+# and fixtures of the agglofit_discover_tests() call whose filter they match:
+#   agglofit_unit_tests         fast, no shared tablets (laws, engine, scenario, measures, curves, modes)
+#   agglofit_protocol_tests     fast, may read the shared protocol run (fixture protocol_run)
+#   agglofit_calibration_tests  fast, may read the shared loose tablets (fixture loose_tablets); slow:
+#                               the twin fits (fixtures twin_packings, twin_all) and the killed fit
+# A test that takes more than a few seconds is slow: give its suite a filter of its own.
 include(GoogleTest)
-add_executable(agglofit_engine_tests
+
+set(AGGLOFIT_TEST_TABLETS "${CMAKE_CURRENT_BINARY_DIR}/shared_tablets")
+
+function(agglofit_test_target target)
+  target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  # Tests that read files shipped in the repository (data/) find them here.
+  target_compile_definitions(${target} PRIVATE AGGLOFIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                               AGGLOFIT_BINARY="$<TARGET_FILE:agglofit>"
+                                               AGGLOFIT_TEST_TABLETS="${AGGLOFIT_TEST_TABLETS}")
+  target_link_libraries(${target} PRIVATE agglofit::engine agglofit::protocol agglofit::calibration OpenMP::OpenMP_CXX)
+endfunction()
+
+# agglofit_add_test_executable(NAME SOURCES ...): a GoogleTest executable (tests are added by
+# agglofit_discover_tests).
+function(agglofit_add_test_executable name)
+  add_executable(${name} ${ARGN})
+  agglofit_test_target(${name})
+  target_link_libraries(${name} PRIVATE GTest::gtest_main)
+endfunction()
+
+# agglofit_discover_tests(TARGET LABEL fast|slow [FILTER gtest-filter] [FIXTURE fixture]
+#                         [ENVIRONMENT var=value]): the target's tests that match FILTER (all by default)
+# as ctest tests with that label, requiring that fixture. gtest_discover_tests passes a property's
+# list on as separate words, so each of these takes one value.
+function(agglofit_discover_tests target)
+  cmake_parse_arguments(ARG "" "LABEL;FILTER;FIXTURE;ENVIRONMENT" "" ${ARGN})
+  if(NOT ARG_FILTER)
+    set(ARG_FILTER "*")
+  endif()
+  # ctest runs test processes side by side: threads that wait passively do not steal the cores.
+  if(NOT ARG_ENVIRONMENT)
+    set(ARG_ENVIRONMENT OMP_WAIT_POLICY=passive)
+  endif()
+  set(properties LABELS ${ARG_LABEL} ENVIRONMENT ${ARG_ENVIRONMENT})
+  if(ARG_FIXTURE)
+    list(APPEND properties FIXTURES_REQUIRED ${ARG_FIXTURE})
+  endif()
+  gtest_discover_tests(${target} TEST_FILTER "${ARG_FILTER}" DISCOVERY_TIMEOUT 60 PROPERTIES ${properties})
+endfunction()
+
+# -- the shared tablets
+add_executable(agglofit_test_tablets fixtures/prepare_tablets.cpp)
+agglofit_test_target(agglofit_test_tablets)
+
+# agglofit_add_fixture(NAME "FIXTURES" LABEL ARGS...): a setup test that runs agglofit_test_tablets
+# ARGS and sets up those fixtures. One thread per setup process: two of them run side by side.
+function(agglofit_add_fixture name fixtures label)
+  add_test(NAME fixture.${name} COMMAND agglofit_test_tablets ${ARGN})
+  set_tests_properties(fixture.${name} PROPERTIES FIXTURES_SETUP "${fixtures}" LABELS ${label}
+                       ENVIRONMENT OMP_NUM_THREADS=1)
+endfunction()
+agglofit_add_fixture(protocol_run protocol_run fast protocol)
+agglofit_add_fixture(loose_tablets loose_tablets fast loose)
+# twin_all: both twin groups (the across-packing fits need the tablets of one and the curves of the other).
+agglofit_add_fixture(twin_packings "twin_packings;twin_all" slow twin 1)
+agglofit_add_fixture(twin_lab twin_all slow twin 17)
+
+# -- the tests
+agglofit_add_test_executable(agglofit_unit_tests
   laws/hysteretic_normal_test.cpp
   laws/tangential_spring_test.cpp
   laws/rolling_resistance_test.cpp
   laws/parallel_bond_test.cpp
+  laws/linear_spring_dashpot_test.cpp
   engine/psd_test.cpp
   engine/neighbour_list_test.cpp
   engine/two_body_test.cpp
@@ -11,24 +84,39 @@ add_executable(agglofit_engine_tests
   engine/conservation_test.cpp
   engine/determinism_test.cpp
   engine/checkpoint_test.cpp
+  engine/bond_formation_test.cpp
   engine/time_step_guard_test.cpp
   engine/model_config_test.cpp
   engine/lammps_data_test.cpp
   engine/vtk_writer_test.cpp
   protocol/scenario_test.cpp
   protocol/tablet_measures_test.cpp
-  protocol/protocol_test.cpp
   calibration/curves_test.cpp
+  calibration/parameter_space_test.cpp
+  calibration/paper_table_test.cpp
+  calibration/mode_map_test.cpp
+  calibration/breakage_mode_test.cpp
+)
+agglofit_discover_tests(agglofit_unit_tests LABEL fast)
+
+agglofit_add_test_executable(agglofit_protocol_tests
+  protocol/protocol_test.cpp
+  protocol/bonded_stage_test.cpp
+  protocol/effects_test.cpp
+)
+agglofit_discover_tests(agglofit_protocol_tests LABEL fast FIXTURE protocol_run)
+
+agglofit_add_test_executable(agglofit_calibration_tests
   calibration/objective_test.cpp
   calibration/fit_test.cpp
   calibration/fit_resume_test.cpp
-  calibration/breakage_mode_test.cpp
 )
-target_include_directories(agglofit_engine_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-# Tests that read files shipped in the repository (data/) find them here.
-target_compile_definitions(agglofit_engine_tests PRIVATE AGGLOFIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-                                                   AGGLOFIT_BINARY="$<TARGET_FILE:agglofit>")
-add_dependencies(agglofit_engine_tests agglofit)  # the resume test runs the command line
-target_link_libraries(agglofit_engine_tests PRIVATE agglofit::engine agglofit::protocol agglofit::calibration GTest::gtest_main)
-# ctest runs test processes side by side: threads that wait passively do not steal the cores.
-gtest_discover_tests(agglofit_engine_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT OMP_WAIT_POLICY=passive)
+add_dependencies(agglofit_calibration_tests agglofit)  # the resume test runs the command line
+agglofit_discover_tests(agglofit_calibration_tests LABEL fast FILTER "-TwinFit.*:FitResume.*" FIXTURE loose_tablets)
+# The twin fits on one tablet: one thread per process (two of them share the two cores under ctest -j2).
+# The across-packing fits run their 16 tablets one per thread on all threads: the one that ends last
+# has the machine to itself.
+agglofit_discover_tests(agglofit_calibration_tests LABEL slow FILTER "TwinFit.*:-TwinFit.*OtherPackings*"
+                        FIXTURE twin_packings ENVIRONMENT OMP_NUM_THREADS=1)
+agglofit_discover_tests(agglofit_calibration_tests LABEL slow FILTER "TwinFit.*OtherPackings*" FIXTURE twin_all)
+agglofit_discover_tests(agglofit_calibration_tests LABEL slow FILTER "FitResume.*" FIXTURE loose_tablets)

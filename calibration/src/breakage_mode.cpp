@@ -6,6 +6,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "agglofit/calibration/curve_csv.h"
 #include "csv_cells.h"
 
 namespace agglofit::calibration {
@@ -213,17 +214,6 @@ EnsembleClassification CombineClassifications(const std::vector<BreakageClassifi
   return e;
 }
 
-SimulatedCurve FromCurveRows(const std::vector<protocol::CurveRow>& rows, std::string source) {
-  SimulatedCurve s{{std::move(source), {}, {}}, {}};
-  for (const protocol::CurveRow& row : rows) {
-    s.curve.dLD.push_back(row.dLD);
-    s.curve.sigma1.push_back(row.sigma1);
-    s.extras.break_rate_norm.push_back(row.break_rate);
-    s.extras.kinetic_energy_ratio.push_back(row.kinetic_energy_ratio);
-  }
-  return s;
-}
-
 BreakageClassification ClassifyBreakage(const Curve& curve, const SimulationExtras& extras, const BreakageRule& rule) {
   return ClassifyBreakage(MeasureBreakageFeatures(curve, extras, rule), rule);
 }
@@ -253,15 +243,15 @@ SimulationExtras ReadSimulationExtras(const std::string& path) {
     const auto it = std::find(header.begin(), header.end(), name);
     return it == header.end() ? -1 : static_cast<int>(it - header.begin());
   };
-  const int c_rate = column("break_rate_norm"), c_ke = column("kinetic_energy_ratio");
+  const int c_rate = column(curve_column::kBreakRate), c_ke = column(curve_column::kKineticEnergyRatio);
   SimulationExtras e;
-  if (column("replicate") >= 0 || (c_rate < 0 && c_ke < 0)) return e;
+  if (column(curve_column::kReplicate) >= 0 || (c_rate < 0 && c_ke < 0)) return e;
   while (std::getline(in, line)) {
     ++line_no;
     if (detail::SkippedRow(line)) continue;
     const std::vector<std::string> cells = detail::SplitCsv(line);
-    if (c_rate >= 0) e.break_rate_norm.push_back(ParseCell(cells, c_rate, "break_rate_norm", path, line_no));
-    if (c_ke >= 0) e.kinetic_energy_ratio.push_back(ParseCell(cells, c_ke, "kinetic_energy_ratio", path, line_no));
+    if (c_rate >= 0) e.break_rate_norm.push_back(ParseCell(cells, c_rate, curve_column::kBreakRate, path, line_no));
+    if (c_ke >= 0) e.kinetic_energy_ratio.push_back(ParseCell(cells, c_ke, curve_column::kKineticEnergyRatio, path, line_no));
   }
   return e;
 }

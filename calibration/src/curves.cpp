@@ -6,6 +6,7 @@
 #include <map>
 #include <sstream>
 
+#include "agglofit/calibration/curve_csv.h"
 #include "csv_cells.h"
 
 namespace agglofit::calibration {
@@ -106,8 +107,9 @@ std::vector<Curve> ReadCurves(const std::string& path, const TabletSize& size, s
     const auto it = std::find(header.begin(), header.end(), name);
     return it == header.end() ? -1 : static_cast<int>(it - header.begin());
   };
-  const int c_dld = column("dLD"), c_sig = column("sigma1_MPa"), c_disp = column("displacement_m"),
-            c_force = column("force_N"), c_rep = column("replicate");
+  namespace col = curve_column;
+  const int c_dld = column(col::kDLD), c_sig = column(col::kSigma1), c_disp = column(col::kDisplacement),
+            c_force = column(col::kForce), c_rep = column(col::kReplicate);
   const bool direct = c_dld >= 0 && c_sig >= 0;
   const bool raw = c_disp >= 0 && c_force >= 0;
   if (!direct && !raw)
@@ -128,11 +130,11 @@ std::vector<Curve> ReadCurves(const std::string& path, const TabletSize& size, s
     const std::string label = c_rep >= 0 ? cells[c_rep] : "";
     double x, y;
     if (direct) {
-      x = ParseNumber(cells[c_dld], Where(path, line_no, "dLD"));
-      y = 1e6 * ParseNumber(cells[c_sig], Where(path, line_no, "sigma1_MPa"));
+      x = ParseNumber(cells[c_dld], Where(path, line_no, col::kDLD));
+      y = 1e6 * ParseNumber(cells[c_sig], Where(path, line_no, col::kSigma1));
     } else {
-      x = ParseNumber(cells[c_disp], Where(path, line_no, "displacement_m")) / (2.0 * size.radius_m);
-      y = ParseNumber(cells[c_force], Where(path, line_no, "force_N")) / (kPi * size.radius_m * size.thickness_m);
+      x = ParseNumber(cells[c_disp], Where(path, line_no, col::kDisplacement)) / (2.0 * size.radius_m);
+      y = ParseNumber(cells[c_force], Where(path, line_no, col::kForce)) / (kPi * size.radius_m * size.thickness_m);
     }
     if (!by_label.count(label)) {
       order.push_back(label);

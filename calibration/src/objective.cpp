@@ -10,6 +10,7 @@
 #include <optional>
 #include <sstream>
 
+#include "agglofit/calibration/curve_csv.h"
 #include "agglofit/engine/observables.h"
 #include "agglofit/protocol/bonded_stage.h"
 #include "agglofit/protocol/stage_settings.h"
@@ -169,13 +170,10 @@ void CurveObjective::AppendLog(const Evaluation& e) const {
 
 std::vector<double> CurveObjective::SimulateOnGrid(const std::vector<double>& values, std::size_t tablet) const {
   const ProtocolResult r = Simulate(values, tablet, data_.grid.back() + options_.window_margin);
-  std::vector<double> xs, ys, out;
-  for (const CurveRow& row : r.diametral.curve) {
-    xs.push_back(row.dLD);
-    ys.push_back(row.sigma1);
-  }
-  if (xs.empty()) throw ProtocolError("the simulated curve is empty");
-  for (double x : data_.grid) out.push_back(Interpolate(xs, ys, x));
+  const calibration::Curve c = FromCurveRows(r.diametral.curve, "simulated").curve;
+  if (c.dLD.empty()) throw ProtocolError("the simulated curve is empty");
+  std::vector<double> out;
+  for (double x : data_.grid) out.push_back(Interpolate(c.dLD, c.sigma1, x));
   return out;
 }
 

@@ -53,7 +53,7 @@ struct SimulatedCurve {
   Curve curve;
   SimulationExtras extras;
 };
-SimulatedCurve FromCurveRows(const std::vector<protocol::CurveRow>& rows, std::string source);
+// FromCurveRows (curve_csv.h) makes one from the diametral stage's rows.
 
 // Thresholds and scales of the rule. The values were set on the simulated Fig. 11 curves (E_b 400, 200
 // and 25 MPa) and on analytic shapes, and are justified by the mode descriptions above.

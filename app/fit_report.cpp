@@ -1,0 +1,90 @@
+#include "fit_report.h"
+
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+#include "plot.h"
+#include "protocol_outputs.h"
+
+namespace agglofit::app {
+
+using namespace agglofit::calibration;
+
+PreparationProgress StderrPreparation(const std::string& cache) {
+  PreparationProgress p;
+  p.one_per_thread = [cache](std::size_t count) {
+    std::fprintf(stderr, "preparing %zu tablets (or reusing them from %s), one per thread\n", count, cache.c_str());
+  };
+  p.seed_replaced = [](std::uint64_t seed, const std::string& why) {
+    std::fprintf(stderr, "\r\033[K  packing seed %llu failed, the next seed replaces it: %s\n",
+                 static_cast<unsigned long long>(seed), why.c_str());
+  };
+  p.stage = [](const protocol::ProgressInfo& i) {
+    std::fprintf(stderr, "\r\033[K  preparing tablet: %-11s %s", i.stage, i.quantity.c_str());
+  };
+  return p;
+}
+
+namespace {
+
+FitProgress StderrFitProgress(const std::string& cache) {
+  FitProgress p;
+  p.preparation = StderrPreparation(cache);
+  p.warning = [](const std::string& w) { std::fprintf(stderr, "agglofit fit: warning: %s\n", w.c_str()); };
+  p.tablet_ready = [](std::uint64_t seed, const std::string& checkpoint) {
+    std::fprintf(stderr, "\r\033[K  tablet of seed %llu: %s\n", static_cast<unsigned long long>(seed), checkpoint.c_str());
+  };
+  p.resumed = [](std::size_t reloaded, const std::string& log) {
+    std::fprintf(stderr, "resuming: %zu evaluations reloaded from %s\n", reloaded, log.c_str());
+  };
+  p.evaluation = [](const Evaluation& e, std::size_t count, const ParameterSpace& space) {
+    std::string values;
+    for (std::size_t k = 0; k < e.values.size(); ++k)
+      values += (k ? ", " : "") + space[k].name + " " + std::to_string(e.values[k]).substr(0, 7) + " " + space[k].unit;
+    if (e.ok) std::fprintf(stderr, "evaluation %2zu: %s -> cost %.4g (%.1f s)\n", count, values.c_str(), e.cost, e.seconds);
+    else std::fprintf(stderr, "evaluation %2zu: %s -> infeasible: %s\n", count, values.c_str(), e.failure.c_str());
+  };
+  return p;
+}
+
+void WriteFitPlot(const std::string& dir, const FitRun& run) {
+  std::ostringstream title;
+  title.precision(4);
+  for (std::size_t k = 0; k < run.result.values.size(); ++k)
+    title << (k ? ", " : "") << run.space[k].name << " = " << run.result.values[k] << " +- " << run.result.sigma[k] << " "
+          << run.space[k].unit;
+  const std::string why = RenderGnuplot(
+      dir, "fit",
+      "set title '" + title.str() + "'\nset xlabel 'dL/D [-]'\nset ylabel 'sigma_1 [MPa]'\n"
+      "plot 'fit_curve.csv' using 1:($2-$3):($2+$3) with filledcurves fc rgb '#c8d8f0' title 'data mean +- sd', "
+      "'' using 1:2 with lines lw 2 lc rgb '#2050a0' title 'data mean', '' using 1:5 with lines lw 2 lc rgb '#c03020' "
+      "title 'fitted DEM'\n");
+  if (!why.empty()) std::fprintf(stderr, "agglofit fit: warning: no PNG: %s\n", why.c_str());
+}
+
+void PrintFit(const FitRun& run, const std::string& out) {
+  const FitResult& r = run.result;
+  for (std::size_t k = 0; k < r.values.size(); ++k)
+    std::printf("%s = %.4g +- %.2g %s\n", run.space[k].name.c_str(), r.values[k], r.sigma[k], run.space[k].unit.c_str());
+  std::printf("%zu evaluations (%zu DEM runs, %zu infeasible) in %.1f s; %s; residual RMS %.3f (pre-peak %.3f, post-peak %.3f)\n",
+              r.evaluations, r.simulations, r.infeasible, r.seconds, r.termination.c_str(), r.rms, r.rms_pre_peak,
+              r.rms_post_peak);
+  std::printf("outputs in %s: fit.json, fit_curve.csv, fit.png, evaluations.jsonl\n", out.c_str());
+}
+
+}  // namespace
+
+FitRun RunAndReportFit(FitJob job, const std::string& out) {
+  std::filesystem::create_directories(out);
+  job.log_path = out + "/evaluations.jsonl";
+  job.progress = StderrFitProgress(job.cache);
+  FitRun run = RunFitJob(job);
+  WriteFileAtomically(out + "/fit.json", run.json.dump(2) + "\n");
+  WriteFileAtomically(out + "/fit_curve.csv", FitCurveCsv(run));
+  WriteFitPlot(out, run);
+  PrintFit(run, out);
+  return run;
+}
+
+}  // namespace agglofit::app

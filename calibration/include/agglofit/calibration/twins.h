@@ -1,0 +1,33 @@
+#pragma once
+// Synthetic twins: the diametral curves of several packings at known bond parameters, the data of a
+// twin experiment (a fit to them should recover the parameters). Simulations, never measurements.
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <functional>
+#include <string>
+
+#include "agglofit/calibration/fit_run.h"
+
+namespace agglofit::calibration {
+
+struct TwinJob {
+  nlohmann::json scenario;                   // overrides applied
+  double E_b_MPa = 220.0, sigma_c_MPa = 12.0;  // sigma_c = tau_c
+  std::uint64_t first_seed = 1;
+  std::size_t replicates = 3;
+  std::string cache = "out/tablets";
+  PreparationProgress preparation;
+};
+
+struct Twin {
+  std::size_t replicate = 0;     // 0-based
+  std::uint64_t packing_seed = 0;
+  protocol::ProtocolResult result;
+};
+
+// Prepares the packings, then runs each one's bonded stage at the job's bond parameters and hands
+// the twin to `on_twin` as soon as it is done (a long run leaves its finished replicates behind).
+void SynthesiseTwins(const TwinJob& job, const std::function<void(const Twin&)>& on_twin);
+
+}  // namespace agglofit::calibration

@@ -1,0 +1,97 @@
+#include "agglofit/calibration/fit_run.h"
+
+#include <sstream>
+
+#include "agglofit/calibration/curve_csv.h"
+
+namespace agglofit::calibration {
+
+std::vector<Tablet> PreparePackings(const nlohmann::json& scenario, std::uint64_t first_seed, std::size_t count,
+                                    const std::string& cache_dir, const PreparationProgress& progress) {
+  if (WholeTabletsPerThread(count) && progress.one_per_thread) progress.one_per_thread(count);
+  return PrepareTablets(scenario, first_seed, count, cache_dir, progress.seed_replaced, progress.stage);
+}
+
+namespace {
+
+void Warn(const FitProgress& p, const std::string& w) {
+  if (p.warning) p.warning(w);
+}
+
+CurveSet ReadData(const FitJob& job, std::vector<std::string>& warnings) {
+  std::vector<Curve> curves;
+  for (const std::string& f : job.curves)
+    for (Curve& c : ReadCurves(f, job.tablet_size, warnings)) curves.push_back(std::move(c));
+  for (const std::string& w : warnings) Warn(job.progress, w);
+  return Resample(std::move(curves), job.grid_points);
+}
+
+std::vector<Tablet> PrepareFitTablets(const FitJob& job) {
+  if (job.tablets > 0) return PreparePackings(job.scenario, 1, job.tablets, job.cache, job.progress.preparation);
+  std::vector<Tablet> tablets;
+  for (std::uint64_t seed : job.tablet_seeds)
+    tablets.push_back(PrepareTablet(job.scenario, seed, job.cache, job.progress.preparation.stage));
+  return tablets;
+}
+
+// On 1,000-particle twins, 4 replicates fitted on 3 tablets put sigma_c 16 % low (2-3 sigma);
+// 16 on 16 put it within 5 % and 1 sigma (README, twin recovery).
+std::string FewerTabletsWarning(std::size_t replicates, std::size_t tablets) {
+  return "the data are the mean of " + std::to_string(replicates) + " curves but the fit runs " +
+         std::to_string(tablets) +
+         " tablet(s): the mean of fewer packings is sharper than the data mean, which pulls the fit "
+         "towards weaker bonds, and the 1-sigma does not include that; --tablets " +
+         std::to_string(replicates) + " compares like with like";
+}
+
+}  // namespace
+
+FitRun RunFitJob(const FitJob& job) {
+  const ParameterSpace space = ParameterSpace::Make(job.parameters);
+  std::vector<std::string> warnings;
+  CurveSet data = ReadData(job, warnings);
+  std::vector<Tablet> tablets = PrepareFitTablets(job);
+  std::vector<std::uint64_t> seeds;
+  for (const Tablet& t : tablets) {
+    seeds.push_back(t.state.scenario.at("sample").at("seed").get<std::uint64_t>());
+    if (job.progress.tablet_ready) job.progress.tablet_ready(seeds.back(), t.checkpoint);
+  }
+  if (const std::size_t R = data.on_grid.size(); tablets.size() < R) {
+    warnings.push_back(FewerTabletsWarning(R, tablets.size()));
+    Warn(job.progress, warnings.back());
+  }
+  ObjectiveOptions oo;
+  oo.log_path = job.log_path;
+  if (job.progress.evaluation)
+    oo.on_evaluation = [&job, &space](const Evaluation& e, std::size_t count) { job.progress.evaluation(e, count, space); };
+  CurveObjective objective(job.scenario, std::move(tablets), std::move(data), space, oo);
+  if (objective.evaluations() && job.progress.resumed) job.progress.resumed(objective.evaluations(), oo.log_path);
+
+  FitRun run;
+  run.result = Fit(objective, job.fit);
+  run.space = objective.space();
+  run.json = run.result.ToJson(run.space);
+  run.json["curves"] = job.curves;
+  run.json["replicates"] = objective.data().replicates.size();
+  run.json["tablet_seeds"] = seeds;
+  run.json["scenario"] = job.scenario;
+  run.json["warnings"] = warnings;
+  run.data = objective.data();
+  run.weights = objective.weights();
+  run.fitted_mean = objective.SimulatedMean(objective.Evaluate(run.result.values));
+  if (job.full_curve) run.fitted_curve = objective.Curve(run.result.values);
+  return run;
+}
+
+std::string FitCurveCsv(const FitRun& run) {
+  const CurveSet& d = run.data;
+  std::ostringstream s;
+  s.precision(9);
+  s << curve_column::kDLD << ",data_mean_MPa,data_sd_MPa,weight_MPa,fit_MPa\n";
+  for (std::size_t k = 0; k < d.grid.size(); ++k)
+    s << d.grid[k] << ',' << d.mean[k] / 1e6 << ',' << d.sd[k] / 1e6 << ',' << run.weights[k] / 1e6 << ','
+      << run.fitted_mean[k] / 1e6 << '\n';
+  return s.str();
+}
+
+}  // namespace agglofit::calibration
