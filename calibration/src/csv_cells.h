@@ -1,6 +1,7 @@
 #pragma once
 // The cell-level rules of the curve CSV files, shared by the curve reader and the reader of the
 // simulation columns, so that both skip the same rows and report a bad cell the same way.
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -12,6 +13,8 @@ std::vector<std::string> SplitCsv(const std::string& line);
 bool SkippedRow(const std::string& line);
 // "file:line: column 'name'", the prefix of every cell error.
 std::string Where(const std::string& path, std::size_t line, const std::string& column);
+// The whole text as a number (no trailing characters), or nothing; may be infinite.
+std::optional<double> WholeNumber(const std::string& text);
 // The whole cell as a finite number, else CurveError naming `where`.
 double ParseNumber(const std::string& text, const std::string& where);
 

@@ -29,17 +29,23 @@ std::string Where(const std::string& path, std::size_t line, const std::string& 
   return path + ":" + std::to_string(line) + ": column '" + column + "'";
 }
 
-double ParseNumber(const std::string& text, const std::string& where) {
+std::optional<double> WholeNumber(const std::string& text) {
   std::size_t used = 0;
   double v = 0.0;
   try {
     v = std::stod(text, &used);
   } catch (const std::exception&) {
-    used = 0;
+    return std::nullopt;
   }
-  if (used == 0 || used != text.size()) throw CurveError(where + ": '" + text + "' is not a number");
-  if (!std::isfinite(v)) throw CurveError(where + ": " + text + " is not a finite number");
+  if (used == 0 || used != text.size()) return std::nullopt;
   return v;
+}
+
+double ParseNumber(const std::string& text, const std::string& where) {
+  const std::optional<double> v = WholeNumber(text);
+  if (!v) throw CurveError(where + ": '" + text + "' is not a number");
+  if (!std::isfinite(*v)) throw CurveError(where + ": " + text + " is not a finite number");
+  return *v;
 }
 
 bool SkippedRow(const std::string& line) {

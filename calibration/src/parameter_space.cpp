@@ -2,10 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 
 #include "agglofit/protocol/fittable_settings.h"
 #include "agglofit/protocol/scenario.h"
+#include "csv_cells.h"
 
 namespace agglofit::calibration {
 
@@ -35,16 +37,10 @@ std::vector<std::string> Split(const std::string& s, char sep) {
 }
 
 double Bound(const std::string& item, const std::string& text) {
-  std::size_t used = 0;
-  double v = 0.0;
-  try {
-    v = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used == 0 || used != text.size() || !std::isfinite(v))
+  const std::optional<double> v = detail::WholeNumber(text);
+  if (!v || !std::isfinite(*v))
     throw std::invalid_argument("fit parameter '" + item + "': bound '" + text + "' is not a number");
-  return v;
+  return *v;
 }
 
 }  // namespace
