@@ -39,8 +39,9 @@ std::vector<Tablet> PrepareFitTablets(const FitJob& job) {
 std::string FewerTabletsWarning(std::size_t replicates, std::size_t tablets) {
   return "the data are the mean of " + std::to_string(replicates) + " curves but the fit runs " +
          std::to_string(tablets) +
-         " tablet(s): the mean of fewer packings is sharper than the data mean, which pulls the fit "
-         "towards weaker bonds, and the 1-sigma does not include that; --tablets " +
+         " tablet(s): the mean of fewer packings is sharper than the data mean and keeps those "
+         "packings' own strength, which biases the fit by more than its 1-sigma (on the shipped twins, one tablet for "
+         "three curves: E_b 28 % high); --tablets " +
          std::to_string(replicates) + " compares like with like";
 }
 
