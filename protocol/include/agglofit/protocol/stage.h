@@ -15,7 +15,6 @@ class StageMask {
  public:
   constexpr StageMask() = default;
   constexpr static StageMask Only(Stage s) { return StageMask(1u << static_cast<int>(s)); }
-  constexpr static StageMask From(Stage s) { return StageMask((1u << kStageCount) - (1u << static_cast<int>(s))); }
   constexpr bool Has(Stage s) const { return (bits_ >> static_cast<int>(s)) & 1u; }
   constexpr bool Empty() const { return bits_ == 0; }
   // The first stage in the set (kDiametral + 1 as an int when empty).
