@@ -99,10 +99,14 @@ agglofit_add_test_executable(agglofit_unit_tests
 )
 agglofit_discover_tests(agglofit_unit_tests LABEL fast)
 
+# Each effect's tests are in protocol/effects/<name>_test.cpp (picked up here, like the effects'
+# sources in protocol/CMakeLists.txt).
+file(GLOB effect_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/protocol/effects/*_test.cpp)
 agglofit_add_test_executable(agglofit_protocol_tests
   protocol/protocol_test.cpp
   protocol/bonded_stage_test.cpp
   protocol/effects_test.cpp
+  ${effect_tests}
 )
 agglofit_discover_tests(agglofit_protocol_tests LABEL fast FIXTURE protocol_run)
 

@@ -16,7 +16,8 @@
 // is the baseline bit for bit (tests/protocol/effects_test.cpp).
 //
 // Adding an effect: one source file in protocol/src/effects/ (its class, its essay, its Spec()), one
-// row in protocol/src/effects/registry.cpp, its tests in tests/protocol/effects_test.cpp, one README row.
+// row in protocol/src/effects/registry.cpp, its tests in tests/protocol/effects/<name>_test.cpp (the
+// build picks up both files by themselves), one README row.
 #include <functional>
 #include <memory>
 #include <string>
