@@ -2,6 +2,7 @@
 // benchmark the peers (LAMMPS, LIGGGHTS) run in ../shared/bench/peers.
 #include <omp.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -13,6 +14,7 @@
 #include "agglofit/engine/observables.h"
 #include "agglofit/engine/packing.h"
 #include "agglofit/engine/simulation.h"
+#include "agglofit/engine/thread_governor.h"
 #include "commands.h"
 
 namespace agglofit::app {
@@ -30,6 +32,7 @@ struct BenchOptions {
   int rebuild_every = 0;
   std::int64_t warmup = 200;
   std::uint64_t seed = 12345;
+  bool fixed_threads = false;
 };
 
 // Peak resident memory of this process [bytes] (VmHWM).
@@ -59,6 +62,7 @@ Model BenchModel(const BenchOptions& o) {
 
 void RunBench(const BenchOptions& o) {
   omp_set_num_threads(o.threads);
+  SetAdaptiveThreads(!o.fixed_threads);
   State state;
   std::string source;
   if (!o.packing.empty()) {
@@ -94,6 +98,17 @@ void RunBench(const BenchOptions& o) {
               ContactsPerParticle(sim.state()), static_cast<double>(sim.state().pairs.size()) / n,
               static_cast<unsigned long long>(sim.state().list_builds - builds0));
   std::printf("loop %.3f s, %.3g s per step\n", seconds, seconds / o.steps);
+  std::string teams;
+  long long all = 0;
+  double all_s = 0.0;
+  for (const TeamUse& u : sim.ThreadUse()) all += u.steps, all_s += u.seconds;
+  for (const TeamUse& u : sim.ThreadUse()) {
+    char buf[96];
+    std::snprintf(buf, sizeof buf, " %d: %.1f %% of steps, %.1f %% of time;", u.team, 100.0 * u.steps / std::max(1LL, all),
+                  100.0 * u.seconds / std::max(1e-300, all_s));
+    teams += buf;
+  }
+  std::printf("steps by team size (%s):%s\n", o.fixed_threads ? "fixed" : "adaptive", teams.c_str());
   std::printf("peak memory %.1f MB, %.0f B/particle\n", peak / 1e6, static_cast<double>(peak) / n);
   std::printf("%.4g particle-steps/s\n", rate);
 }
@@ -114,6 +129,9 @@ void RegisterBench(CLI::App& app) {
       ->check(CLI::Range(0, 1000000));
   cmd->add_option("--warmup", o->warmup, "untimed steps before the timed loop")->check(CLI::Range(0, 100000000));
   cmd->add_option("--seed", o->seed, "seed of the built packing");
+  cmd->add_flag("--fixed-threads", o->fixed_threads,
+                "always use --threads threads (default: the engine drops to fewer when that runs faster, "
+                "e.g. on a busy machine)");
   cmd->callback([o] { RunBench(*o); });
 }
 

@@ -176,6 +176,7 @@ void RegisterSynth(CLI::App& app) {
   cmd->add_option("--set", o->sets, "scenario override path=value (repeatable)");
   cmd->add_option("--cache", o->cache, "folder of prepared tablets")->capture_default_str();
   cmd->add_option("--out", o->out, "output folder")->capture_default_str();
+  AddThreadsOption(cmd);
   cmd->callback([o] { RunSynth(*o); });
 }
 
@@ -205,6 +206,7 @@ void AddFitOptions(CLI::App* cmd, FitCommandOptions& o) {
   cmd->add_option("--cache", job.cache, "folder of prepared tablets")
       ->capture_default_str()
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
+  AddThreadsOption(cmd);
 }
 
 }  // namespace

@@ -12,4 +12,8 @@ void RegisterCharacterise(CLI::App& app);
 void RegisterTable(CLI::App& app);
 void RegisterClassify(CLI::App& app);
 
+// --threads N for a command that simulates: the OpenMP threads (default: all cores). Either way the
+// engine drops to fewer threads while that runs faster (a busy machine: engine/thread_governor.h).
+void AddThreadsOption(CLI::App* cmd);
+
 }  // namespace agglofit::app

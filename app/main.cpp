@@ -1,10 +1,21 @@
 // agglofit: fit bonded-particle DEM models to diametral compression tests of agglomerates.
 #include <CLI/CLI.hpp>
+#include <omp.h>
 
 #include <exception>
 #include <iostream>
 
 #include "commands.h"
+
+namespace agglofit::app {
+
+void AddThreadsOption(CLI::App* cmd) {
+  cmd->add_option_function<int>("--threads", [](int n) { omp_set_num_threads(n); },
+                                "OpenMP threads (default: all cores; fewer while that is faster)")
+      ->check(CLI::Range(1, 1024));
+}
+
+}  // namespace agglofit::app
 
 int main(int argc, char** argv) {
   CLI::App app{"agglofit: bonded-particle DEM of tablets (Horabik et al. 2020) and its calibration"};

@@ -27,7 +27,6 @@ struct SimulateOptions {
   std::string out = "out/simulate";
   std::string from;
   std::vector<std::string> sets;
-  int threads = 0;
   bool vtk = true;
   bool quiet = false;
 };
@@ -54,7 +53,6 @@ Scenario ResolveScenario(const SimulateOptions& o, const ProtocolCheckpoint* fro
 }
 
 void RunSimulate(const SimulateOptions& o) {
-  if (o.threads > 0) omp_set_num_threads(o.threads);
   namespace fs = std::filesystem;
   fs::create_directories(o.out);
   std::optional<ProtocolCheckpoint> from;
@@ -135,7 +133,7 @@ void RegisterSimulate(CLI::App& app) {
   cmd->add_option("--from", o->from, "start after the stage of this checkpoint (e.g. DIR/checkpoints/4_relaxation.ckpt)")
       ->check(CLI::ExistingFile);
   cmd->add_option("--set", o->sets, "override a setting, e.g. --set engine.bond.E_b_Pa=400e6 (repeatable)");
-  cmd->add_option("--threads", o->threads, "OpenMP threads (default: all cores)")->check(CLI::Range(1, 1024));
+  AddThreadsOption(cmd);
   cmd->add_flag("!--no-vtk", o->vtk, "do not write VTK snapshots");
   cmd->add_flag("--quiet", o->quiet, "no progress line");
   cmd->callback([o] { RunSimulate(*o); });

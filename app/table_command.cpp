@@ -172,6 +172,7 @@ void RegisterTable(CLI::App& app) {
   cmd->add_option("--out", o->out, "output folder")->capture_default_str();
   cmd->add_option("--set", o->sets, "scenario override path=value (repeatable)");
   cmd->add_option("--cache", o->cache, "folder of prepared tablets")->capture_default_str();
+  AddThreadsOption(cmd);
   cmd->callback([o] { RunTable(*o); });
 }
 

@@ -9,6 +9,7 @@ add_library(agglofit_engine
   src/bonds.cpp
   src/bond_formation.cpp
   src/simulation.cpp
+  src/thread_governor.cpp
   src/time_step_guard.cpp
   src/observables.cpp
   src/checkpoint.cpp

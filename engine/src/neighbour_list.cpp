@@ -199,7 +199,7 @@ PairList BuildPairList(const Particles& p, const Domain& d, double skin,
 }
 
 void BuildPairList(const Particles& p, const Domain& d, double skin, const std::vector<KeyedHistory>& live,
-                   PairList& list) {
+                   PairList& list, int team) {
   const Grid g = BuildGrid(p, d, skin);
   const std::size_t np = p.size();
   Vec3 shifts[27];
@@ -209,14 +209,15 @@ void BuildPairList(const Particles& p, const Domain& d, double skin, const std::
   for (const KeyedHistory& h : live) ++live_start[h.i + 1];
   for (std::size_t i = 0; i < np; ++i) live_start[i + 1] += live_start[i];
 
-  const int n_chunks = static_cast<std::int64_t>(np) < kParallelMin ? 1 : std::max(1, omp_get_max_threads());
+  if (team <= 0) team = omp_get_max_threads();
+  const int n_chunks = static_cast<std::int64_t>(np) < kParallelMin ? 1 : std::max(1, team);
   // Per-thread candidate buffers, kept between builds so that their memory is reused.
   // (thread_local: concurrent simulations on other threads have their own; the workers of the
   // parallel loop below reach this thread's buffers through the reference.)
   thread_local std::vector<ChunkPairs> kept_chunks;
   std::vector<ChunkPairs>& chunks = kept_chunks;
   chunks.resize(n_chunks);
-#pragma omp parallel for schedule(static, 1)
+#pragma omp parallel for num_threads(n_chunks) schedule(static, 1)
   for (int c = 0; c < n_chunks; ++c) {
     const std::size_t begin = np * c / n_chunks, end = np * (c + 1) / n_chunks;
     ChunkPairs& out = chunks[c];

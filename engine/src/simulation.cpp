@@ -3,6 +3,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -18,6 +19,8 @@ namespace {
 
 constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
 constexpr std::size_t kSumChunk = 1024;
+// A sum of fewer items runs on one thread (a few microseconds; a team would cost more).
+constexpr std::int64_t kParallelSumMin = 1 << 16;
 
 bool IsZero(const ContactHistory& h) {
   return h.delta_n0 == 0.0 && h.xi.x() == 0.0 && h.xi.y() == 0.0 && h.xi.z() == 0.0;
@@ -69,11 +72,11 @@ void SlabPass(const Law& law, Particles& p, PairList& list, const Vec3* shifts, 
 
 template <class Law>
 std::uint32_t PairForces(const Law& law, Particles& p, PairList& list, const Vec3* shifts, double dt,
-                         double max_overlap_fraction) {
+                         double max_overlap_fraction, int team) {
   std::uint32_t bad = kNone;
   const std::vector<std::uint32_t>& strip = list.schedule.strip_start;
   const auto strips = static_cast<std::int64_t>(strip.size()) - 1;
-#pragma omp parallel reduction(min : bad) if (static_cast<std::int64_t>(list.size()) >= kParallelMin && strips > 1)
+#pragma omp parallel num_threads(team) reduction(min : bad) if (static_cast<std::int64_t>(list.size()) >= kParallelMin && strips > 1)
   {
     // Static: a thread takes a contiguous run of strips, i.e. of particle indices, the same run the
     // per-particle loops give it, so forces and velocities stay in that core's cache.
@@ -92,10 +95,10 @@ std::uint32_t PairForces(const Law& law, Particles& p, PairList& list, const Vec
 // Parallel bonds, looping over i like the contacts; adds the i side to f[i], t[i]. Returns the
 // number of bonds that broke in this step (marked in broke_now).
 // A bond whose stress has passed its strength breaks unless an extension keeps it (bond_hooks.h).
-std::size_t BondForces(const BondModel& model, Particles& p, Bonds& b, const Vec3* shifts, double dt) {
+std::size_t BondForces(const BondModel& model, Particles& p, Bonds& b, const Vec3* shifts, double dt, int team) {
   const auto n = static_cast<std::int64_t>(p.size());
   std::size_t broken = 0;
-#pragma omp parallel for schedule(static) reduction(+ : broken) if (n >= kParallelMin)
+#pragma omp parallel for num_threads(team) schedule(static) reduction(+ : broken) if (n >= kParallelMin)
   for (std::int64_t ii = 0; ii < n; ++ii) {
     const auto i = static_cast<std::uint32_t>(ii);
     const std::uint32_t begin = b.index.start[i], end = b.index.start[i + 1];
@@ -145,7 +148,7 @@ std::size_t BondForces(const BondModel& model, Particles& p, Bonds& b, const Vec
 // half kick of velocity Verlet (kick = dt/2; 0 for a plain force evaluation).
 template <class WallLaw>
 std::uint32_t ParticleForces(const WallLaw& wall_law, const Model& model, State& s,
-                     std::vector<std::vector<Vec3>>& wall_force, double kick) {
+                     std::vector<std::vector<Vec3>>& wall_force, double kick, int team) {
   Particles& p = s.particles;
   const Bonds& bonds = s.bonds;
   const bool with_bonds = bonds.formed;
@@ -155,7 +158,7 @@ std::uint32_t ParticleForces(const WallLaw& wall_law, const Model& model, State&
     if (s.walls[w].active) active.push_back(w);
   const double dt = model.dt, frac = model.max_overlap_fraction;
   std::uint32_t bad = kNone;
-#pragma omp parallel for schedule(static) reduction(min : bad) if (n >= kParallelMin)
+#pragma omp parallel for num_threads(team) schedule(static) reduction(min : bad) if (n >= kParallelMin)
   for (std::int64_t ii = 0; ii < n; ++ii) {
     const auto i = static_cast<std::uint32_t>(ii);
     Vec3 f = p.f(i), t = p.t(i);
@@ -202,16 +205,17 @@ std::uint32_t ParticleForces(const WallLaw& wall_law, const Model& model, State&
           std::isfinite(p.v(i).squaredNorm()) && std::isfinite(p.w(i).squaredNorm())))
       bad = std::min(bad, i | 0x80000000u);  // high bit: not finite (takes precedence below)
   }
-  for (std::size_t w : active) s.walls[w].force = OrderedSum(wall_force[w]);
+  for (std::size_t w : active) s.walls[w].force = OrderedSum(wall_force[w], team);
   return bad;
 }
 
 }  // namespace
 
-Vec3 OrderedSum(const std::vector<Vec3>& a) {
+Vec3 OrderedSum(const std::vector<Vec3>& a, int team) {
+  if (team <= 0) team = omp_get_max_threads();
   const std::size_t chunks = (a.size() + kSumChunk - 1) / kSumChunk;
   std::vector<Vec3> partial(chunks, Vec3::Zero());
-#pragma omp parallel for schedule(static) if (static_cast<std::int64_t>(a.size()) >= 8 * kParallelMin)
+#pragma omp parallel for num_threads(team) schedule(static) if (static_cast<std::int64_t>(a.size()) >= kParallelSumMin)
   for (std::size_t c = 0; c < chunks; ++c) {
     Vec3 s = Vec3::Zero();
     for (std::size_t k = c * kSumChunk; k < std::min(a.size(), (c + 1) * kSumChunk); ++k) s += a[k];
@@ -222,10 +226,11 @@ Vec3 OrderedSum(const std::vector<Vec3>& a) {
   return total;
 }
 
-double OrderedSum(const std::vector<double>& a) {
+double OrderedSum(const std::vector<double>& a, int team) {
+  if (team <= 0) team = omp_get_max_threads();
   const std::size_t chunks = (a.size() + kSumChunk - 1) / kSumChunk;
   std::vector<double> partial(chunks, 0.0);
-#pragma omp parallel for schedule(static) if (static_cast<std::int64_t>(a.size()) >= 8 * kParallelMin)
+#pragma omp parallel for num_threads(team) schedule(static) if (static_cast<std::int64_t>(a.size()) >= kParallelSumMin)
   for (std::size_t c = 0; c < chunks; ++c) {
     double s = 0.0;
     for (std::size_t k = c * kSumChunk; k < std::min(a.size(), (c + 1) * kSumChunk); ++k) s += a[k];
@@ -344,7 +349,7 @@ void Simulation::RebuildNeighbours() {
   // Once the live histories are out, the old list's storage takes the new list.
   state_.pairs.LiveHistories(live_);
   if (reorder) ReorderParticles();
-  BuildPairList(p, state_.domain, model_.skin, live_, state_.pairs);
+  BuildPairList(p, state_.domain, model_.skin, live_, state_.pairs, team_);
   if (state_.bonds.size() && state_.domain.AnyPeriodic()) {
     // Wrapping moved particles by whole periods: choose each bond's image by the nearest copy.
     Bonds& b = state_.bonds;
@@ -369,13 +374,13 @@ StepStatus Simulation::ComputeForces(double kick) {
   ImageShifts(state_.domain, shifts);
   const std::uint32_t bad_overlap = std::visit(
       [&](const auto& law) {
-        return PairForces(law, p, state_.pairs, shifts, model_.dt, model_.max_overlap_fraction);
+        return PairForces(law, p, state_.pairs, shifts, model_.dt, model_.max_overlap_fraction, team_);
       },
       model_.particle_contact);
   if (state_.bonds.formed) {
     Bonds& b = state_.bonds;
     const std::size_t broken =
-        BondForces(model_.bond, p, b, shifts, model_.dt);
+        BondForces(model_.bond, p, b, shifts, model_.dt, team_);
     if (broken) {
       for (std::size_t k = 0; k < b.size(); ++k) {
         if (!b.broke_now[k]) continue;
@@ -391,7 +396,8 @@ StepStatus Simulation::ComputeForces(double kick) {
   for (std::size_t w = 0; w < state_.walls.size(); ++w)
     if (state_.walls[w].active) wall_force_scratch_[w].resize(p.size());
   const std::uint32_t bad_particle = std::visit(
-      [&](const auto& law) { return ParticleForces(law, model_, state_, wall_force_scratch_, kick); }, model_.wall_contact);
+      [&](const auto& law) { return ParticleForces(law, model_, state_, wall_force_scratch_, kick, team_); },
+      model_.wall_contact);
   state_.forces_valid = true;
 
   StepStatus status;
@@ -418,6 +424,7 @@ StepStatus Simulation::ComputeForces(double kick) {
 }
 
 StepStatus Simulation::EvaluateForces() {
+  ChooseTeam();
   if (state_.x_at_build.size() != state_.particles.size()) RebuildNeighbours();
   Particles& p = state_.particles;
   std::fill(p.load.begin(), p.load.end(), Load{Vec3::Zero(), Vec3::Zero()});
@@ -429,11 +436,36 @@ StepStatus Simulation::Step() {
     StepStatus s = EvaluateForces();
     if (!s.ok()) return s;
   }
+  ChooseTeam();
+  const auto start = std::chrono::steady_clock::now();
+  StepStatus status = Advance();
+  if (governor_ && !nested_)
+    governor_->StepDone(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+  return status;
+}
+
+// The team of this step's parallel loops (thread_governor.h); one thread inside another parallel
+// region (tablets run one per thread), where a nested team would not run anyway.
+void Simulation::ChooseTeam() {
+  nested_ = omp_in_parallel() != 0;
+  if (nested_) {
+    team_ = 1;
+    return;
+  }
+  if (!governor_)
+    governor_.emplace(omp_get_max_threads(),
+                      AdaptiveThreads() && static_cast<std::int64_t>(state_.particles.size()) >= kParallelMin);
+  team_ = governor_->team();
+}
+
+std::vector<TeamUse> Simulation::ThreadUse() const { return governor_ ? governor_->Use() : std::vector<TeamUse>{}; }
+
+StepStatus Simulation::Advance() {
   Particles& p = state_.particles;
   const double dt = model_.dt, h = 0.5 * model_.dt;
   const auto n = static_cast<std::int64_t>(p.size());
   double max_d2 = 0.0;
-#pragma omp parallel for schedule(static) reduction(max : max_d2) if (n >= kParallelMin)
+#pragma omp parallel for num_threads(team_) schedule(static) reduction(max : max_d2) if (n >= kParallelMin)
   for (std::int64_t i = 0; i < n; ++i) {
     p.v(i) += (h * p.inv_m(i)) * p.f(i);
     p.w(i) += (h * p.inv_I(i)) * p.t(i);

@@ -62,9 +62,10 @@ struct PairList {
 // belongs to spheres farther apart than the cutoff, which cannot be touching, and is dropped.
 PairList BuildPairList(const Particles& p, const Domain& d, double skin,
                        const std::vector<KeyedHistory>& live);
-// The same into `out`, reusing its storage (a rebuild every few steps then allocates nothing).
+// The same into `out`, reusing its storage (a rebuild every few steps then allocates nothing), on
+// `team` threads (0: the OpenMP limit; the list does not depend on it).
 void BuildPairList(const Particles& p, const Domain& d, double skin, const std::vector<KeyedHistory>& live,
-                   PairList& out);
+                   PairList& out, int team = 0);
 
 // Grid-cell order of the particles (stable), for re-sorting particles so that neighbours are close in
 // memory. order[k] is the old index of the particle that goes to index k.

@@ -6,10 +6,14 @@
 // symplectic for conservative forces; velocity-dependent forces see the half-step velocity.
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "agglofit/engine/model.h"
 #include "agglofit/engine/state.h"
+#include "agglofit/engine/thread_governor.h"
 
 namespace agglofit::engine {
 
@@ -62,6 +66,9 @@ class Simulation {
   // Makes f and t hold the forces of the current positions (done lazily by Step as well).
   StepStatus EvaluateForces();
 
+  // Steps and their wall time at each team size so far (thread_governor.h), largest team first.
+  std::vector<TeamUse> ThreadUse() const;
+
  private:
   bool NeedsRebuild(double max_displacement2) const;
   void RebuildNeighbours();
@@ -70,16 +77,23 @@ class Simulation {
   // Forces of the current positions, then the closing half kick `kick` [s] (0: none).
   StepStatus ComputeForces(double kick);
   void CheckModel() const;
+  void ChooseTeam();
+  StepStatus Advance();  // one step with the team chosen
 
   Model model_;
   State state_;
   std::vector<std::vector<Vec3>> wall_force_scratch_;  // per wall, per particle
   // The live contact histories between two neighbour lists (storage reused by every rebuild).
   std::vector<KeyedHistory> live_;
+  // The team of the parallel loops, chosen per step from measured step times.
+  std::optional<ThreadGovernor> governor_;
+  int team_ = 1;
+  bool nested_ = false;
 };
 
 // Deterministic sums over long arrays: fixed chunks summed in order, whatever the thread count.
-Vec3 OrderedSum(const std::vector<Vec3>& a);
-double OrderedSum(const std::vector<double>& a);
+// team: the threads to sum with (0: the OpenMP limit).
+Vec3 OrderedSum(const std::vector<Vec3>& a, int team = 0);
+double OrderedSum(const std::vector<double>& a, int team = 0);
 
 }  // namespace agglofit::engine
