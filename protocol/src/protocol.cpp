@@ -1,5 +1,6 @@
 #include "agglofit/protocol/protocol.h"
 
+#include <algorithm>
 #include <filesystem>
 #include <sstream>
 
@@ -146,13 +147,31 @@ ProtocolCheckpoint ReadProtocolCheckpoint(const std::string& path) {
   return c;
 }
 
+namespace {
+
+// The first stage reading anything of `value` at `pointer`. A difference may add or remove a whole
+// object (e.g. "effects" on a tablet made without any): then its members decide, each by the table.
+int FirstStageReadingAny(const nlohmann::json::json_pointer& pointer, const nlohmann::json& value) {
+  if (!value.is_object() || value.empty()) return static_cast<int>(FirstStageReading(pointer.to_string()));
+  int first = kStageCount;
+  for (auto it = value.begin(); it != value.end(); ++it) first = std::min(first, FirstStageReadingAny(pointer / it.key(), it.value()));
+  return first;
+}
+
+}  // namespace
+
 void CheckResumable(const nlohmann::json& from, int completed, const nlohmann::json& scenario) {
   if (completed >= kStageCount) throw ProtocolError("the checkpoint is after the last stage: there is nothing left to run");
   std::string conflicts;
   for (const auto& op : nlohmann::json::diff(from, scenario)) {
     const std::string pointer = op.at("path").get<std::string>();
-    if (static_cast<int>(FirstStageReading(pointer)) >= completed) continue;  // not read yet
     const nlohmann::json::json_pointer ptr(pointer);
+    // The table decides, or the members of a whole object that one side has and the other lacks (an
+    // element appended to an array has the path ".../-", on neither side: the table decides).
+    int first = static_cast<int>(FirstStageReading(pointer));
+    for (const nlohmann::json* side : {&from, &scenario})
+      if (side->contains(ptr) && side->at(ptr).is_object()) first = FirstStageReadingAny(ptr, side->at(ptr));
+    if (first >= completed) continue;  // not read yet
     std::string path = "$" + pointer;
     for (char& ch : path) if (ch == '/') ch = '.';
     conflicts += "\n  " + path + ": " + (from.contains(ptr) ? from.at(ptr).dump() : "(absent)") + " in the checkpoint, " +

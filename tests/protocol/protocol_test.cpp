@@ -312,6 +312,17 @@ TEST(TabletProtocol, ResumingRefusesChangesToStagesAlreadyRun) {
   bonds["diametral"]["platen_speed_m_s"] = 1e-3;
   EXPECT_NO_THROW(CheckResumable(r.scenario.resolved, 4, bonds));
   EXPECT_THROW(CheckResumable(r.scenario.resolved, 5, bonds), ProtocolError);  // nothing left to run
+  // A difference that adds or removes a whole object is judged by its members: effects of the bonded
+  // stage added to a tablet made without any may follow the relaxation; a removed compaction may not.
+  nlohmann::json effects = r.scenario.resolved;
+  ASSERT_FALSE(effects.contains("effects"));
+  effects["effects"] = {{"bond_strength_spread", {{"enabled", true}, {"weibull_modulus", 5.0}}}};
+  EXPECT_NO_THROW(CheckResumable(r.scenario.resolved, 4, effects));
+  EXPECT_NO_THROW(CheckResumable(effects, 4, r.scenario.resolved));
+  nlohmann::json no_compaction = r.scenario.resolved;
+  no_compaction.erase("compaction");
+  EXPECT_THROW(CheckResumable(r.scenario.resolved, 4, no_compaction), ProtocolError);
+  EXPECT_NO_THROW(CheckResumable(r.scenario.resolved, 1, no_compaction));
   try {
     CheckResumable(r.scenario.resolved, 4, changed);
     FAIL() << "no error";
