@@ -190,11 +190,14 @@ class Diametral final : public StageRunner {
     const std::size_t n = sim.state().particles.size();
     out.formation = sim.FormBonds();
     {
-      // The bonded stage's contact law: the paper's switches the adhesion off (SPEC "Parallel bonds");
-      // effects may change it (effects/effect.h).
+      // The bonded stage's contact laws: the paper's switches the adhesion off (SPEC "Parallel bonds")
+      // and keeps the wall law of stages 1-4 for the platens; effects may change both (effects/effect.h).
       Model bonded = sim.model();
       bonded.particle_contact = WithoutAdhesion(sim.model().particle_contact);
-      for (const ActiveEffect& e : c.scenario.effects) e.effect->BondedContactLaw(sim.model().particle_contact, bonded.particle_contact);
+      for (const ActiveEffect& e : c.scenario.effects) {
+        e.effect->BondedContactLaw(sim.model().particle_contact, bonded.particle_contact);
+        e.effect->BondedWallLaw(sim.model().wall_contact, bonded.wall_contact);
+      }
       sim.SetModel(std::move(bonded));
     }
     const double n0 = static_cast<double>(out.formation.bonds);

@@ -7,11 +7,19 @@ namespace agglofit::protocol {
 
 namespace effects {
 EffectSpec BondStrengthSpread();
+EffectSpec MachineCompliance();
+EffectSpec Seating();
+EffectSpec ContactAdhesion();
+EffectSpec PlatenFriction();
 }  // namespace effects
 
 const std::vector<EffectSpec>& EffectRegistry() {
   static const std::vector<EffectSpec> registry = {
       effects::BondStrengthSpread(),
+      effects::MachineCompliance(),
+      effects::Seating(),
+      effects::ContactAdhesion(),
+      effects::PlatenFriction(),
   };
   return registry;
 }

@@ -9,6 +9,7 @@
 //   engine (effects/bond_hooks.h)  bond creation (per-bond radius, stiffness, strength) and the bond
 //                                  law once its strength is reached;
 //   BondedContactLaw               the particle contact law of the bonded (diametral) stage;
+//   BondedWallLaw                  the particle-wall law of the bonded stage (the platens);
 //   PlatenMotion                   the platen velocities in the diametral stage;
 //   Measure                        the displacement and force the machine records (a curve row).
 // Each effect declares the stages it acts in: the stage table (stage_settings.h) derives from it
@@ -54,6 +55,10 @@ class Effect {
   // The contact law between particles in the bonded stage. `bonded` holds the paper's (the
   // compaction law without adhesion); `compaction` is the law of stages 1-4.
   virtual void BondedContactLaw(const engine::ContactLaw& /*compaction*/, engine::ContactLaw& /*bonded*/) const {}
+  // The particle-wall law of the bonded stage, whose only walls are the platens. `bonded_walls` holds
+  // the paper's (the law of stages 1-4 at the walls: the particle law with the wall friction, no
+  // adhesion); `compaction_walls` is that law as stages 1-4 used it.
+  virtual void BondedWallLaw(const engine::ContactLaw& /*compaction_walls*/, engine::ContactLaw& /*bonded_walls*/) const {}
   // The platens' velocities along +y (bottom) and -y (top) for the next step, after the protocol's
   // own closing and balance [m/s].
   virtual void PlatenMotion(const PlatenState& /*s*/, double& /*v_bottom*/, double& /*v_top*/) const {}
