@@ -197,7 +197,8 @@ void AddFitOptions(CLI::App* cmd, FitCommandOptions& o) {
   CLI::Option* seeds =
       cmd->add_option("--tablet-seeds", job.tablet_seeds, "packing seeds of the tablets fitted at once")->delimiter(',');
   cmd->add_option("--tablets", job.tablets,
-                  "fit this many tablets at once, packing seeds 1.. (a seed whose compaction fails is replaced)")
+                  "fit this many tablets at once, packing seeds 1.. (a seed whose compaction fails is replaced); "
+                  "default: as many as replicate curves")
       ->check(CLI::Range(1, 1000))
       ->excludes(seeds);
   cmd->add_option("--radius-m", job.tablet_size.radius_m, "tablet radius, for displacement/force curves [m]");

@@ -26,8 +26,11 @@ CurveSet ReadData(const FitJob& job, std::vector<std::string>& warnings) {
   return Resample(std::move(curves), job.grid_points);
 }
 
-std::vector<Tablet> PrepareFitTablets(const FitJob& job) {
-  if (job.tablets > 0) return PreparePackings(job.scenario, 1, job.tablets, job.cache, job.progress.preparation);
+std::vector<Tablet> PrepareFitTablets(const FitJob& job, std::size_t replicates) {
+  if (job.tablets > 0 || job.tablet_seeds.empty()) {
+    const std::size_t count = job.tablets > 0 ? job.tablets : replicates;
+    return PreparePackings(job.scenario, 1, count, job.cache, job.progress.preparation);
+  }
   std::vector<Tablet> tablets;
   for (std::uint64_t seed : job.tablet_seeds)
     tablets.push_back(PrepareTablet(job.scenario, seed, job.cache, job.progress.preparation.stage));
@@ -51,7 +54,7 @@ FitRun RunFitJob(const FitJob& job) {
   const ParameterSpace space = ParameterSpace::Make(job.parameters);
   std::vector<std::string> warnings;
   CurveSet data = ReadData(job, warnings);
-  std::vector<Tablet> tablets = PrepareFitTablets(job);
+  std::vector<Tablet> tablets = PrepareFitTablets(job, data.on_grid.size());
   std::vector<std::uint64_t> seeds;
   for (const Tablet& t : tablets) {
     seeds.push_back(t.state.scenario.at("sample").at("seed").get<std::uint64_t>());

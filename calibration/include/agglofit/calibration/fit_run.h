@@ -42,8 +42,11 @@ struct FitJob {
   TabletSize tablet_size;                          // for displacement/force curves
   std::size_t grid_points = 60;
   std::vector<std::string> parameters{"E_b", "sigma_c"};  // ParameterSpace::Make items
-  std::vector<std::uint64_t> tablet_seeds{1};
-  std::size_t tablets = 0;  // > 0: this many packings from seed 1 on (failing seeds replaced), not tablet_seeds
+  // The tablets: `tablets` packings from seed 1 on (failing seeds replaced), or the seeds listed; with
+  // neither, as many packings as there are replicate curves (like with like: the simulated mean then
+  // averages as many packings as the data mean).
+  std::vector<std::uint64_t> tablet_seeds;
+  std::size_t tablets = 0;
   std::string cache = "out/tablets";
   std::string log_path;                            // evaluations.jsonl; its folder must exist
   FitOptions fit;
