@@ -12,6 +12,16 @@ namespace agglofit::engine {
 
 namespace {
 
+// A bond record of format 3: ParallelBondState without the damage that format 4 appends.
+struct ParallelBondStateV3 {
+  double rb, kn_b, kt_b, sigma_c, tau_c, fn;
+  Vec3 ft;
+  double mn;
+  Vec3 mt;
+};
+static_assert(sizeof(ParallelBondStateV3) == 13 * sizeof(double), "format 3 bonds are 13 packed doubles");
+static_assert(sizeof(ParallelBondState) == 14 * sizeof(double), "format 4 bonds are 14 packed doubles");
+
 constexpr char kMagic[16] = {'A', 'G', 'G', 'L', 'O', 'F', 'I', 'T', '-', 'C', 'K', 'P', 'T', 0, 0, 0};
 
 class Writer {
@@ -170,8 +180,28 @@ State Deserialise(Reader& r, std::uint32_t version, std::string& metadata) {
   r.GetArray(b.first, "bonds"); r.GetArray(b.second, "bonds"); r.GetArray(b.image, "bonds");
   if (version < 3 && !b.first.empty())
     throw CheckpointError(r.path() + ": checkpoint format version " + std::to_string(version) +
-                          " holds bonds without their own strengths; this build reads bonds of version 3");
-  r.GetArray(b.state, "bonds"); r.GetArray(b.intact, "bonds");
+                          " holds bonds without their own strengths; this build reads bonds from version 3 on");
+  if (version >= 4) {
+    r.GetArray(b.state, "bonds");
+  } else {
+    std::vector<ParallelBondStateV3> old;
+    r.GetArray(old, "bonds");
+    b.state.resize(old.size());
+    for (std::size_t k = 0; k < old.size(); ++k) {
+      const ParallelBondStateV3& o = old[k];
+      ParallelBondState& n = b.state[k];
+      n.rb = o.rb;
+      n.kn_b = o.kn_b;
+      n.kt_b = o.kt_b;
+      n.sigma_c = o.sigma_c;
+      n.tau_c = o.tau_c;
+      n.fn = o.fn;
+      n.ft = o.ft;
+      n.mn = o.mn;
+      n.mt = o.mt;  // damage stays 0: format 3 knew no softening
+    }
+  }
+  r.GetArray(b.intact, "bonds");
   const auto n_breaks = r.Get<std::uint64_t>("bond breaks");
   for (std::uint64_t k = 0; k < n_breaks; ++k) {
     BondBreakEvent e;

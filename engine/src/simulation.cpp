@@ -91,7 +91,8 @@ std::uint32_t PairForces(const Law& law, Particles& p, PairList& list, const Vec
 
 // Parallel bonds, looping over i like the contacts; adds the i side to f[i], t[i]. Returns the
 // number of bonds that broke in this step (marked in broke_now).
-// A bond whose stress has passed its strength breaks unless an extension keeps it (bond_hooks.h).
+// A bond whose stress has passed its strength breaks unless an extension keeps it; extensions may
+// add loads to an intact bond (bond_hooks.h).
 std::size_t BondForces(const BondModel& model, Particles& p, Bonds& b, const Vec3* shifts, double dt) {
   const auto n = static_cast<std::int64_t>(p.size());
   std::size_t broken = 0;
@@ -129,6 +130,10 @@ std::size_t BondForces(const BondModel& model, Particles& p, Bonds& b, const Vec
         b.broke_now[k] = static_cast<std::uint8_t>(brk);
         ++broken;
         continue;
+      }
+      if (!model.hooks.empty()) {
+        const BondKinematics kin{n_ij, v_rel, wj - wi, ri, rj, dt};
+        for (const auto& hook : model.hooks) hook->AddLoads(kin, bond, c);
       }
       fi -= c.force_on_j;
       ti += c.torque_i;

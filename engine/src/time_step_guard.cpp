@@ -69,7 +69,18 @@ StabilityBound ComputeStabilityBound(const Model& model, const State& state) {
         consider(2.0 * std::sqrt(2.0 / 7.0 * m_eff / s.kt), describe("tangential contact spring", ri, rj));
     }
   }
-  // Bonds in parallel with the contact of the same pair.
+  // Bonds in parallel with the contact of the same pair. A dashpot c = tau k_b beside a bond spring
+  // k_b (effects/bond_hooks.h) acts with the half-step velocity of velocity Verlet; for one mode of
+  // mass m the recurrence is stable while (w dt)^2 + 2 tau w_b^2 dt < 4 (Jury's criterion), with
+  // w^2 = (k + k_b)/m and w_b^2 = k_b/m, i.e. dt < 4 / (tau w_b^2 + sqrt((tau w_b^2)^2 + 4 w^2)),
+  // which is 2 sqrt(m/k) without a dashpot.
+  double tau = 0.0;
+  for (const auto& hook : model.bond.hooks) tau = std::max(tau, hook->DashpotTime());
+  auto mode_bound = [tau](double m, double k_total, double k_bond) {
+    if (tau == 0.0) return 2.0 * std::sqrt(m / k_total);
+    const double damping = tau * k_bond / m, w2 = k_total / m;  // tau w_b^2 [1/s], w^2 [1/s^2]
+    return 4.0 / (damping + std::sqrt(damping * damping + 4.0 * w2));
+  };
   const Bonds& bonds = state.bonds;
   for (std::size_t k = 0; k < bonds.size(); ++k) {
     if (!bonds.intact[k]) continue;
@@ -81,16 +92,16 @@ StabilityBound ComputeStabilityBound(const Model& model, const State& state) {
     const double I_i = 1.0 / p.inv_I(i), I_j = 1.0 / p.inv_I(j);
     const double I_eff = I_i * I_j / (I_i + I_j);
     const double a = b.Area(), jp = b.PolarMoment();
-    const double dt_n = 2.0 * std::sqrt(m_eff / (s.kn + b.kn_b * a));
-    const double dt_t = 2.0 * std::sqrt(2.0 / 7.0 * m_eff / (s.kt + b.kt_b * a));
-    const double dt_bend = 2.0 * std::sqrt(I_eff / (b.kn_b * 0.5 * jp));
-    const double dt_twist = 2.0 * std::sqrt(I_eff / (b.kt_b * jp));
+    const double dt_n = mode_bound(m_eff, s.kn + b.kn_b * a, b.kn_b * a);
+    const double dt_t = mode_bound(2.0 / 7.0 * m_eff, s.kt + b.kt_b * a, b.kt_b * a);
+    const double dt_bend = mode_bound(I_eff, b.kn_b * 0.5 * jp, b.kn_b * 0.5 * jp);
+    const double dt_twist = mode_bound(I_eff, b.kt_b * jp, b.kt_b * jp);
     const double dt = std::min({dt_n, dt_t, dt_bend, dt_twist});
     if (dt < best.dt) {
       std::ostringstream what;
       what << "bond + contact of the pair " << p.id[i] << "-" << p.id[j] << " ("
            << (dt == dt_n ? "normal" : dt == dt_t ? "shear" : dt == dt_bend ? "bending" : "twisting")
-           << ", rb " << b.rb * 1e6 << " um)";
+           << ", rb " << b.rb * 1e6 << " um" << (tau > 0.0 ? ", with its dashpot" : "") << ")";
       best = {dt, what.str()};
     }
   }

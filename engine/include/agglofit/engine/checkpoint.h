@@ -14,9 +14,10 @@
 
 namespace agglofit::engine {
 
-// 2: walls carry radial_speed; 3: each bond carries its own strength. A version-2 file without
-// bonds (a prepared tablet) reads the same in version 3, so it is still read.
-inline constexpr std::uint32_t kCheckpointVersion = 3;
+// 2: walls carry radial_speed; 3: each bond carries its own strength; 4: each bond carries its damage
+// (ParallelBondState::damage). A version-2 file without bonds (a prepared tablet) reads the same in
+// version 3, so it is still read; a version-3 file reads with every bond undamaged.
+inline constexpr std::uint32_t kCheckpointVersion = 4;
 inline constexpr std::uint32_t kOldestReadableCheckpointVersion = 2;
 
 class CheckpointError : public std::runtime_error {

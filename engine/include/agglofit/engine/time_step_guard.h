@@ -7,7 +7,9 @@
 // smallest of these over the extreme pairs of the sample (smallest and largest radius, both against a
 // wall), with contact and bond springs in parallel. With stiffness proportional to r* (the default),
 // the bound of the default PSD at the default density scale is 7.1e-6 s (normal unloading spring k2 of a
-// 5 um sphere against another or a wall), so the paper's 3e-6 s is 42% of it. Bonds lower it.
+// 5 um sphere against another or a wall), so the paper's 3e-6 s is 42% of it. Bonds lower it, and so
+// does a dashpot that an extension puts beside a bond (effects/bond_hooks.h): with time constant tau, a
+// mode of stiffness k (k_b of it the bond's) is stable while dt (dt + 2 tau k_b / k) < (2/w)^2, w^2 = k/m.
 #include <stdexcept>
 #include <string>
 

@@ -7,7 +7,16 @@
 //                      strength (its per-bond properties, e.g. a Weibull spread of sigma_c).
 //   OnStrengthReached: when the bond's stress has passed its strength in this step (mode says which
 //                      criterion, Eq. 11); returns true to break it (the paper's sudden loss) or false
-//                      to keep it with the loads it leaves in the record (e.g. softening).
+//                      to keep it with the loads it leaves in the record (e.g. softening: it
+//                      scales the loads back to what the bond still carries and raises its damage,
+//                      parallel_bond.h).
+//   AddLoads:          every step, for every bond still intact after its update, with the bond's
+//                      kinematics: may add loads that are not stored in the record (e.g. a dashpot
+//                      beside the bond's springs). They act on the particles and count in the
+//                      measured stresses, but not in the break criterion of this step. With no
+//                      extension the bond pass does not call it.
+//   DashpotTime:       the largest time constant c / k of the dashpots that AddLoads puts beside the
+//                      bond's springs [s]: the time-step guard (time_step_guard.h) counts them.
 #include <cstdint>
 
 #include "agglofit/engine/laws/parallel_bond.h"
@@ -23,11 +32,22 @@ struct BondSite {
   std::uint64_t seed = 0;
 };
 
+// How an intact bond moves in this step (conventions of contact_geometry.h).
+struct BondKinematics {
+  Vec3 n;                  // unit normal, i -> j
+  Vec3 v_rel;              // velocity of j's contact point relative to i's [m/s]
+  Vec3 w_rel;              // spin of j relative to i, w_j - w_i [rad/s]
+  double r_i = 0.0, r_j = 0.0;  // [m]
+  double dt = 0.0;         // [s]
+};
+
 class BondHooks {
  public:
   virtual ~BondHooks() = default;
   virtual void OnCreate(const BondSite& /*site*/, ParallelBondState& /*bond*/) const {}
   virtual bool OnStrengthReached(ParallelBondState& /*bond*/, BondBreak /*mode*/) const { return true; }
+  virtual void AddLoads(const BondKinematics& /*k*/, const ParallelBondState& /*bond*/, ContactResult& /*out*/) const {}
+  virtual double DashpotTime() const { return 0.0; }
 };
 
 // A 64-bit mix of a seed and a pair of ids (SplitMix64 finaliser): independent draws per bond.

@@ -9,6 +9,8 @@
 //   sigma_max = -F_n/A + 2 |M_t| rb / J > sigma_c   (tension)  or
 //   tau_max   =  |F_t|/A +  |M_n| rb / J > tau_c     (shear)    (Eq. 11; tension is tested first).
 // F_n > 0 is compression, like the contact force. Parameters [Pa]: E_b, sigma_c, tau_c; shear_ratio [-].
+// A bond's damage d (0 in the paper's model) lowers the strength it resists to (1 - d) sigma_c and
+// (1 - d) tau_c; only an extension sets it (effects/bond_hooks.h, e.g. displacement softening).
 #include <cmath>
 
 #include "agglofit/engine/laws/contact_geometry.h"
@@ -32,8 +34,10 @@ struct ParallelBondState {
   Vec3 ft = Vec3::Zero();    // shear force on j [N]
   double mn = 0.0;           // twisting moment on j about n [N m]
   Vec3 mt = Vec3::Zero();    // bending moment on j [N m]
+  double damage = 0.0;       // fraction of the strength lost [-], 0 = intact (kept last: checkpoint format 4)
 
-  ParallelBondStrength Strength() const { return {sigma_c, tau_c}; }
+  // The strength the bond resists now; sigma_c and tau_c stay the strengths of the intact bond.
+  ParallelBondStrength Strength() const { return {(1.0 - damage) * sigma_c, (1.0 - damage) * tau_c}; }
   double Area() const { return kPi * rb * rb; }
   double PolarMoment() const { return 0.5 * kPi * rb * rb * rb * rb; }
 };
