@@ -7,11 +7,19 @@ namespace agglofit::protocol {
 
 namespace effects {
 EffectSpec BondStrengthSpread();
+EffectSpec BondSizeSpread();
+EffectSpec BondSoftening();
+EffectSpec ViscousBonds();
+EffectSpec PressureDependentStrength();
 }  // namespace effects
 
 const std::vector<EffectSpec>& EffectRegistry() {
   static const std::vector<EffectSpec> registry = {
       effects::BondStrengthSpread(),
+      effects::BondSizeSpread(),
+      effects::BondSoftening(),
+      effects::ViscousBonds(),
+      effects::PressureDependentStrength(),
   };
   return registry;
 }

@@ -6,8 +6,11 @@
 //   "effects": {"bond_strength_spread": {"enabled": false}}              (registered, off)
 //
 // An effect changes the physics only through these hook points, so the core stays the paper's:
-//   engine (effects/bond_hooks.h)  bond creation (per-bond radius, stiffness, strength) and the bond
-//                                  law once its strength is reached;
+//   engine (effects/bond_hooks.h)  bond creation (per-bond radius, stiffness, strength), the bond
+//                                  law once its strength is reached (with the bond's damage), and
+//                                  loads added to every intact bond in each step (AddLoads, with the
+//                                  bond's kinematics, e.g. a dashpot; DashpotTime tells the time-step
+//                                  guard about it);
 //   BondedContactLaw               the particle contact law of the bonded (diametral) stage;
 //   PlatenMotion                   the platen velocities in the diametral stage;
 //   Measure                        the displacement and force the machine records (a curve row).
@@ -15,9 +18,9 @@
 // which cached tablets it invalidates and what a resumed run may change. With every effect off, a run
 // is the baseline bit for bit (tests/protocol/effects_test.cpp).
 //
-// Adding an effect: one source file in protocol/src/effects/ (its class, its essay, its Spec()), one
-// row in protocol/src/effects/registry.cpp, its tests in tests/protocol/effects/<name>_test.cpp (the
-// build picks up both files by themselves), one README row.
+// Adding an effect that uses these hooks: one source file in protocol/src/effects/ (its class, its
+// essay, its Spec()), one row in protocol/src/effects/registry.cpp, its tests in
+// tests/protocol/effects/<name>_test.cpp (the build picks up both files by themselves), one README row.
 #include <functional>
 #include <memory>
 #include <string>
