@@ -7,6 +7,10 @@ namespace agglofit::protocol {
 
 namespace effects {
 EffectSpec BondStrengthSpread();
+EffectSpec BondSizeSpread();
+EffectSpec BondSoftening();
+EffectSpec ViscousBonds();
+EffectSpec PressureDependentStrength();
 EffectSpec MachineCompliance();
 EffectSpec Seating();
 EffectSpec ContactAdhesion();
@@ -16,6 +20,10 @@ EffectSpec PlatenFriction();
 const std::vector<EffectSpec>& EffectRegistry() {
   static const std::vector<EffectSpec> registry = {
       effects::BondStrengthSpread(),
+      effects::BondSizeSpread(),
+      effects::BondSoftening(),
+      effects::ViscousBonds(),
+      effects::PressureDependentStrength(),
       effects::MachineCompliance(),
       effects::Seating(),
       effects::ContactAdhesion(),
