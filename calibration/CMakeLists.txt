@@ -9,6 +9,8 @@ add_library(agglofit_calibration
   src/mode_map.cpp
   src/paper_table.cpp
   src/twins.cpp
+  src/gap/regions.cpp
+  src/gap/attribution.cpp
 )
 add_library(agglofit::calibration ALIAS agglofit_calibration)
 target_include_directories(agglofit_calibration PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

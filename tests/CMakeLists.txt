@@ -96,6 +96,8 @@ agglofit_add_test_executable(agglofit_unit_tests
   calibration/paper_table_test.cpp
   calibration/mode_map_test.cpp
   calibration/breakage_mode_test.cpp
+  calibration/gap_regions_test.cpp
+  calibration/gap_attribution_test.cpp
 )
 agglofit_discover_tests(agglofit_unit_tests LABEL fast)
 

@@ -82,6 +82,12 @@ DiametralSpec ParseDiametral(JsonReader r) {
   d.seating_max_travel = r.Number("seating_max_travel_over_D", "-", {0.0, 1.0, true, true}, 0.1);
   d.platen_balance_gain = r.Number("platen_balance_gain", "-", Range::NonNegative(), 10.0);
   d.seating_max_steps = r.Integer("seating_max_steps", 1, std::numeric_limits<std::int64_t>::max(), 300000);
+  // The bonded stage may step faster than the die stages: without the die's 153 MPa the stability
+  // bound of the bonded tablet is ~3.5x engine.time_step_s. On three 5,000-particle packings a factor
+  // of 2 kept sigma_f within 0.25 % and the curve up to the peak within 0.6 % rms (3 moved them by
+  // 1.4 % and 5.7 %), but a 300-particle tablet's platen forces then drift 25 % apart before the peak
+  // (10 % allowed), so the default stays 1 (README "Protocol speed"). The time-step guard checks it.
+  d.time_step_factor = r.Number("time_step_factor", "-", {0.0, 100.0, true, false}, 1.0);
   r.Finish();
   return d;
 }

@@ -194,6 +194,7 @@ class Diametral final : public StageRunner {
       // and keeps the wall law of stages 1-4 for the platens; effects may change both (effects/effect.h).
       Model bonded = sim.model();
       bonded.particle_contact = WithoutAdhesion(sim.model().particle_contact);
+      bonded.dt = spec.time_step_factor * sim.model().dt;
       for (const ActiveEffect& e : c.scenario.effects) {
         e.effect->BondedContactLaw(sim.model().particle_contact, bonded.particle_contact);
         e.effect->BondedWallLaw(sim.model().wall_contact, bonded.wall_contact);

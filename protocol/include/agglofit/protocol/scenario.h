@@ -21,7 +21,8 @@
 //                 "max_dLD": 0.1, "output_every_dLD": 3.92e-5, "initial_gap_m": 0,
 //                 "rve_fraction_of_D": 0.1, "profile_points": 19,
 //                 "seating_sigma1_Pa": 5e3, "seating_tolerance": 0.1, "seating_confirm_steps": 300,
-//                 "seating_max_steps": 300000, "seating_max_travel_over_D": 0.1, "platen_balance_gain": 10},
+//                 "seating_max_steps": 300000, "seating_max_travel_over_D": 0.1, "platen_balance_gain": 10,
+//                 "time_step_factor": 1},
 //   "effects": {"<name>": {"enabled": true, <its parameters>}, ...}   (effects/effect.h; none by default)
 // }
 //
@@ -117,6 +118,7 @@ struct DiametralSpec {
   std::int64_t seating_max_steps = 300000;
   double seating_max_travel = 0.1;     // the platens may close by this x D while seating [-]
   double platen_balance_gain = 10.0;   // common platen motion per relative force difference [-]
+  double time_step_factor = 1.0;       // the bonded stage's time step over engine.time_step_s [-]
 };
 
 struct Scenario {
