@@ -51,15 +51,6 @@ class LognormalSize final : public engine::BondHooks {
   double s_;  // standard deviation of ln X
 };
 
-class SizeSpread final : public Effect {
- public:
-  explicit SizeSpread(double cv) : hooks_(std::make_shared<LognormalSize>(cv)) {}
-  std::shared_ptr<const engine::BondHooks> BondHooks() const override { return hooks_; }
-
- private:
-  std::shared_ptr<const engine::BondHooks> hooks_;
-};
-
 }  // namespace
 
 EffectSpec BondSizeSpread() {
@@ -67,7 +58,9 @@ EffectSpec BondSizeSpread() {
           "lognormal spread (unit mean, coefficient of variation area_cv) of each bond's cross-section",
           StageMask::Only(Stage::kDiametral),
           {{"area_cv", "-", 0.5, 0.0, 2.0, false}},
-          [](const EffectValues& v) { return std::make_shared<SizeSpread>(v.at("area_cv")); }};
+          [](const EffectValues& v) {
+            return std::make_shared<BondHooksEffect>(std::make_shared<LognormalSize>(v.at("area_cv")));
+          }};
 }
 
 }  // namespace agglofit::protocol::effects

@@ -55,15 +55,6 @@ class LinearSoftening final : public engine::BondHooks {
   double ratio_;  // softening displacement / elastic displacement at the strength
 };
 
-class Softening final : public Effect {
- public:
-  explicit Softening(double ratio) : hooks_(std::make_shared<LinearSoftening>(ratio)) {}
-  std::shared_ptr<const engine::BondHooks> BondHooks() const override { return hooks_; }
-
- private:
-  std::shared_ptr<const engine::BondHooks> hooks_;
-};
-
 }  // namespace
 
 EffectSpec BondSoftening() {
@@ -72,7 +63,9 @@ EffectSpec BondSoftening() {
           "its elastic displacement at the strength",
           StageMask::Only(Stage::kDiametral),
           {{"softening_ratio", "-", 3.0, 0.01, 100.0, true}},
-          [](const EffectValues& v) { return std::make_shared<Softening>(v.at("softening_ratio")); }};
+          [](const EffectValues& v) {
+            return std::make_shared<BondHooksEffect>(std::make_shared<LinearSoftening>(v.at("softening_ratio")));
+          }};
 }
 
 }  // namespace agglofit::protocol::effects

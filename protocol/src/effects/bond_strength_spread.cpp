@@ -35,15 +35,6 @@ class WeibullStrength final : public engine::BondHooks {
   double m_, lambda_;
 };
 
-class Spread final : public Effect {
- public:
-  explicit Spread(double m) : hooks_(std::make_shared<WeibullStrength>(m)) {}
-  std::shared_ptr<const engine::BondHooks> BondHooks() const override { return hooks_; }
-
- private:
-  std::shared_ptr<const engine::BondHooks> hooks_;
-};
-
 }  // namespace
 
 EffectSpec BondStrengthSpread() {
@@ -51,7 +42,9 @@ EffectSpec BondStrengthSpread() {
           "Weibull spread (modulus m, unit mean) of each bond's sigma_c and tau_c",
           StageMask::Only(Stage::kDiametral),
           {{"weibull_modulus", "-", 5.0, 1.0, 100.0, true}},
-          [](const EffectValues& v) { return std::make_shared<Spread>(v.at("weibull_modulus")); }};
+          [](const EffectValues& v) {
+            return std::make_shared<BondHooksEffect>(std::make_shared<WeibullStrength>(v.at("weibull_modulus")));
+          }};
 }
 
 }  // namespace agglofit::protocol::effects

@@ -50,15 +50,6 @@ class OverlapStrength final : public engine::BondHooks {
   double f_ref_;  // reference overlap / r* [-]
 };
 
-class PressureStrength final : public Effect {
- public:
-  PressureStrength(double alpha, double f_ref) : hooks_(std::make_shared<OverlapStrength>(alpha, f_ref)) {}
-  std::shared_ptr<const engine::BondHooks> BondHooks() const override { return hooks_; }
-
- private:
-  std::shared_ptr<const engine::BondHooks> hooks_;
-};
-
 }  // namespace
 
 EffectSpec PressureDependentStrength() {
@@ -68,7 +59,8 @@ EffectSpec PressureDependentStrength() {
           StageMask::Only(Stage::kDiametral),
           {{"exponent", "-", 1.0, 0.0, 3.0, false}, {"reference_overlap_fraction", "-", 0.33, 0.01, 3.0, true}},
           [](const EffectValues& v) {
-            return std::make_shared<PressureStrength>(v.at("exponent"), v.at("reference_overlap_fraction"));
+            return std::make_shared<BondHooksEffect>(
+                std::make_shared<OverlapStrength>(v.at("exponent"), v.at("reference_overlap_fraction")));
           }};
 }
 

@@ -64,15 +64,6 @@ class Dashpots final : public engine::BondHooks {
   double tau_;  // retardation time c / k [s]
 };
 
-class Viscous final : public Effect {
- public:
-  explicit Viscous(double tau) : hooks_(std::make_shared<Dashpots>(tau)) {}
-  std::shared_ptr<const engine::BondHooks> BondHooks() const override { return hooks_; }
-
- private:
-  std::shared_ptr<const engine::BondHooks> hooks_;
-};
-
 }  // namespace
 
 EffectSpec ViscousBonds() {
@@ -81,7 +72,9 @@ EffectSpec ViscousBonds() {
           "springs' stress",
           StageMask::Only(Stage::kDiametral),
           {{"retardation_time_s", "s", 1e-4, 1e-7, 1e-2, true}},
-          [](const EffectValues& v) { return std::make_shared<Viscous>(v.at("retardation_time_s")); }};
+          [](const EffectValues& v) {
+            return std::make_shared<BondHooksEffect>(std::make_shared<Dashpots>(v.at("retardation_time_s")));
+          }};
 }
 
 }  // namespace agglofit::protocol::effects

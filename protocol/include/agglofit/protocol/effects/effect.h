@@ -25,6 +25,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "agglofit/engine/effects/bond_hooks.h"
@@ -67,6 +68,16 @@ class Effect {
   virtual void PlatenMotion(const PlatenState& /*s*/, double& /*v_bottom*/, double& /*v_top*/) const {}
   // What the machine records of a curve row: its displacement (dLD) and forces.
   virtual void Measure(const MeasureContext& /*c*/, CurveRow& /*row*/) const {}
+};
+
+// An effect that acts through the engine's bond hooks alone (most bond effects).
+class BondHooksEffect final : public Effect {
+ public:
+  explicit BondHooksEffect(std::shared_ptr<const engine::BondHooks> hooks) : hooks_(std::move(hooks)) {}
+  std::shared_ptr<const engine::BondHooks> BondHooks() const override { return hooks_; }
+
+ private:
+  std::shared_ptr<const engine::BondHooks> hooks_;
 };
 
 // A parameter of an effect: its key under effects.<name> (unit in the name where it has one), its
