@@ -11,6 +11,8 @@ void RegisterFit(CLI::App& app);
 void RegisterCharacterise(CLI::App& app);
 void RegisterTable(CLI::App& app);
 void RegisterClassify(CLI::App& app);
+void RegisterGap(CLI::App& app);
+void RegisterGapCheck(CLI::App& app);
 
 // --threads N for a command that simulates: the OpenMP threads (default: all cores). Either way the
 // engine drops to fewer threads while that runs faster (a busy machine: engine/thread_governor.h).

@@ -27,6 +27,8 @@ int main(int argc, char** argv) {
   agglofit::app::RegisterCharacterise(app);
   agglofit::app::RegisterTable(app);
   agglofit::app::RegisterClassify(app);
+  agglofit::app::RegisterGap(app);
+  agglofit::app::RegisterGapCheck(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -2,6 +2,7 @@ add_library(agglofit_calibration
   src/curves.cpp
   src/parameter_space.cpp
   src/objective.cpp
+  src/joint_objective.cpp
   src/fitters.cpp
   src/breakage_mode.cpp
   src/curve_csv.cpp
@@ -11,6 +12,8 @@ add_library(agglofit_calibration
   src/twins.cpp
   src/gap/regions.cpp
   src/gap/attribution.cpp
+  src/gap/diagnosis.cpp
+  src/gap/harness.cpp
 )
 add_library(agglofit::calibration ALIAS agglofit_calibration)
 target_include_directories(agglofit_calibration PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

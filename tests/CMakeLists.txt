@@ -98,6 +98,7 @@ agglofit_add_test_executable(agglofit_unit_tests
   calibration/breakage_mode_test.cpp
   calibration/gap_regions_test.cpp
   calibration/gap_attribution_test.cpp
+  calibration/gap_diagnosis_test.cpp
 )
 agglofit_discover_tests(agglofit_unit_tests LABEL fast)
 

@@ -158,6 +158,27 @@ std::vector<Curve> ReadCurves(const std::string& path, const TabletSize& size, s
   return out;
 }
 
+namespace {
+
+// The mean and sample sd over the replicates at each grid point, from on_grid.
+void SetMeanAndSd(CurveSet& s) {
+  const double n = static_cast<double>(s.on_grid.size());
+  s.mean.assign(s.grid.size(), 0.0);
+  s.sd.assign(s.grid.size(), 0.0);
+  for (std::size_t k = 0; k < s.grid.size(); ++k) {
+    double sum = 0.0, sum2 = 0.0;
+    for (const std::vector<double>& c : s.on_grid) {
+      sum += c[k];
+      sum2 += c[k] * c[k];
+    }
+    const double mean = sum / n;
+    s.mean[k] = mean;
+    s.sd[k] = n > 1 ? std::sqrt(std::max(0.0, (sum2 - n * mean * mean) / (n - 1))) : 0.0;
+  }
+}
+
+}  // namespace
+
 CurveSet Resample(std::vector<Curve> replicates, std::size_t points) {
   CurveSet s;
   s.replicates = std::move(replicates);
@@ -171,20 +192,24 @@ CurveSet Resample(std::vector<Curve> replicates, std::size_t points) {
   s.on_grid.resize(s.replicates.size());
   for (std::size_t k = 0; k < points; ++k) {
     const double x = lo + (hi - lo) * static_cast<double>(k) / static_cast<double>(points - 1);
-    double sum = 0.0, sum2 = 0.0;
-    for (std::size_t r = 0; r < s.replicates.size(); ++r) {
-      const Curve& c = s.replicates[r];
-      const double y = Interpolate(c.dLD, c.sigma1, x);
-      s.on_grid[r].push_back(y);
-      sum += y;
-      sum2 += y * y;
-    }
-    const double n = static_cast<double>(s.replicates.size());
-    const double mean = sum / n;
     s.grid.push_back(x);
-    s.mean.push_back(mean);
-    s.sd.push_back(n > 1 ? std::sqrt(std::max(0.0, (sum2 - n * mean * mean) / (n - 1))) : 0.0);
+    for (std::size_t r = 0; r < s.replicates.size(); ++r)
+      s.on_grid[r].push_back(Interpolate(s.replicates[r].dLD, s.replicates[r].sigma1, x));
   }
+  SetMeanAndSd(s);
+  return s;
+}
+
+CurveSet Subset(const CurveSet& set, const std::vector<std::size_t>& replicates) {
+  if (replicates.empty()) throw CurveError("a subset of the replicates needs at least one");
+  CurveSet s;
+  s.grid = set.grid;
+  for (std::size_t r : replicates) {
+    if (r >= set.replicates.size()) throw std::out_of_range("Subset: replicate index out of range");
+    s.replicates.push_back(set.replicates[r]);
+    s.on_grid.push_back(set.on_grid[r]);
+  }
+  SetMeanAndSd(s);
   return s;
 }
 

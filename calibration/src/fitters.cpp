@@ -19,7 +19,7 @@ namespace {
 // The budget is counted in distinct points; past it the objective answers infeasible.
 class Budget {
  public:
-  Budget(CurveObjective& o, std::size_t max) : objective_(o), max_(max), start_(o.evaluations()) {}
+  Budget(Objective& o, std::size_t max) : objective_(o), max_(max), start_(o.evaluations()) {}
   const Evaluation* Evaluate(const std::vector<double>& u) {
     std::vector<double> v = objective_.space().Values(Clamp(u));
     if (objective_.evaluations() - start_ >= max_ && !objective_.Cached(v)) return nullptr;
@@ -39,13 +39,13 @@ class Budget {
   }
 
  private:
-  CurveObjective& objective_;
+  Objective& objective_;
   std::size_t max_, start_;
   const Evaluation* best_ = nullptr;
   std::size_t infeasible_ = 0;
 };
 
-double Penalty(const CurveObjective& o) { return 1e6 * static_cast<double>(o.residual_count()); }
+double Penalty(const Objective& o) { return 1e6 * static_cast<double>(o.residual_count()); }
 
 // Forward-difference Jacobian of the residuals in u at `u` (steps go inwards at an upper bound).
 bool Jacobian(Budget& b, const std::vector<double>& u, const std::vector<double>& r0, double h,
@@ -74,40 +74,12 @@ std::vector<std::vector<double>> ToUnits(const ParameterSpace& s, const std::vec
   return c;
 }
 
-// The covariance of the residual vector that packing scatter alone causes, in weighted units. Data
-// replicates and simulated tablets sample the same distribution of packings, so their curve-to-curve
-// covariances are pooled; the residual is a difference of two means, hence the factor 1/R + 1/T.
-// Empty when neither side has two curves (a single packing: no scatter to measure).
-std::optional<Eigen::MatrixXd> PackingScatter(const CurveObjective& o, const Evaluation& e) {
-  const CurveSet& d = o.data();
-  const auto m = static_cast<Eigen::Index>(d.grid.size());
-  const std::size_t R = d.on_grid.size(), T = o.tablet_count();
-  if (R + T < 3) return std::nullopt;
-  auto curves = [&](std::size_t side, std::size_t c) {
-    return side == 0 ? Eigen::Map<const Eigen::VectorXd>(d.on_grid[c].data(), m)
-                     : Eigen::Map<const Eigen::VectorXd>(e.simulated.data() + c * static_cast<std::size_t>(m), m);
-  };
-  Eigen::MatrixXd C = Eigen::MatrixXd::Zero(m, m);
-  for (std::size_t side = 0; side < 2; ++side) {
-    const std::size_t n = side == 0 ? R : T;
-    Eigen::VectorXd mean = Eigen::VectorXd::Zero(m);
-    for (std::size_t c = 0; c < n; ++c) mean += curves(side, c) / static_cast<double>(n);
-    for (std::size_t c = 0; c < n; ++c) {
-      const Eigen::VectorXd dev = curves(side, c) - mean;
-      C += dev * dev.transpose();
-    }
-  }
-  C /= static_cast<double>(R + T - 2);
-  const Eigen::VectorXd w_inv = Eigen::Map<const Eigen::VectorXd>(o.weights().data(), m).cwiseInverse();
-  return w_inv.asDiagonal() * C * w_inv.asDiagonal() * (1.0 / static_cast<double>(R) + 1.0 / static_cast<double>(T));
-}
-
 // Covariance in u from the Jacobian J and A = (J^T J)^-1. With packing scatter measured: the sandwich
 // A J^T S J A, honest about residuals that are correlated along a curve (one packing shifts a whole
 // peak). Without: A scaled by the residual variance s^2 = cost / (m - n).
-Eigen::MatrixXd CovarianceU(const CurveObjective& o, const Evaluation& best, const Eigen::MatrixXd& J,
+Eigen::MatrixXd CovarianceU(const Objective& o, const Evaluation& best, const Eigen::MatrixXd& J,
                             const Eigen::MatrixXd& A) {
-  if (const auto S = PackingScatter(o, best)) return A * J.transpose() * *S * J * A;
+  if (const auto S = o.PackingScatter(best)) return A * J.transpose() * *S * J * A;
   const auto m = J.rows(), n = J.cols();
   return A * (m > n ? best.cost / static_cast<double>(m - n) : 1.0);
 }
@@ -116,17 +88,15 @@ Eigen::MatrixXd NormalInverse(const Eigen::MatrixXd& J) {
   return (J.transpose() * J).completeOrthogonalDecomposition().pseudoInverse();
 }
 
-void Summarise(CurveObjective& o, const Evaluation& best, FitResult& r) {
+void Summarise(const Objective& o, const Evaluation& best, FitResult& r) {
   r.values = best.values;
   r.cost = best.cost;
-  const CurveSet& d = o.data();
-  const std::size_t peak = static_cast<std::size_t>(std::max_element(d.mean.begin(), d.mean.end()) - d.mean.begin());
+  const std::vector<bool> after = o.AfterPeak();
   double pre = 0, post = 0;
   std::size_t npre = 0, npost = 0;
   for (std::size_t i = 0; i < best.residuals.size(); ++i) {
-    const std::size_t k = i % d.grid.size();
-    (k <= peak ? pre : post) += best.residuals[i] * best.residuals[i];
-    ++(k <= peak ? npre : npost);
+    (after[i] ? post : pre) += best.residuals[i] * best.residuals[i];
+    ++(after[i] ? npost : npre);
   }
   r.rms = std::sqrt(best.cost / std::max<std::size_t>(1, best.residuals.size()));
   r.rms_pre_peak = npre ? std::sqrt(pre / npre) : 0.0;
@@ -143,18 +113,18 @@ nlopt::algorithm LocalAlgorithm(const std::string& name) {
   throw std::invalid_argument("unknown NLopt local method '" + name + "'; expected bobyqa, sbplx, cobyla or neldermead");
 }
 
-FitResult FitWithNlopt(CurveObjective& o, const FitOptions& opt) {
+FitResult FitWithNlopt(Objective& o, const FitOptions& opt) {
   const std::size_t n = o.space().size();
   Budget budget(o, opt.max_evaluations);
   FitResult r;
   r.method = "nlopt";
   auto f = [](const std::vector<double>& u, std::vector<double>&, void* data) {
-    auto* ctx = static_cast<std::pair<Budget*, CurveObjective*>*>(data);
+    auto* ctx = static_cast<std::pair<Budget*, Objective*>*>(data);
     const Evaluation* e = ctx->first->Evaluate(u);
     if (!e) throw nlopt::forced_stop();
     return e->ok ? e->cost : Penalty(*ctx->second);
   };
-  std::pair<Budget*, CurveObjective*> ctx{&budget, &o};
+  std::pair<Budget*, Objective*> ctx{&budget, &o};
   std::vector<double> u = opt.start.empty() ? std::vector<double>(n, 0.5) : o.space().Normalised(opt.start);
   double value = 0.0;
   r.termination = "";
@@ -210,7 +180,7 @@ FitResult FitWithNlopt(CurveObjective& o, const FitOptions& opt) {
 // Ceres cost: the objective's residuals with a forward-difference Jacobian of step h in u.
 class SimulatorCost : public ceres::CostFunction {
  public:
-  SimulatorCost(Budget& b, CurveObjective& o, double h) : budget_(b), objective_(o), h_(h) {
+  SimulatorCost(Budget& b, Objective& o, double h) : budget_(b), objective_(o), h_(h) {
     set_num_residuals(static_cast<int>(o.residual_count()));
     mutable_parameter_block_sizes()->push_back(static_cast<int>(o.space().size()));
   }
@@ -231,7 +201,7 @@ class SimulatorCost : public ceres::CostFunction {
 
  private:
   Budget& budget_;
-  CurveObjective& objective_;
+  Objective& objective_;
   double h_;
 };
 
@@ -246,12 +216,13 @@ class StopAtBudget : public ceres::IterationCallback {
   const Budget& budget_;
 };
 
-FitResult FitWithCeres(CurveObjective& o, const FitOptions& opt) {
+FitResult FitWithCeres(Objective& o, const FitOptions& opt) {
   const std::size_t n = o.space().size();
   Budget budget(o, opt.max_evaluations);
   FitResult r;
   r.method = "ceres";
   std::vector<double> u = opt.start.empty() ? std::vector<double>(n, 0.5) : o.space().Normalised(opt.start);
+  for (double& x : u) x = std::clamp(x, 0.0, 1.0 - opt.step);  // a start on an upper bound: inside the box
   ceres::Problem::Options popt;
   popt.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   ceres::Problem problem(popt);
@@ -301,7 +272,7 @@ FitResult FitWithCeres(CurveObjective& o, const FitOptions& opt) {
 
 }  // namespace
 
-FitResult Fit(CurveObjective& objective, const FitOptions& options) {
+FitResult Fit(Objective& objective, const FitOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
   const std::size_t before = objective.simulations();
   FitResult r;
@@ -312,6 +283,17 @@ FitResult Fit(CurveObjective& objective, const FitOptions& options) {
   r.simulations = objective.simulations() - before;
   r.evaluations = objective.evaluations();
   return r;
+}
+
+std::optional<Eigen::MatrixXd> ResidualJacobian(Objective& objective, const std::vector<double>& values, double step) {
+  const std::size_t n = objective.space().size();
+  Budget budget(objective, n + 1);
+  const std::vector<double> u = objective.space().Normalised(values);
+  const Evaluation* e0 = budget.Evaluate(u);
+  if (!e0 || !e0->ok) return std::nullopt;
+  Eigen::MatrixXd J;
+  if (!Jacobian(budget, u, e0->residuals, step, J)) return std::nullopt;
+  return J;
 }
 
 nlohmann::json FitResult::ToJson(const ParameterSpace& space) const {

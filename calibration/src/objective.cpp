@@ -231,6 +231,42 @@ std::vector<double> CurveObjective::SimulatedMean(const Evaluation& e) const {
   return mean;
 }
 
+std::optional<Eigen::MatrixXd> CurveObjective::PackingScatter(const Evaluation& e) const {
+  const auto m = static_cast<Eigen::Index>(data_.grid.size());
+  const std::size_t R = data_.on_grid.size(), T = tablets_.size();
+  if (R + T < 3 || e.simulated.size() != T * data_.grid.size()) return std::nullopt;
+  auto curves = [&](std::size_t side, std::size_t c) {
+    return side == 0 ? Eigen::Map<const Eigen::VectorXd>(data_.on_grid[c].data(), m)
+                     : Eigen::Map<const Eigen::VectorXd>(e.simulated.data() + c * static_cast<std::size_t>(m), m);
+  };
+  Eigen::MatrixXd C = Eigen::MatrixXd::Zero(m, m);
+  for (std::size_t side = 0; side < 2; ++side) {
+    const std::size_t n = side == 0 ? R : T;
+    Eigen::VectorXd mean = Eigen::VectorXd::Zero(m);
+    for (std::size_t c = 0; c < n; ++c) mean += curves(side, c) / static_cast<double>(n);
+    for (std::size_t c = 0; c < n; ++c) {
+      const Eigen::VectorXd dev = curves(side, c) - mean;
+      C += dev * dev.transpose();
+    }
+  }
+  C /= static_cast<double>(R + T - 2);
+  const Eigen::VectorXd w_inv = Eigen::Map<const Eigen::VectorXd>(weights_.data(), m).cwiseInverse();
+  return w_inv.asDiagonal() * C * w_inv.asDiagonal() * (1.0 / static_cast<double>(R) + 1.0 / static_cast<double>(T));
+}
+
+std::vector<bool> CurveObjective::AfterPeak() const {
+  const auto peak = static_cast<std::size_t>(std::max_element(data_.mean.begin(), data_.mean.end()) - data_.mean.begin());
+  std::vector<bool> after(data_.grid.size());
+  for (std::size_t k = 0; k < after.size(); ++k) after[k] = k > peak;
+  return after;
+}
+
+std::vector<std::vector<double>> CurveObjective::CachedValues() const {
+  std::vector<std::vector<double>> v;
+  for (const auto& [values, e] : cache_) v.push_back(values);
+  return v;
+}
+
 std::vector<CurveRow> CurveObjective::Curve(const std::vector<double>& values) {
   ++simulations_;
   return Simulate(values, 0, data_.grid.back() + options_.window_margin).diametral.curve;

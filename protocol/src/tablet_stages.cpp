@@ -254,7 +254,11 @@ class Diametral final : public StageRunner {
       row.force_bottom = f_bottom / rows;
       f_top = f_bottom = 0.0;
       for (const ActiveEffect& e : c.scenario.effects) e.effect->Measure(measure, row);
-      if (row.dLD >= 0.0) {
+      // A machine's crosshead does not go back: where an effect's recorded travel would (a compliant
+      // machine or a seating layer giving back its deflection as the force falls), the row is not
+      // recorded, and the force drop shows at the travel reached, as on a lab curve.
+      const bool advances = c.scenario.effects.empty() || out.curve.empty() || row.dLD > dLD_prev;
+      if (row.dLD >= 0.0 && advances) {
         row.sigma1 = 0.5 * (row.force_top + row.force_bottom) / area;
         row.bonds_intact = s.bonds.CountIntact();
         row.bonds_broken = s.bonds.size() - row.bonds_intact;

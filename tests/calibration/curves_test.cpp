@@ -84,5 +84,25 @@ TEST(Curves, ReplicatesAreAveragedOnTheirCommonRange) {
                CurveError);
 }
 
+TEST(Curves, ASubsetOfTheReplicatesKeepsTheGridAndTakesItsOwnMeanAndSd) {
+  // Three straight lines sigma = a x on [0, 1]: at x the subset {a = 1, a = 3} has mean 2x and sd
+  // sqrt(2) x, whatever the third replicate is.
+  std::vector<Curve> c;
+  c.push_back({"slope 1", {0.0, 1.0}, {0.0, 1.0}});
+  c.push_back({"slope 5", {0.0, 1.0}, {0.0, 5.0}});
+  c.push_back({"slope 3", {0.0, 1.0}, {0.0, 3.0}});
+  const CurveSet all = Resample(c, 5);
+  const CurveSet s = Subset(all, {0, 2});
+  ASSERT_EQ(s.grid, all.grid);
+  ASSERT_EQ(s.replicates.size(), 2u);
+  EXPECT_EQ(s.replicates[1].source, all.replicates[2].source);
+  for (std::size_t k = 0; k < s.grid.size(); ++k) {
+    EXPECT_NEAR(2.0 * s.grid[k], s.mean[k], 1e-12);
+    EXPECT_NEAR(std::sqrt(2.0) * s.grid[k], s.sd[k], 1e-12);
+  }
+  EXPECT_THROW(Subset(all, {}), CurveError);
+  EXPECT_THROW(Subset(all, {3}), std::out_of_range);
+}
+
 }  // namespace
 }  // namespace agglofit::testing

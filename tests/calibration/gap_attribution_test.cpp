@@ -88,6 +88,39 @@ TEST(GapAttribution, ASignatureThatMeetsOnlyNoiseExplainsAChiSquareAmount) {
   EXPECT_NEAR(0.05, static_cast<double>(above) / trials, 4 * 0.0034);
 }
 
+TEST(GapAttribution, TheNoiseLevelOfCorrelatedNoiseIsWhatCorrelatedNoiseExplains) {
+  // Noise correlated along the curve (a packing shifts a whole peak): e = L z with S = L L'. The drop
+  // that a signature "explains" of pure noise must average tr(P S) with sd sqrt(2 tr((P S)^2)), which
+  // for this S is far from the unit-weight chi-square (mean q = 1).
+  const int n = 30, trials = 4000;
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> normal;
+  Eigen::MatrixXd S(n, n), J(n, 1), g(n, 1);
+  for (int a = 0; a < n; ++a)
+    for (int b = 0; b < n; ++b) S(a, b) = std::exp(-std::abs(a - b) / 8.0);
+  const Eigen::MatrixXd L = S.llt().matrixL();
+  for (int k = 0; k < n; ++k) {
+    J(k, 0) = 1.0;
+    g(k, 0) = std::sin(0.2 * k);
+  }
+  const auto level = agglofit::calibration::gap::ExplainedByNoise(J, g, S);
+  double mean = 0.0, sq = 0.0;
+  for (int t = 0; t < trials; ++t) {
+    Eigen::VectorXd z(n);
+    for (int k = 0; k < n; ++k) z(k) = normal(rng);
+    const double d = ExplainBeyondBase(L * z, J, g).beyond_base;
+    mean += d / trials;
+    sq += d * d / trials;
+  }
+  const double sd = std::sqrt(sq - mean * mean);
+  EXPECT_GT(level.mean, 2.0);  // correlation concentrates the noise on slow signatures
+  EXPECT_NEAR(level.mean, mean, 4 * level.sd / std::sqrt(trials));
+  EXPECT_NEAR(level.sd, sd, 0.1 * level.sd);
+  EXPECT_NEAR(3.0, level.Z(level.mean + 3.0 * level.sd), 1e-12);
+  // An effect the base can mimic explains nothing of the noise either.
+  EXPECT_EQ(0.0, agglofit::calibration::gap::ExplainedByNoise(J, 2.0 * J, S).mean);
+}
+
 TEST(GapAttribution, MismatchedSizesAreRefused) {
   EXPECT_THROW(ExplainBeyondBase(Eigen::VectorXd::Zero(3), Eigen::MatrixXd::Zero(4, 1), Eigen::MatrixXd::Zero(3, 1)),
                std::invalid_argument);

@@ -4,6 +4,7 @@
 
 #include <unistd.h>
 
+#include "agglofit/calibration/joint_objective.h"
 #include "agglofit/calibration/objective.h"
 #include "agglofit/calibration/parameter_space.h"
 #include "fixtures/shared_tablets.h"
@@ -136,6 +137,51 @@ TEST(CurveObjective, AnUnstablePointIsInfeasibleAndTheLogResumesWithoutReruns) {
   other.mean[0] *= 1.5;
   CurveObjective different(sc, {t}, other, space, opt);
   EXPECT_EQ(different.evaluations(), 0u);
+}
+
+// Two conditions sharing the parameters: the joint residual vector is the two parts' end to end, its
+// cost their sum, its packing scatter block-diagonal with each part's own block, and a joint
+// objective over logs that hold a point counts that point as evaluated without running it.
+TEST(JointObjective, ConcatenatesItsConditionsAndKeepsTheirScatterApart) {
+  const nlohmann::json sc = SmallTablet();
+  const std::vector<Tablet> t = PrepareTablets(sc, 3, 2, SharedCache());
+  const CurveSet a = TwinData(t[0], sc), b = TwinData(t[1], sc);
+  ObjectiveOptions opt;
+  opt.log_path = Scratch("joint") + ".jsonl";
+  std::filesystem::remove(opt.log_path);
+  auto make = [&] {
+    std::vector<std::unique_ptr<CurveObjective>> parts;
+    parts.push_back(std::make_unique<CurveObjective>(sc, t, a, ParameterSpace::Default(), opt));
+    parts.push_back(std::make_unique<CurveObjective>(sc, t, b, ParameterSpace::Default(), opt));
+    return JointObjective({"first", "second"}, std::move(parts));
+  };
+  {
+    JointObjective j = make();
+    const Evaluation& e = j.Evaluate({300.0, 12.0});
+    ASSERT_TRUE(e.ok) << e.failure;
+    const Evaluation& pa = j.part(0).Evaluate({300.0, 12.0});
+    const Evaluation& pb = j.part(1).Evaluate({300.0, 12.0});
+    ASSERT_EQ(e.residuals.size(), pa.residuals.size() + pb.residuals.size());
+    EXPECT_EQ(j.offset(1), pa.residuals.size());
+    for (std::size_t i = 0; i < pa.residuals.size(); ++i) EXPECT_EQ(e.residuals[i], pa.residuals[i]);
+    for (std::size_t i = 0; i < pb.residuals.size(); ++i) EXPECT_EQ(e.residuals[j.offset(1) + i], pb.residuals[i]);
+    EXPECT_DOUBLE_EQ(pa.cost + pb.cost, e.cost);
+    const auto S = j.PackingScatter(e);
+    const auto Sa = j.part(0).PackingScatter(pa), Sb = j.part(1).PackingScatter(pb);
+    ASSERT_TRUE(S && Sa && Sb);  // one curve and two tablets each: scatter measured
+    const auto m = static_cast<Eigen::Index>(pa.residuals.size());
+    EXPECT_EQ(0.0, S->block(0, m, m, m).cwiseAbs().maxCoeff()) << "independent conditions do not covary";
+    EXPECT_EQ(0.0, (S->block(0, 0, m, m) - *Sa).cwiseAbs().maxCoeff());
+    EXPECT_EQ(0.0, (S->block(m, m, m, m) - *Sb).cwiseAbs().maxCoeff());
+    EXPECT_GT(Sa->trace(), 0.0) << "two packings differ";
+    EXPECT_EQ(j.evaluations(), 1u);
+    EXPECT_EQ(j.simulations(), 4u);  // two tablets in each condition
+  }
+  JointObjective resumed = make();
+  EXPECT_EQ(resumed.evaluations(), 1u) << "the point both logs hold counts as evaluated";
+  EXPECT_TRUE(resumed.Cached({300.0, 12.0}));
+  resumed.Evaluate({300.0, 12.0});
+  EXPECT_EQ(resumed.simulations(), 0u);
 }
 
 }  // namespace

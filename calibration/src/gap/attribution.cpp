@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace agglofit::calibration::gap {
@@ -46,6 +47,28 @@ Explained ExplainBeyondBase(const Eigen::VectorXd& r, const Eigen::MatrixXd& bas
   e.fraction = e.total > 0.0 ? e.beyond_base / e.total : 0.0;
   e.bic_gain = e.beyond_base - static_cast<double>(q) * std::log(static_cast<double>(std::max<Eigen::Index>(n, 1)));
   return e;
+}
+
+double NoiseLevel::Z(double drop) const {
+  if (sd > 0.0) return (drop - mean) / sd;
+  return drop > mean ? std::numeric_limits<double>::infinity() : 0.0;
+}
+
+NoiseLevel ExplainedByNoise(const Eigen::MatrixXd& base, const Eigen::MatrixXd& signature, const Eigen::MatrixXd& S) {
+  const Eigen::Index n = signature.rows();
+  if (base.rows() != n || S.rows() != n || S.cols() != n)
+    throw std::invalid_argument("ExplainedByNoise: base sensitivities, signature and noise covariance differ in size");
+  Eigen::MatrixXd g_perp = Complement(base, signature);
+  for (Eigen::Index j = 0; j < g_perp.cols(); ++j)
+    if (g_perp.col(j).norm() <= 1e-10 * signature.col(j).norm()) g_perp.col(j).setZero();
+  NoiseLevel level;
+  const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(g_perp);
+  if (g_perp.norm() == 0.0 || qr.rank() == 0) return level;
+  const Eigen::MatrixXd q = Eigen::MatrixXd(qr.householderQ()).leftCols(qr.rank());
+  const Eigen::MatrixXd PS = q * (q.transpose() * S);
+  level.mean = PS.trace();
+  level.sd = std::sqrt(std::max(0.0, 2.0 * (PS * PS).trace()));
+  return level;
 }
 
 }  // namespace agglofit::calibration::gap

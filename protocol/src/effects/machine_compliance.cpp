@@ -22,6 +22,8 @@
 // reproduces a lab machine of stiffness k_lab at k = k_lab t / t_lab (e.g. k_lab / 4 at the paper's
 // 1:4 scale), which is why the range reaches down to 1e3 N/m. Parameters: stiffness_N_m k [N/m],
 // 1e3-1e10 (log), default 1e7. Acts in the diametral stage (the recorded rows).
+#include <cmath>
+
 #include "agglofit/protocol/effects/effect.h"
 #include "agglofit/protocol/protocol.h"
 
@@ -48,7 +50,15 @@ EffectSpec MachineCompliance() {
           "testing machine's series spring k: each recorded dL/D gains P / (k D)",
           StageMask::Only(Stage::kDiametral),
           {{"stiffness_N_m", "N/m", 1e7, 1e3, 1e10, true}},
-          [](const EffectValues& v) { return std::make_shared<Compliance>(v.at("stiffness_N_m")); }};
+          [](const EffectValues& v) { return std::make_shared<Compliance>(v.at("stiffness_N_m")); },
+          // The gap diagnosis's probe: the machine that moves the data's peak by a tenth of its dL/D on
+          // this tablet, k = P_peak / (0.1 dLD_peak D) with P_peak = sigma_peak pi (D / 2) t. The
+          // default 1e7 N/m is invisible on a small simulated tablet.
+          [](const ProbeContext& c) {
+            const double P = c.peak_sigma1_Pa * 3.141592653589793 * 0.5 * c.diameter_m * c.thickness_m;
+            const double k = P / (0.1 * c.peak_dLD * c.diameter_m);
+            return EffectValues{{{"stiffness_N_m", k > 0.0 && std::isfinite(k) ? k : 1e7}}};
+          }};
 }
 
 }  // namespace agglofit::protocol::effects

@@ -1,4 +1,5 @@
 // The registry of effects (effects/effect.h): one row per effect, in a fixed order.
+#include <algorithm>
 #include <stdexcept>
 
 #include "agglofit/protocol/effects/effect.h"
@@ -36,6 +37,17 @@ const EffectSpec* FindEffect(const std::string& name) {
   for (const EffectSpec& e : EffectRegistry())
     if (e.name == name) return &e;
   return nullptr;
+}
+
+EffectValues ProbeValues(const EffectSpec& spec, const ProbeContext& context) {
+  EffectValues v;
+  if (spec.probe) v = spec.probe(context);
+  for (const EffectParameter& p : spec.parameters) {
+    auto it = std::find_if(v.values.begin(), v.values.end(), [&](const auto& kv) { return kv.first == p.key; });
+    if (it == v.values.end()) v.values.emplace_back(p.key, p.default_value);
+    else it->second = std::clamp(it->second, p.lo, p.hi);
+  }
+  return v;
 }
 
 double EffectValues::at(const std::string& key) const {

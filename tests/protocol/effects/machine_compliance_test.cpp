@@ -3,6 +3,7 @@
 // baseline's.
 #include <algorithm>
 #include <cmath>
+#include <map>
 
 #include "agglofit/protocol/bonded_stage.h"
 #include "agglofit/protocol/effects/effect.h"
@@ -41,8 +42,10 @@ TEST(MachineCompliance, ARowGainsItsMeanPlatenForceOverKD) {
 
 // The bonded stage on the shared relaxed tablet with a soft machine against the shared baseline run
 // of the same scenario: the same steps and forces bit for bit, and each row's dL/D larger by exactly
-// P / (k D), with P and D taken from the baseline. The run may stop a few rows earlier (the stop rule
-// reads the recorded dL/D), so the rows both have are compared.
+// P / (k D), with P and D taken from the baseline. The recorded travel only advances (a crosshead does
+// not go back): where the machine gives its deflection back faster than the platens close, the row is
+// not recorded, so rows are matched by their step. The run may stop a few rows earlier (the stop rule
+// reads the recorded dL/D).
 TEST(MachineCompliance, OnATabletEveryRowIsShiftedByPOverKDAndTheForcesAreUnchanged) {
   const double k = 1e4;  // [N/m]: the ~0.03 N peak on the 0.4 mm tablet moves by ~7e-3 of D
   nlohmann::json run = shared::ProtocolScenario();
@@ -51,20 +54,26 @@ TEST(MachineCompliance, OnATabletEveryRowIsShiftedByPOverKDAndTheForcesAreUnchan
       RunBondedStage(ReadProtocolCheckpoint(CheckpointPath(shared::ProtocolRunDir(), Stage::kRelaxation)), run);
   const shared::DiametralSummary base = shared::ReadDiametralSummary(shared::ProtocolRunDir());
   const double D = 2.0 * r.record.tablet_radius;
-  const std::size_t n = std::min(base.curve.size(), r.diametral.curve.size());
-  ASSERT_GT(n, base.peak_row) << "the run must reach the baseline's peak";
-  double largest = 0.0;
-  for (std::size_t i = 0; i < n; ++i) {
-    const CurveRow& a = base.curve[i];
-    const CurveRow& b = r.diametral.curve[i];
-    ASSERT_EQ(a.step, b.step) << "row " << i;
-    ASSERT_EQ(a.force_top, b.force_top) << "row " << i;
-    ASSERT_EQ(a.force_bottom, b.force_bottom) << "row " << i;
-    ASSERT_EQ(a.sigma1, b.sigma1) << "row " << i;
+  std::map<std::int64_t, std::size_t> by_step;
+  for (std::size_t i = 0; i < base.curve.size(); ++i) by_step[base.curve[i].step] = i;
+  ASSERT_GT(r.diametral.curve.size(), 10u);
+  double largest = 0.0, previous = -1.0;
+  std::size_t matched = 0;
+  for (const CurveRow& b : r.diametral.curve) {
+    const auto it = by_step.find(b.step);
+    if (it == by_step.end()) continue;  // past the baseline's last row
+    const CurveRow& a = base.curve[it->second];
+    ++matched;
+    ASSERT_EQ(a.force_top, b.force_top) << "step " << b.step;
+    ASSERT_EQ(a.force_bottom, b.force_bottom) << "step " << b.step;
+    ASSERT_EQ(a.sigma1, b.sigma1) << "step " << b.step;
     const double shift = 0.5 * (a.force_top + a.force_bottom) / (k * D);
-    EXPECT_NEAR(shift, b.dLD - a.dLD, 1e-14) << "row " << i;
+    EXPECT_NEAR(shift, b.dLD - a.dLD, 1e-14) << "step " << b.step;
+    EXPECT_GT(b.dLD, previous) << "the recorded travel must advance, step " << b.step;
+    previous = b.dLD;
     largest = std::max(largest, shift);
   }
+  EXPECT_GT(matched, base.peak_row) << "the run must reach the baseline's peak";
   EXPECT_GT(largest, 1e-3) << "the test's machine must shift the curve visibly";
 }
 

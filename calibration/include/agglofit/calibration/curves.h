@@ -46,6 +46,9 @@ struct CurveSet {
 // Resamples the replicates onto `points` evenly spaced dL/D values over the range they all cover.
 CurveSet Resample(std::vector<Curve> replicates, std::size_t points = 60);
 
+// The replicates listed (indices into set.replicates) on set's grid, with their own mean and sd.
+CurveSet Subset(const CurveSet& set, const std::vector<std::size_t>& replicates);
+
 // Linear interpolation of a curve at x (x inside the curve's range; clamps outside).
 double Interpolate(const std::vector<double>& xs, const std::vector<double>& ys, double x);
 

@@ -1,5 +1,5 @@
 #pragma once
-// Two fitters on the same CurveObjective, in normalised coordinates u in [0, 1]^n:
+// Two fitters on the same Objective (objective.h), in normalised coordinates u in [0, 1]^n:
 //  - NLopt: a small global stage (DIRECT-L) over the box, then BOBYQA (derivative-free, bounded)
 //    from the best point found, on the sum of squared residuals. Its first step is large (1/3 of the
 //    box): the objective is rugged at the 1 % scale (the order in which bonds break changes with any
@@ -9,6 +9,9 @@
 //    noise; the 1-sigma uncertainties come from ceres::Covariance at the solution.
 // Both stop at a budget of DEM evaluations and report it, the wall time and the reason they stopped.
 #include <nlohmann/json.hpp>
+
+#include <Eigen/Dense>
+#include <optional>
 
 #include <string>
 #include <vector>
@@ -45,6 +48,12 @@ struct FitResult {
   nlohmann::json ToJson(const ParameterSpace& space) const;
 };
 
-FitResult Fit(CurveObjective& objective, const FitOptions& options);
+FitResult Fit(Objective& objective, const FitOptions& options);
+
+// The forward-difference Jacobian of the weighted residuals in u (rows: residuals, columns: the
+// space's parameters) at `values`, with the step the fitters' 1-sigma uses: after a fit with that step
+// its points are cached. Empty when the point or a step is infeasible.
+std::optional<Eigen::MatrixXd> ResidualJacobian(Objective& objective, const std::vector<double>& values,
+                                                double step = FitOptions{}.step);
 
 }  // namespace agglofit::calibration

@@ -14,8 +14,10 @@
 // interrupted fit resumes without rerunning finished evaluations.
 #include <nlohmann/json.hpp>
 
+#include <Eigen/Dense>
 #include <functional>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -69,18 +71,43 @@ std::vector<Tablet> PrepareTablets(const nlohmann::json& scenario, std::uint64_t
 // With whole tablets per thread, PrepareTablets does not report progress (the lines would interleave).
 bool WholeTabletsPerThread(std::size_t tablets);
 
-class CurveObjective {
+// What a fitter needs of an objective: weighted residuals at parameter values (cached, so a point
+// asked twice runs once), and what the packing scatter alone does to them.
+class Objective {
+ public:
+  virtual ~Objective() = default;
+  virtual const Evaluation& Evaluate(const std::vector<double>& values) = 0;
+  virtual bool Cached(const std::vector<double>& values) const = 0;
+  virtual std::size_t residual_count() const = 0;
+  virtual std::size_t simulations() const = 0;  // DEM runs in this process
+  virtual std::size_t evaluations() const = 0;  // distinct points, log included
+  virtual const ParameterSpace& space() const = 0;
+  // The covariance of the weighted residuals that packing scatter alone causes, at an evaluation
+  // (weighted units); empty when no scatter can be measured (one curve on one tablet).
+  virtual std::optional<Eigen::MatrixXd> PackingScatter(const Evaluation& e) const = 0;
+  // Per residual: whether its grid point lies after the data's peak (the pre/post-peak split).
+  virtual std::vector<bool> AfterPeak() const = 0;
+};
+
+class CurveObjective final : public Objective {
  public:
   CurveObjective(nlohmann::json scenario, std::vector<Tablet> tablets, CurveSet data, ParameterSpace space,
                  ObjectiveOptions options = {});
 
-  const Evaluation& Evaluate(const std::vector<double>& values);
-  bool Cached(const std::vector<double>& values) const { return cache_.count(values) > 0; }
-  std::size_t residual_count() const { return data_.grid.size(); }
+  const Evaluation& Evaluate(const std::vector<double>& values) override;
+  bool Cached(const std::vector<double>& values) const override { return cache_.count(values) > 0; }
+  std::size_t residual_count() const override { return data_.grid.size(); }
   std::size_t tablet_count() const { return tablets_.size(); }
-  std::size_t simulations() const { return simulations_; }     // DEM runs in this process
-  std::size_t evaluations() const { return cache_.size(); }    // distinct points, log included
-  const ParameterSpace& space() const { return space_; }
+  std::size_t simulations() const override { return simulations_; }
+  std::size_t evaluations() const override { return cache_.size(); }
+  const ParameterSpace& space() const override { return space_; }
+  // The curve-to-curve covariance of the packings, data replicates and simulated tablets pooled (they
+  // sample the same distribution of packings), times 1/R + 1/T: the residual is a difference of two
+  // means. Empty when neither side has two curves.
+  std::optional<Eigen::MatrixXd> PackingScatter(const Evaluation& e) const override;
+  std::vector<bool> AfterPeak() const override;
+  // Every point evaluated so far (log included), in the cache's order.
+  std::vector<std::vector<double>> CachedValues() const;
   const CurveSet& data() const { return data_; }
   const std::vector<double>& weights() const { return weights_; }
   // The ensemble mean of the simulated tablets at the grid, from an evaluation.

@@ -31,4 +31,16 @@ struct Explained {
 // mismatched sizes.
 Explained ExplainBeyondBase(const Eigen::VectorXd& r, const Eigen::MatrixXd& base, const Eigen::MatrixXd& signature);
 
+// What the same effect would "explain" of residuals that are packing noise alone, e ~ N(0, S) in the
+// weighted units of r (S from Objective::PackingScatter: correlated along a curve, since a packing
+// shifts a whole peak, so the chi-square of unit weights does not hold). The drop is then
+// e' P e, P the projector onto the columns of g_perp (they lie outside the base, so projecting the
+// base out of e first changes nothing), with mean tr(P S) and variance 2 tr((P S)^2) (Gaussian e).
+struct NoiseLevel {
+  double mean = 0.0, sd = 0.0;
+  // How far a drop lies above the noise, in its sd (0 when the noise is 0 and the drop too).
+  double Z(double drop) const;
+};
+NoiseLevel ExplainedByNoise(const Eigen::MatrixXd& base, const Eigen::MatrixXd& signature, const Eigen::MatrixXd& S);
+
 }  // namespace agglofit::calibration::gap

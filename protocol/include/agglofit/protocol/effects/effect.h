@@ -88,6 +88,17 @@ struct EffectParameter {
   double default_value = 0.0;
   double lo = 0.0, hi = 0.0;
   bool log = true;   // fitted on a log scale
+  // Varied by the gap diagnosis (calibration/gap/diagnosis.h); false for a scale that the base
+  // parameters already set (it would make the refit degenerate).
+  bool diagnosed = true;
+};
+
+// What the gap diagnosis knows of the data and the tablet when it switches an effect on to see how
+// the curve moves (its probe).
+struct ProbeContext {
+  double peak_sigma1_Pa = 0.0;   // the data's peak
+  double peak_dLD = 0.0;         // where it lies
+  double diameter_m = 0.0, thickness_m = 0.0;  // the simulated tablet
 };
 
 // The parameter values of one use of an effect, by key.
@@ -103,7 +114,13 @@ struct EffectSpec {
   StageMask stages;     // the stages it acts in
   std::vector<EffectParameter> parameters;
   std::function<std::shared_ptr<const Effect>(const EffectValues&)> make;
+  // A strength at which the effect shows clearly on a curve like the data (the gap diagnosis's probe);
+  // empty: the parameters' defaults. Needed where the visible strength depends on the tablet's size.
+  std::function<EffectValues(const ProbeContext&)> probe = {};
 };
+
+// The probe values of an effect (EffectSpec::probe, or the defaults), clamped to the bounds.
+EffectValues ProbeValues(const EffectSpec& spec, const ProbeContext& context);
 
 // Every effect the protocol knows, in a fixed order.
 const std::vector<EffectSpec>& EffectRegistry();

@@ -1,0 +1,128 @@
+// `agglofit gap`: where the fitted base model misses the curves, which effect of the library causes
+// it, and how far the gap shrinks with it (calibration/gap/diagnosis.h); gap.json, gap.md and plots.
+// `agglofit gap-check`: the withheld-effect harness (calibration/gap/harness.h).
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+#include "agglofit/calibration/gap/diagnosis.h"
+#include "agglofit/calibration/gap/harness.h"
+#include "agglofit/protocol/scenario_file.h"
+#include "commands.h"
+#include "gap_report.h"
+#include "protocol_outputs.h"
+
+namespace agglofit::app {
+
+namespace {
+
+using namespace agglofit::calibration::gap;
+
+struct GapOptions {
+  std::string config, out = "out/gap", conditions;
+  std::vector<std::string> curves, sets;
+  GapJob job;
+};
+
+void RunGapCommand(GapOptions o) {
+  std::filesystem::create_directories(o.out);
+  GapJob job = o.job;
+  job.scenario = protocol::LoadScenario(o.config, o.sets).given;
+  if (!o.conditions.empty()) {
+    const ConditionsFile f = ReadConditions(o.conditions, o.curves);
+    job.conditions = f.conditions;
+    if (job.held_out.empty()) job.held_out = f.held_out;
+  } else {
+    job.conditions = {Condition{"all", nlohmann::json::object(), o.curves}};
+  }
+  job.log_path = o.out + "/evaluations.jsonl";
+  job.progress = [](const std::string& line) { std::fprintf(stderr, "gap: %s\n", line.c_str()); };
+  const GapResult r = RunGap(job);
+  WriteGapOutputs(o.out, r);
+  const nlohmann::json& v = r.json.at("verdict");
+  std::printf("verdict: %s", v.at("effect").get<std::string>().c_str());
+  if (v.at("effect") != "none")
+    std::printf(" (weighted RMS gap %.0f %% smaller on the fitted data, %s on the held-out data)",
+                100.0 * v.at("shrink_fitted").get<double>(),
+                v.at("shrink_held_out").is_number()
+                    ? (std::to_string(static_cast<int>(std::lround(100.0 * v.at("shrink_held_out").get<double>()))) + " %").c_str()
+                    : "-");
+  std::printf("\noutputs in %s: gap.json, gap.md, gap_curves.png, gap_regions.png, gap_ranking.png, evaluations.jsonl\n",
+              o.out.c_str());
+}
+
+void AddGapJobOptions(CLI::App* cmd, GapJob& job) {
+  cmd->add_option("--effects", job.candidates, "candidate effects (default: the whole library)")->delimiter(',');
+  cmd->add_option("--held-out", job.held_out, "the condition not fitted (default: the last of several)");
+  cmd->add_option("--tablet-seeds", job.tablet_seeds, "packing seeds of every condition's tablets (default: 1..fitted replicates)")
+      ->delimiter(',');
+  cmd->add_option("--grid-points", job.grid_points, "dL/D grid points of each condition")->check(CLI::Range(8, 400))->capture_default_str();
+  cmd->add_option("--base-evaluations", job.base_evaluations, "Ceres budget of the base fit")->check(CLI::Range(3, 1000))->capture_default_str();
+  cmd->add_option("--refit-candidates", job.refit_candidates, "effects refitted after the screening")->check(CLI::Range(0, 20))->capture_default_str();
+  cmd->add_option("--refit-evaluations", job.refit_evaluations, "Ceres budget of each refit")->check(CLI::Range(3, 1000))->capture_default_str();
+  cmd->add_option("--cache", job.cache, "folder of prepared tablets")->capture_default_str();
+  AddThreadsOption(cmd);
+}
+
+struct GapCheckOptions {
+  std::string config, out = "out/gap_check", cases;
+  std::vector<std::string> sets;
+  HarnessJob harness;
+};
+
+void RunGapCheckCommand(GapCheckOptions o) {
+  std::filesystem::create_directories(o.out);
+  HarnessJob h = o.harness;
+  // Without a scenario file the harness's small tablets, with the --set overrides on top.
+  h.diagnosis.scenario =
+      protocol::LoadScenario(o.config, o.sets, protocol::ScenarioFallback{HarnessScenario(), "the harness scenario"}).given;
+  h.progress = [](const std::string& line) { std::fprintf(stderr, "gap-check: %s\n", line.c_str()); };
+  h.out = o.out;
+  std::string cases = o.cases;
+  if (cases.empty()) {
+    cases = o.out + "/cases";
+    MakeCases(h, cases);
+  }
+  const nlohmann::json score = ScoreCases(h, cases, [&](const std::string& name, const GapResult& r) {
+    WriteGapOutputs(o.out + "/" + name, r);
+  });
+  WriteFileAtomically(o.out + "/gap_check.json", score.dump(2) + "\n");
+  const std::string md = HarnessMarkdown(score);
+  WriteFileAtomically(o.out + "/gap_check.md", md);
+  std::printf("%s\noutputs in %s: gap_check.json, gap_check.md, <case>/gap.json\n", md.c_str(), o.out.c_str());
+}
+
+}  // namespace
+
+void RegisterGap(CLI::App& app) {
+  auto o = std::make_shared<GapOptions>();
+  CLI::App* cmd = app.add_subcommand("gap", "where the fitted model misses the curves, which effect causes it, how far it shrinks");
+  cmd->add_option("config", o->config, "scenario JSON (default: the default scenario)")->check(CLI::ExistingFile);
+  cmd->add_option("--curves", o->curves, "curve CSV files (dLD,sigma1_MPa)")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--conditions", o->conditions, "conditions.json: which curves belong to which test condition")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--out", o->out, "output folder")->capture_default_str();
+  cmd->add_option("--set", o->sets, "scenario override path=value (repeatable)");
+  AddGapJobOptions(cmd, o->job);
+  cmd->callback([o] { RunGapCommand(*o); });
+}
+
+void RegisterGapCheck(CLI::App& app) {
+  auto o = std::make_shared<GapCheckOptions>();
+  CLI::App* cmd = app.add_subcommand("gap-check", "the gap diagnosis scored on data made with a withheld effect");
+  cmd->add_option("config", o->config, "the scenario to diagnose with (default: the harness's small tablets)")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--cases", o->cases, "read the cases from this folder instead of making them (data/README.md)")
+      ->check(CLI::ExistingDirectory);
+  cmd->add_option("--out", o->out, "output folder")->capture_default_str();
+  cmd->add_option("--set", o->sets, "scenario override path=value (repeatable)");
+  cmd->add_option("--case-effects", o->harness.effects, "effects the made cases withhold")->delimiter(',');
+  cmd->add_option("--strengths", o->harness.strengths, "hidden strengths per effect")->check(CLI::Range(1, 10))->capture_default_str();
+  cmd->add_option("--null-cases", o->harness.null_cases, "effect-free cases")->check(CLI::Range(0, 20))->capture_default_str();
+  cmd->add_option("--replicates", o->harness.replicates, "lab replicates per case")->check(CLI::Range(2, 50))->capture_default_str();
+  cmd->add_option("--seed", o->harness.seed, "seed of the hidden strengths")->capture_default_str();
+  AddGapJobOptions(cmd, o->harness.diagnosis);
+  cmd->callback([o] { RunGapCheckCommand(*o); });
+}
+
+}  // namespace agglofit::app

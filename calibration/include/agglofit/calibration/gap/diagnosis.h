@@ -1,0 +1,89 @@
+#pragma once
+// The gap diagnosis: where a fitted base model misses the data, which effect of the library
+// (protocol/effects/effect.h) causes it, and how far the gap shrinks once that effect is added, also
+// on data the fit did not see.
+//
+//  1. Base fit of E_b and sigma_c (Ceres) on the fitted data: every condition but the held-out one,
+//     or, with a single condition, every replicate but the held-out ones (every third, the last of
+//     each three). The tablets of a condition are as many packings as its fitted replicates.
+//  2. Localisation (regions.h): the base misfit split by curve region and by condition, shares of
+//     the total weighted squared residual, signs.
+//  3. Screening (attribution.h): each candidate effect switched on at its probe strength
+//     (EffectSpec::probe) at the base fit, one DEM evaluation each; what its signature explains beyond
+//     E_b and sigma_c, against what the same signature explains of packing noise alone (the scatter
+//     covariance S of the fit): z = (delta - tr(P S)) / sqrt(2 tr((P S)^2)). An effect whose
+//     least-squares step is negative (the data want the opposite of switching it on) is not refitted.
+//  4. Refit of the best `refit_candidates` screened effects (z above `screen_z`), E_b, sigma_c and the
+//     effect's diagnosed parameters together (Ceres, from the base fit and the probe).
+//  5. Held-out check: the weighted RMS of the held-out data at the base fit and at each refit.
+//  6. Verdict: the refitted effect with the largest drop z (the refit's drop of the squared residual
+//     against the same noise level), if that z is at least `verdict_z`, its held-out gap shrinks, and it
+//     is not a consequence of noise. Otherwise "none", with the residual pattern.
+// Every DEM evaluation goes through the evaluation log, so a rerun resumes.
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "agglofit/calibration/curves.h"
+
+namespace agglofit::calibration::gap {
+
+// One test condition: its curves and how its scenario differs from the base scenario.
+struct Condition {
+  std::string name;
+  nlohmann::json set = nlohmann::json::object();  // dotted scenario key -> value
+  std::vector<std::string> curves;
+};
+
+// conditions.json:
+//   {"conditions": [{"name": "38MPa", "set": {"compaction.sigma_z_Pa": 38e6}, "curves": ["a.csv", ...]},
+//                   ...],
+//    "held_out": "38MPa"}            (optional: the condition the diagnosis does not fit; default the last)
+// Curve paths are relative to the file's folder. With `curves` given (the command line's --curves),
+// each condition's curves must be among them and each of them in one condition. Throws
+// std::invalid_argument naming the file, the JSON path and what was expected.
+struct ConditionsFile {
+  std::vector<Condition> conditions;
+  std::string held_out;
+};
+ConditionsFile ReadConditions(const std::string& path, const std::vector<std::string>& curves = {});
+
+struct GapJob {
+  nlohmann::json scenario;                 // the base scenario (overrides applied)
+  std::vector<Condition> conditions;       // at least one
+  std::string held_out;                    // a condition's name; empty: the last of several
+  std::vector<std::string> candidates;     // effect names; empty: the whole registry
+  std::size_t grid_points = 40;
+  std::size_t base_evaluations = 14;       // Ceres budget of the base fit
+  std::size_t refit_candidates = 2;
+  std::size_t refit_evaluations = 12;      // Ceres budget of each refit
+  double screen_z = 1.0;                   // screening: refit only above this noise z
+  double verdict_z = 3.0;                  // verdict: the refit's drop must lie this far above noise
+  std::vector<std::uint64_t> tablet_seeds; // the packings of every condition; empty: 1 .. fitted replicates
+  std::string cache = "out/tablets";
+  std::string log_path;                    // evaluations.jsonl (all objectives share it); empty: none
+  std::function<void(const std::string&)> progress;
+};
+
+// What gap.json holds (the command writes it), and the curves the plots need.
+struct GapResult {
+  nlohmann::json json;
+  struct CurvePlot {
+    std::string condition;
+    bool held_out = false;
+    std::vector<double> dLD, data_mean, data_sd, base, best;  // [MPa]; best empty without a verdict
+  };
+  std::vector<CurvePlot> curves;
+};
+
+// Throws std::invalid_argument for an unknown effect name (listing the known ones), a condition
+// without curves, a held_out that names no condition.
+GapResult RunGap(const GapJob& job);
+
+// gap.md: the verdict paragraph first, then the regions, the ranking and the held-out check.
+std::string GapMarkdown(const nlohmann::json& gap);
+
+}  // namespace agglofit::calibration::gap

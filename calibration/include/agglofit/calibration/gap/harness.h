@@ -1,0 +1,57 @@
+#pragma once
+// The withheld-effect harness of the gap diagnosis (`agglofit gap-check`): "lab" curves made with one
+// effect switched on at a hidden strength (or none), on packings other than the diagnosis's own, are
+// diagnosed blind, and the verdicts are scored against the truth.
+//
+// A case folder (data/README.md, "Gap-check cases"): its curves (*.csv, the format of `fit`), an
+// optional conditions.json (diagnosis.h), an optional scenario.json (the scenario to diagnose with),
+// and truth.json, {"effect": "<registry name>" | "none" | "unknown", "parameters": {"<key>": value}},
+// which only the scorer reads.
+//
+// Made cases: E_b = 220 and sigma_c = tau_c = 12 MPa (the paper's PS fit) on `replicates` packings from
+// seed lab_first_seed on; a packing whose baseline curve fails the seating check (platen forces apart
+// by more than 10 % or a fall of more than 10 % of the peak before it: a tablet that slid or rolled,
+// which a lab would discard) is replaced by the next seed. Each effect gets `strengths` hidden
+// strengths, drawn from `seed` in equal slices of its range (HiddenRange), so they differ.
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "agglofit/calibration/gap/diagnosis.h"
+
+namespace agglofit::calibration::gap {
+
+// The harness's tablets: 1,000 particles at 153 MPa with faster piston and platens (4e-3 m/s),
+// the test suite's twin tablets, every curve run to dL/D 0.07 (no stop after the peak, so that every
+// replicate covers the post-peak window).
+nlohmann::json HarnessScenario();
+
+// The effects the made cases withhold by default: the six whose signature a single condition shows.
+std::vector<std::string> DefaultHarnessEffects();
+
+struct HarnessJob {
+  GapJob diagnosis;                  // scenario and budgets; the conditions come from each case
+  std::vector<std::string> effects;  // withheld in the made cases; empty: DefaultHarnessEffects()
+  std::size_t strengths = 2, null_cases = 4, replicates = 9;  // 6 fitted, 3 held out
+  std::uint64_t seed = 1;            // of the hidden strengths
+  std::uint64_t lab_first_seed = 101;
+  std::string out;
+  std::function<void(const std::string&)> progress;
+};
+
+// Makes the case folders in `dir` (a case already made is kept: rerunning resumes).
+void MakeCases(const HarnessJob& job, const std::string& dir);
+
+// Diagnoses every case folder of `dir` blind and scores it; `on_case` receives each case's result
+// (the command writes its gap.json into OUT/<case>/). Throws std::invalid_argument naming the file
+// for a case without curves or with a malformed truth.json.
+nlohmann::json ScoreCases(const HarnessJob& job, const std::string& dir,
+                          const std::function<void(const std::string& name, const GapResult& result)>& on_case);
+
+// gap_check.md: the score table and the totals against the targets.
+std::string HarnessMarkdown(const nlohmann::json& score);
+
+}  // namespace agglofit::calibration::gap
