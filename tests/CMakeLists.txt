@@ -117,9 +117,10 @@ agglofit_add_test_executable(agglofit_calibration_tests
   calibration/objective_test.cpp
   calibration/fit_test.cpp
   calibration/fit_resume_test.cpp
+  calibration/gap_harness_test.cpp
 )
 add_dependencies(agglofit_calibration_tests agglofit)  # the resume test runs the command line
-agglofit_discover_tests(agglofit_calibration_tests LABEL fast FILTER "-TwinFit.*:FitResume.*" FIXTURE loose_tablets)
+agglofit_discover_tests(agglofit_calibration_tests LABEL fast FILTER "-TwinFit.*:FitResume.*:GapCheck.*" FIXTURE loose_tablets)
 # The twin fits on one tablet: one thread per process (two of them share the two cores under ctest -j2).
 # The across-packing fits run their 16 tablets one per thread on all threads: the one that ends last
 # has the machine to itself.
@@ -127,3 +128,5 @@ agglofit_discover_tests(agglofit_calibration_tests LABEL slow FILTER "TwinFit.*:
                         FIXTURE twin_packings ENVIRONMENT OMP_NUM_THREADS=1)
 agglofit_discover_tests(agglofit_calibration_tests LABEL slow FILTER "TwinFit.*OtherPackings*" FIXTURE twin_all)
 agglofit_discover_tests(agglofit_calibration_tests LABEL slow FILTER "FitResume.*" FIXTURE loose_tablets)
+# The small gap-check harness on the shared twin tablets: one thread, beside the other slow tests.
+agglofit_discover_tests(agglofit_calibration_tests LABEL slow FILTER "GapCheck.*" FIXTURE twin_all ENVIRONMENT OMP_NUM_THREADS=1)

@@ -83,7 +83,7 @@ struct LabPacking {
 std::vector<LabPacking> LabPackings(const HarnessJob& job, const nlohmann::json& scenario, std::uint64_t first, std::size_t count) {
   std::vector<LabPacking> out;
   for (std::uint64_t s = first; out.size() < count; ++s) {
-    if (s >= first + 4 * count)
+    if (s >= first + std::max<std::uint64_t>(job.seeds_per_case, count + 1))
       throw std::runtime_error("gap-check: only " + std::to_string(out.size()) + " of " + std::to_string(count) +
                                " lab packings from seed " + std::to_string(first) + " on are seated");
     Tablet t;
@@ -143,7 +143,7 @@ void MakeCases(const HarnessJob& job, const std::string& dir) {
   std::size_t index = 0;
   auto make = [&](const std::string& name, const std::string& effect, std::size_t strength) {
     const std::string case_dir = dir + "/" + name;
-    const std::uint64_t first = job.lab_first_seed + 40 * index++;  // each case on packings of its own
+    const std::uint64_t first = job.lab_first_seed + job.seeds_per_case * index++;  // packings of its own
     if (CaseDone(case_dir)) return;
     Say(job, "making case " + name);
     const std::vector<LabPacking> lab = LabPackings(job, scenario, first, job.replicates);

@@ -38,6 +38,7 @@ struct HarnessJob {
   std::size_t strengths = 2, null_cases = 4, replicates = 9;  // 6 fitted, 3 held out
   std::uint64_t seed = 1;            // of the hidden strengths
   std::uint64_t lab_first_seed = 101;
+  std::uint64_t seeds_per_case = 40;  // case k draws its packings from lab_first_seed + k seeds_per_case on
   std::string out;
   std::function<void(const std::string&)> progress;
 };

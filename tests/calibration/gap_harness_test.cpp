@@ -1,0 +1,57 @@
+// The withheld-effect harness in small (calibration/gap/harness.h): three effects at one hidden
+// strength each and one effect-free case, on the shared 1,000-particle twin tablets (the "lab" from
+// packing seeds 17 on, the diagnosis on seeds 1 and 2), diagnosed blind and scored against the truth.
+#include <filesystem>
+
+#include <unistd.h>
+
+#include "agglofit/calibration/gap/harness.h"
+#include "fixtures/shared_tablets.h"
+#include "test_util.h"
+
+namespace agglofit::testing {
+namespace {
+
+namespace fs = std::filesystem;
+using namespace agglofit::calibration::gap;
+
+// One tablet cache holding both twin groups' tablets (links, no copies).
+std::string JoinedCache(const std::string& dir) {
+  fs::create_directories(dir);
+  for (const shared::TwinGroup& g : {shared::kTwinPackings, shared::kTwinLab})
+    for (const auto& e : fs::directory_iterator(g.Cache()))
+      if (e.is_directory() && !fs::exists(dir + "/" + e.path().filename().string()))
+        fs::create_directory_symlink(fs::absolute(e.path()), dir + "/" + e.path().filename().string());
+  return dir;
+}
+
+TEST(GapCheck, ASmallHarnessNamesTheWithheldEffectsAndNoneOnEffectFreeData) {
+  const std::string d = ::testing::TempDir() + "agglofit_gap_check_" + std::to_string(getpid());
+  fs::remove_all(d);
+  HarnessJob job;
+  job.diagnosis.scenario = HarnessScenario();
+  job.diagnosis.cache = JoinedCache(d + "/tablets");
+  job.diagnosis.candidates = {"seating", "machine_compliance", "contact_adhesion", "bond_strength_spread"};
+  job.diagnosis.base_evaluations = 10;
+  job.diagnosis.refit_candidates = 1;
+  job.diagnosis.refit_evaluations = 8;
+  job.effects = {"seating", "machine_compliance", "contact_adhesion"};
+  job.strengths = 1;
+  job.null_cases = 1;
+  job.replicates = 3;  // 2 fitted, 1 held out; the diagnosis runs 2 tablets
+  job.lab_first_seed = shared::kTwinLab.first_seed;
+  job.seeds_per_case = 4;
+  job.out = d + "/out";
+  MakeCases(job, d + "/cases");
+  const nlohmann::json score = ScoreCases(job, d + "/cases", {});
+  const nlohmann::json& t = score.at("totals");
+  EXPECT_EQ(t.at("null_cases"), 1);
+  EXPECT_EQ(t.at("none_correct"), 1) << "effect-free data must get \"none\": " << score.dump(1);
+  EXPECT_EQ(t.at("effect_cases"), 3);
+  EXPECT_GE(t.at("top1_correct").get<int>(), 2) << score.dump(1);
+  EXPECT_LE(t.at("most_evaluations_beyond_base").get<int>(), 60);
+  fs::remove_all(d);
+}
+
+}  // namespace
+}  // namespace agglofit::testing
