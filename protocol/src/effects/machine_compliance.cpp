@@ -11,9 +11,9 @@
 // thickness), so the rise is softer by a constant series compliance, the peak stress is the same
 // and sits at a larger dL/D, and the post-peak fall is steeper: as the force falls the machine's
 // spring gives its deflection back. Where the tablet softens faster than the machine's spring, the
-// recorded dL/D even goes back (snap-back); the simulated platens still close at their speed, so
-// this is the equilibrium path, where a real crosshead, which cannot go back, shows a sudden drop
-// at constant travel instead. k -> infinity is the paper's rigid platens. Range: a tabletop
+// recorded dL/D would go back (snap-back); the simulated platens still close at their speed, and
+// the diametral stage records only rows whose travel advances, so the curve shows the sudden drop at
+// constant travel that a real crosshead, which cannot go back, records. k -> infinity is the paper's rigid platens. Range: a tabletop
 // universal testing machine has a frame of 10-100 N/um in series with a 0.5-5 kN load cell and
 // platen fixtures of a similar order, about 1e7 N/m (10 N/um, the default) for the whole load
 // train; a texture analyser or a soft small-capacity load cell goes down to 1e5 N/m, and 1e10 N/m
