@@ -79,7 +79,7 @@ struct FitCommandOptions {
 FitRun RunFit(const FitCommandOptions& o) {
   FitJob job = o.job;
   job.scenario = LoadScenario(o.config, o.sets).given;
-  return RunAndReportFit(std::move(job), o.out);
+  return NamingScenarioFile(o.config, [&] { return RunAndReportFit(std::move(job), o.out); });
 }
 
 struct CharacteriseOptions {
@@ -121,11 +121,13 @@ void WriteMapPlot(const std::string& dir, const ModeMap& map, std::size_t varian
 void RunCharacterise(const CharacteriseOptions& o) {
   const nlohmann::json facts = ReadJsonFile(o.facts);
   const ModeMap map = ReadModeMap(facts, o.facts);
-  const std::vector<PaperVariant> variants = ReadPaperVariants(facts);
+  const std::vector<PaperVariant> variants = ReadPaperVariants(facts, o.facts);
   if (!FitsBond(ParameterSpace::Make(o.fit.job.parameters)))
     throw std::invalid_argument("characterise places E_b and sigma_c on the mode map: --parameters must include both");
   FitCommandOptions fo = o.fit;
   fo.job.full_curve = true;
+  // The data mean is classified after the fit: a mean that cannot be is refused before it.
+  fo.job.check_data = [&o](const CurveSet& d) { (void)ClassifyBreakage(Curve{o.name + " (data mean)", d.grid, d.mean}); };
   const FitRun f = RunFit(fo);
   const FittedBond bond = FittedBondOf(f);
 
@@ -191,8 +193,12 @@ void AddFitOptions(CLI::App* cmd, FitCommandOptions& o) {
   cmd->add_option("--method", job.fit.method, "nlopt or ceres")->check(CLI::IsMember({"nlopt", "ceres"}))->capture_default_str();
   cmd->add_option("--parameters", job.parameters, "parameters to fit, NAME[:LO:HI[:log|lin]]: E_b, sigma_c (tau_c follows it unless fitted), tau_c, "
                   "bond_radius, <effect>.<parameter>, or any dotted scenario key with bounds")->delimiter(',');
-  cmd->add_option("--max-evaluations", job.fit.max_evaluations, "DEM evaluation budget")->capture_default_str();
+  // Checked as text: a negative count would wrap round to an unlimited budget in the unsigned option.
+  cmd->add_option("--max-evaluations", job.fit.max_evaluations, "DEM evaluation budget")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   cmd->add_option("--global-evaluations", job.fit.global_evaluations, "NLopt: evaluations of the global stage")
+      ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   CLI::Option* seeds =
       cmd->add_option("--tablet-seeds", job.tablet_seeds, "packing seeds of the tablets fitted at once")->delimiter(',');

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "agglofit/calibration/breakage_mode.h"
@@ -93,21 +94,38 @@ void PrintClassification(const Curve& curve, const BreakageClassification& c) {
 namespace {
 
 void RunClassify(const ClassifyOptions& o) {
-  nlohmann::json all = nlohmann::json::array();
-  std::vector<BreakageClassification> each;
+  // Every file is read (and refused if it cannot be) before any curve is classified.
+  std::vector<std::pair<Curve, SimulationExtras>> inputs;
   for (const std::string& path : o.curves) {
     std::vector<std::string> warnings;
-    const std::vector<Curve> curves = ReadCurves(path, {o.radius_m, o.thickness_m}, warnings);
+    std::vector<Curve> curves = ReadCurves(path, {o.radius_m, o.thickness_m}, warnings);
     for (const std::string& w : warnings) std::fprintf(stderr, "agglofit classify: warning: %s\n", w.c_str());
     // Per-row simulation columns belong to a single curve; a replicate file gets the shape features only.
     const SimulationExtras extras = curves.size() == 1 ? ReadSimulationExtras(path) : SimulationExtras{};
-    for (const Curve& curve : curves) {
-      each.push_back(ClassifyBreakage(curve, extras));
-      if (o.json) all.push_back(ClassificationToJson(curve, each.back()));
-      else PrintClassification(curve, each.back());
-    }
+    for (Curve& curve : curves) inputs.emplace_back(std::move(curve), extras);
   }
-  if (each.size() == 1) {
+  nlohmann::json all = nlohmann::json::array();
+  std::vector<BreakageClassification> each;
+  std::vector<std::string> unclassifiable;
+  for (const auto& [curve, extras] : inputs) {
+    try {
+      each.push_back(ClassifyBreakage(curve, extras));
+    } catch (const CurveError& e) {
+      // A single curve is refused with the reason; one of several is reported and left out of the
+      // material's call (its NaN would make every combined probability NaN).
+      if (inputs.size() == 1) throw;
+      unclassifiable.push_back(e.what());
+      if (o.json) all.push_back({{"source", curve.source}, {"unclassifiable", e.what()}});
+      else std::printf("%s\n", e.what());
+      continue;
+    }
+    if (o.json) all.push_back(ClassificationToJson(curve, each.back()));
+    else PrintClassification(curve, each.back());
+  }
+  if (each.empty()) throw CurveError("none of the " + std::to_string(unclassifiable.size()) + " curves can be classified");
+  for (const std::string& u : unclassifiable)
+    std::fprintf(stderr, "agglofit classify: warning: left out of the combined call: %s\n", u.c_str());
+  if (inputs.size() == 1) {
     if (o.json) std::printf("%s\n", all[0].dump(2).c_str());
     return;
   }
@@ -117,12 +135,16 @@ void RunClassify(const ClassifyOptions& o) {
     const nlohmann::json combined = {
         {"mode", std::string(ToString(e.mode))},
         {"curves", e.curves},
+        {"unclassifiable", unclassifiable.size()},
         {"probability", Probabilities(e.p_brittle, e.p_semi_brittle, e.p_ductile)}};
     std::printf("%s\n", nlohmann::json{{"curves", all}, {"combined", combined}}.dump(2).c_str());
   } else {
-    std::printf("all %zu curves (mean of their probabilities): %s\n  P(brittle) %.3f   P(semi-brittle) %.3f   "
+    const std::string left_out =
+        unclassifiable.empty() ? "" : ", " + std::to_string(unclassifiable.size()) + " unclassifiable left out";
+    std::printf("all %zu curves (mean of their probabilities%s): %s\n  P(brittle) %.3f   P(semi-brittle) %.3f   "
                 "P(ductile) %.3f\n",
-                e.curves, std::string(ToString(e.mode)).c_str(), e.p_brittle, e.p_semi_brittle, e.p_ductile);
+                e.curves, left_out.c_str(), std::string(ToString(e.mode)).c_str(), e.p_brittle, e.p_semi_brittle,
+                e.p_ductile);
   }
 }
 

@@ -85,9 +85,11 @@ void RunSimulate(const SimulateOptions& o) {
     // From a relaxed tablet, the bonded stage alone (the same runner as fit, synth and table).
     if (from && from->record.completed == static_cast<int>(Stage::kDiametral)) {
       CheckResumable(from->scenario, from->record.completed, sc.resolved);
-      r = RunBondedStage(std::move(*from), sc.resolved, opt);
+      r = NamingScenarioFile(o.config.empty() ? o.from + " (its scenario)" : o.config,
+                             [&] { return RunBondedStage(std::move(*from), sc.resolved, opt); });
     } else {
-      r = RunProtocol(sc, opt, std::move(from));
+      r = NamingScenarioFile(o.config.empty() && from ? o.from + " (its scenario)" : o.config,
+                             [&] { return RunProtocol(sc, opt, std::move(from)); });
     }
   } catch (const ProtocolError& e) {
     std::string kept;

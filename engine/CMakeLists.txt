@@ -2,6 +2,8 @@ add_library(agglofit_engine
   src/psd.cpp
   src/model.cpp
   src/json_reader.cpp
+  src/input_file.cpp
+  src/json_file.cpp
   src/particles.cpp
   src/pair_index.cpp
   src/neighbour_list.cpp

@@ -7,7 +7,8 @@
 #
 # A new test file goes into the sources of the executable of its folder below; its tests get the label
 # and fixtures of the agglofit_discover_tests() call whose filter they match:
-#   agglofit_unit_tests         fast, no shared tablets (laws, engine, scenario, measures, curves, modes)
+#   agglofit_unit_tests         fast, no shared tablets (laws, engine, scenario, measures, curves, modes,
+#                               the command line on bad input)
 #   agglofit_protocol_tests     fast, may read the shared protocol run (fixture protocol_run)
 #   agglofit_calibration_tests  fast, may read the shared loose tablets (fixture loose_tablets); slow:
 #                               the twin fits (fixtures twin_packings, twin_all) and the killed fit
@@ -98,7 +99,9 @@ agglofit_add_test_executable(agglofit_unit_tests
   calibration/breakage_mode_test.cpp
   calibration/gap_regions_test.cpp
   calibration/gap_attribution_test.cpp
+  app/bad_input_test.cpp
 )
+add_dependencies(agglofit_unit_tests agglofit)  # the bad-input tests run the command line
 agglofit_discover_tests(agglofit_unit_tests LABEL fast)
 
 # Each effect's tests are in protocol/effects/<name>_test.cpp (picked up here, like the effects'

@@ -4,7 +4,9 @@
 #include <cmath>
 #include <fstream>
 #include <sstream>
+#include <optional>
 #include <stdexcept>
+#include <utility>
 
 #include "agglofit/calibration/curve_csv.h"
 #include "csv_cells.h"
@@ -76,6 +78,26 @@ void CheckInput(const Curve& c, const SimulationExtras& e) {
     if (!v->empty() && v->size() != c.dLD.size())
       throw CurveError(c.source + ": " + std::to_string(v->size()) + " simulation values for " +
                        std::to_string(c.dLD.size()) + " curve points");
+}
+
+// A feature that is not a finite number would make every probability NaN: refuse the curve instead.
+void CheckFinite(const BreakageFeatures& f, const std::string& source) {
+  const std::pair<const char*, std::optional<double>> features[] = {
+      {"peak", f.peak_Pa},
+      {"drop after peak", f.drop_after_peak},
+      {"steepest drop", f.steepest_drop},
+      {"fall rate", f.fall_rate},
+      {"plateau length", f.plateau_length},
+      {"peak roundness", f.peak_roundness},
+      {"secant / tangent", f.secant_to_tangent},
+      {"energy ratio", f.energy_ratio},
+      {"break rate peak", f.break_rate_peak},
+      {"break rate sharpness", f.break_rate_sharpness},
+      {"kinetic energy jump", f.kinetic_energy_jump}};
+  for (const auto& [name, v] : features)
+    if (v && !std::isfinite(*v))
+      throw CurveError(source + ": unclassifiable: the feature '" + name + "' is " + std::to_string(*v) +
+                       ", not a finite number (check the curve and its simulation columns for empty stretches)");
 }
 
 void MeasureBreakRate(const std::vector<double>& x, const std::vector<double>& rate, const BreakageRule& rule,
@@ -159,6 +181,14 @@ BreakageFeatures MeasureBreakageFeatures(const Curve& curve, const SimulationExt
   BreakageFeatures f;
   f.peak_Pa = s[peak];
   if (!(f.peak_Pa > 0.0)) throw CurveError(curve.source + ": sigma_1 never rises above zero");
+  if (peak == 0) {
+    std::ostringstream m;
+    m << curve.source << ": unclassifiable: the (smoothed) peak sigma_1 " << f.peak_Pa / 1e6
+      << " MPa is at the first point, dL/D " << x.front()
+      << "; with no rise before it the steepest tangent, the roundness and the secant of the peak do not exist; "
+         "expected a curve that rises to its peak (is the loading part missing?)";
+    throw CurveError(m.str());
+  }
   f.peak_dLD = x[peak];
   f.record_end_dLD = x.back();
   f.peak_at_end = x.back() - x[peak] <= rule.end_window;
@@ -183,6 +213,7 @@ BreakageFeatures MeasureBreakageFeatures(const Curve& curve, const SimulationExt
 
   if (!extras.break_rate_norm.empty()) MeasureBreakRate(x, extras.break_rate_norm, rule, f);
   if (!extras.kinetic_energy_ratio.empty()) MeasureEnergyJump(x, extras.kinetic_energy_ratio, rule, f);
+  CheckFinite(f, curve.source);
   return f;
 }
 
@@ -230,8 +261,7 @@ double ParseCell(const std::vector<std::string>& cells, int column, const std::s
 }  // namespace
 
 SimulationExtras ReadSimulationExtras(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw CurveError(path + ": cannot open");
+  std::ifstream in = detail::OpenCsvFile(path);
   std::string line;
   std::size_t line_no = 0;
   std::vector<std::string> header;

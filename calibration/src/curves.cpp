@@ -1,12 +1,15 @@
 #include "agglofit/calibration/curves.h"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <map>
 #include <sstream>
 
 #include "agglofit/calibration/curve_csv.h"
+#include "agglofit/engine/input_file.h"
 #include "csv_cells.h"
 
 namespace agglofit::calibration {
@@ -30,22 +33,33 @@ std::string Where(const std::string& path, std::size_t line, const std::string& 
 }
 
 std::optional<double> WholeNumber(const std::string& text) {
-  std::size_t used = 0;
-  double v = 0.0;
-  try {
-    v = std::stod(text, &used);
-  } catch (const std::exception&) {
-    return std::nullopt;
-  }
-  if (used == 0 || used != text.size()) return std::nullopt;
+  if (text.empty()) return std::nullopt;
+  // strtod rather than stod: stod refuses a subnormal such as 1e-320 (strtod reports it with ERANGE),
+  // which is the number written. Overflow gives +-HUGE_VAL, refused by the callers as not finite.
+  errno = 0;
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  if (end == text.c_str() || end != text.c_str() + text.size()) return std::nullopt;
   return v;
 }
 
 double ParseNumber(const std::string& text, const std::string& where) {
   const std::optional<double> v = WholeNumber(text);
-  if (!v) throw CurveError(where + ": '" + text + "' is not a number");
-  if (!std::isfinite(*v)) throw CurveError(where + ": " + text + " is not a finite number");
+  if (!v) throw CurveError(where + ": '" + engine::QuoteForMessage(text) + "' is not a number");
+  if (!std::isfinite(*v)) throw CurveError(where + ": " + engine::QuoteForMessage(text) + " is not a finite number");
   return *v;
+}
+
+std::ifstream OpenCsvFile(const std::string& path) {
+  std::ifstream in = engine::OpenInputFile<CurveError>(path);
+  char head[4] = {};
+  in.read(head, sizeof head);
+  const std::string_view first(head, static_cast<std::size_t>(in.gcount()));
+  if (const std::string why = engine::EncodingProblem(first); !why.empty()) throw CurveError(path + ": " + why);
+  in.clear();
+  // A UTF-8 byte-order mark (spreadsheets write one) is skipped, as the JSON reader skips it.
+  in.seekg(first.substr(0, engine::kUtf8Bom.size()) == engine::kUtf8Bom ? engine::kUtf8Bom.size() : 0);
+  return in;
 }
 
 bool SkippedRow(const std::string& line) {
@@ -59,29 +73,53 @@ using namespace detail;
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-constexpr std::size_t kMinPoints = 5;
 
-void CheckCurve(const Curve& c, const std::string& path, std::vector<std::string>& warnings) {
-  if (c.dLD.size() < kMinPoints)
-    throw CurveError(c.source + ": " + std::to_string(c.dLD.size()) + " points; at least " + std::to_string(kMinPoints) +
-                     " are needed");
+// Tablet strengths are of order 0.1-10 MPa (the paper's 0.5-3 MPa at 153 MPa): a peak above this is
+// a unit slip (kPa or Pa in an MPa column), not a strength.
+constexpr double kMaxPeak = 100e6;  // [Pa]
+// A curve read from a file, with the file line of each point.
+struct ReadCurve {
+  Curve curve;
+  std::vector<std::size_t> lines;
+};
+
+std::string Num(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+void CheckCurve(const ReadCurve& r, const std::string& path, std::vector<std::string>& warnings) {
+  const Curve& c = r.curve;
+  // "file:line (replicate a)": where point k was read.
+  const std::string replicate = c.source.substr(path.size());
+  auto at = [&](std::size_t k) { return path + ":" + std::to_string(r.lines[k]) + replicate; };
+  if (c.dLD.size() < kMinCurveRows)
+    throw CurveError(c.source + ": " + std::to_string(c.dLD.size()) + " data rows; at least " +
+                     std::to_string(kMinCurveRows) + " are needed: " + kMinCurveRowsWhy);
   for (std::size_t k = 1; k < c.dLD.size(); ++k)
-    if (!(c.dLD[k] > c.dLD[k - 1])) {
-      std::ostringstream m;
-      m << c.source << ": dL/D is not increasing at point " << k + 1 << " (" << c.dLD[k - 1] << " then " << c.dLD[k]
-        << "); sort the rows or remove the unloading part";
-      throw CurveError(m.str());
-    }
-  const double peak = *std::max_element(c.sigma1.begin(), c.sigma1.end());
-  // Tablet strengths are of order 0.1-10 MPa: a peak of more than 1000 "MPa" is a unit slip.
-  if (peak > 1e9)
-    throw CurveError(c.source + ": peak sigma_1 " + std::to_string(peak / 1e6) +
-                     " MPa is not a tablet strength; is the column in Pa while its name says MPa?");
-  if (peak < 1e3) warnings.push_back(c.source + ": peak sigma_1 is only " + std::to_string(peak / 1e6) +
-                                     " MPa; is the column in MPa x 1e-6 (or kPa)?");
+    if (!(c.dLD[k] > c.dLD[k - 1]))
+      throw CurveError(at(k) + ": dL/D " + Num(c.dLD[k]) + " after " + Num(c.dLD[k - 1]) + " at line " +
+                       std::to_string(r.lines[k - 1]) + "; expected dL/D to increase row by row (sort the rows; a mirrored or unloading part cannot be fitted)");
+  const std::size_t peak = static_cast<std::size_t>(std::max_element(c.sigma1.begin(), c.sigma1.end()) - c.sigma1.begin());
+  const std::string peak_is = "peak sigma_1 " + Num(c.sigma1[peak] / 1e6) + " MPa";
+  if (!(c.sigma1[peak] > 0.0))
+    throw CurveError(at(peak) + ": " + peak_is + "; expected a positive peak (a tension stress that rises above zero)");
+  if (c.sigma1[peak] > kMaxPeak)
+    throw CurveError(at(peak) + ": " + peak_is + "; expected at most " + Num(kMaxPeak / 1e6) +
+                     " MPa (tablet strengths are 0.1-10 MPa): is the column in kPa or Pa while its name says MPa?");
+  if (c.sigma1[peak] < 1e3) warnings.push_back(c.source + ": peak sigma_1 is only " + std::to_string(c.sigma1[peak] / 1e6) +
+                                               " MPa; is the column in MPa x 1e-6 (or kPa)?");
   if (c.dLD.back() > 0.5) warnings.push_back(c.source + ": dL/D reaches " + std::to_string(c.dLD.back()) +
                                              "; is it in percent rather than a fraction?");
-  (void)path;
+}
+
+// dL/D is the platen displacement over the diameter: from 0 (the start of the test) to 1 at most.
+void CheckStrain(double x, const std::string& where) {
+  if (!(x >= 0.0 && x <= 1.0))
+    throw CurveError(where + ": dL/D " + Num(x) +
+                     "; expected in [0, 1] (the platen displacement over the tablet diameter: negative is a shifted "
+                     "zero, above 1 more than the diameter, e.g. percent)");
 }
 
 }  // namespace
@@ -97,8 +135,7 @@ double Interpolate(const std::vector<double>& xs, const std::vector<double>& ys,
 }
 
 std::vector<Curve> ReadCurves(const std::string& path, const TabletSize& size, std::vector<std::string>& warnings) {
-  std::ifstream in(path);
-  if (!in) throw CurveError(path + ": cannot open");
+  std::ifstream in = OpenCsvFile(path);
   std::string line;
   std::size_t line_no = 0;
   std::vector<std::string> header;
@@ -121,10 +158,10 @@ std::vector<Curve> ReadCurves(const std::string& path, const TabletSize& size, s
   if (!direct && !raw)
     throw CurveError(path + ":" + std::to_string(line_no) +
                      ": expected columns dLD,sigma1_MPa or displacement_m,force_N (and optionally replicate); got '" +
-                     line + "'");
+                     engine::QuoteForMessage(line) + "'");
   if (!direct && (size.radius_m <= 0.0 || size.thickness_m <= 0.0))
     throw CurveError(path + ": displacement_m,force_N needs the tablet radius and thickness (Eq. 1)");
-  std::map<std::string, Curve> by_label;
+  std::map<std::string, ReadCurve> by_label;
   std::vector<std::string> order;
   while (std::getline(in, line)) {
     ++line_no;
@@ -136,25 +173,30 @@ std::vector<Curve> ReadCurves(const std::string& path, const TabletSize& size, s
     const std::string label = c_rep >= 0 ? cells[c_rep] : "";
     double x, y;
     if (direct) {
-      x = ParseNumber(cells[c_dld], Where(path, line_no, col::kDLD));
+      const std::string where = Where(path, line_no, col::kDLD);
+      x = ParseNumber(cells[c_dld], where);
+      CheckStrain(x, where);
       y = 1e6 * ParseNumber(cells[c_sig], Where(path, line_no, col::kSigma1));
     } else {
-      x = ParseNumber(cells[c_disp], Where(path, line_no, col::kDisplacement)) / (2.0 * size.radius_m);
+      const std::string where = Where(path, line_no, col::kDisplacement);
+      x = ParseNumber(cells[c_disp], where) / (2.0 * size.radius_m);
+      CheckStrain(x, where);
       y = ParseNumber(cells[c_force], Where(path, line_no, col::kForce)) / (kPi * size.radius_m * size.thickness_m);
     }
     if (!by_label.count(label)) {
       order.push_back(label);
-      by_label[label].source = path + (label.empty() ? "" : " (replicate " + label + ")");
+      by_label[label].curve.source = path + (label.empty() ? "" : " (replicate " + engine::QuoteForMessage(label) + ")");
     }
-    by_label[label].dLD.push_back(x);
-    by_label[label].sigma1.push_back(y);
+    ReadCurve& r = by_label[label];
+    r.curve.dLD.push_back(x);
+    r.curve.sigma1.push_back(y);
+    r.lines.push_back(line_no);
   }
+  if (order.empty()) throw CurveError(path + ": no data rows");
+  // Every replicate is checked before any is returned: a fit must not start on part of the data.
+  for (const std::string& l : order) CheckCurve(by_label[l], path, warnings);
   std::vector<Curve> out;
-  for (const std::string& l : order) {
-    CheckCurve(by_label[l], path, warnings);
-    out.push_back(std::move(by_label[l]));
-  }
-  if (out.empty()) throw CurveError(path + ": no data rows");
+  for (const std::string& l : order) out.push_back(std::move(by_label[l].curve));
   return out;
 }
 

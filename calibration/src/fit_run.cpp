@@ -1,8 +1,11 @@
 #include "agglofit/calibration/fit_run.h"
 
 #include <sstream>
+#include <stdexcept>
 
 #include "agglofit/calibration/curve_csv.h"
+#include "agglofit/engine/json_reader.h"
+#include "agglofit/protocol/scenario.h"
 
 namespace agglofit::calibration {
 
@@ -48,12 +51,30 @@ std::string FewerTabletsWarning(std::size_t replicates, std::size_t tablets) {
          std::to_string(replicates) + " compares like with like";
 }
 
+// The scenario with every parameter at its lower (then upper) bound must parse: a misspelt dotted key
+// or bounds that the scenario refuses are found before any tablet is prepared, not at the first
+// evaluation.
+void CheckParametersApply(const ParameterSpace& space, const nlohmann::json& scenario) {
+  for (const double u : {0.0, 1.0}) {
+    nlohmann::json j = scenario;
+    try {
+      space.Apply(space.Values(std::vector<double>(space.size(), u)), j);
+      (void)protocol::ParseScenario(j);
+    } catch (const engine::ConfigError& e) {
+      throw std::invalid_argument(std::string("the fit parameters at their ") + (u == 0.0 ? "lower" : "upper") +
+                                  " bounds give a scenario that is refused: " + e.what());
+    }
+  }
+}
+
 }  // namespace
 
 FitRun RunFitJob(const FitJob& job) {
   const ParameterSpace space = ParameterSpace::Make(job.parameters);
+  CheckParametersApply(space, job.scenario);
   std::vector<std::string> warnings;
   CurveSet data = ReadData(job, warnings);
+  if (job.check_data) job.check_data(data);
   std::vector<Tablet> tablets = PrepareFitTablets(job, data.on_grid.size());
   std::vector<std::uint64_t> seeds;
   for (const Tablet& t : tablets) {

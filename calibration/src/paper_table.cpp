@@ -1,26 +1,62 @@
 #include "agglofit/calibration/paper_table.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <tuple>
+#include <utility>
 
 #include "agglofit/calibration/breakage_mode.h"
 #include "agglofit/calibration/curve_csv.h"
+#include "agglofit/engine/input_file.h"
 #include "agglofit/engine/model_config.h"
 #include "agglofit/protocol/bonded_stage.h"
 
 namespace agglofit::calibration {
 
-std::vector<PaperVariant> ReadPaperVariants(const nlohmann::json& facts) {
+namespace {
+
+// Checked access to the facts file, so that a wrong file is named with the JSON path rather than
+// reported by the JSON library or a vector's range check without either.
+const nlohmann::json& Member(const nlohmann::json& j, const std::string& key, const std::string& where) {
+  if (!j.is_object() || !j.contains(key))
+    throw std::invalid_argument(where + "." + key + ": missing" + (j.is_object() ? "" : " (" + where + " is not an object)"));
+  return j.at(key);
+}
+
+std::string Text(const nlohmann::json& j, const std::string& key, const std::string& where) {
+  const nlohmann::json& v = Member(j, key, where);
+  if (!v.is_string())
+    throw std::invalid_argument(where + "." + key + ": got " + engine::QuoteForMessage(v.dump()) + "; expected a string");
+  return v.get<std::string>();
+}
+
+// Exactly two numbers: [mean, sd] or [lo, hi].
+std::pair<double, double> Pair(const nlohmann::json& j, const std::string& key, const std::string& where,
+                               const std::string& meaning) {
+  const nlohmann::json& v = Member(j, key, where);
+  if (!v.is_array() || v.size() != 2 || !v[0].is_number() || !v[1].is_number())
+    throw std::invalid_argument(where + "." + key + ": got " + engine::QuoteForMessage(v.dump()) + "; expected " + meaning);
+  return {v[0].get<double>(), v[1].get<double>()};
+}
+
+}  // namespace
+
+std::vector<PaperVariant> ReadPaperVariants(const nlohmann::json& facts, const std::string& file) {
+  const std::string root = (file.empty() ? "" : file + ": ") + "$";
+  const nlohmann::json& rows = Member(Member(facts, "variants_153_MPa", root), "rows", root + ".variants_153_MPa");
+  const std::string where = root + ".variants_153_MPa.rows";
+  if (!rows.is_array() || rows.empty()) throw std::invalid_argument(where + ": expected a non-empty array of variants");
   std::vector<PaperVariant> out;
-  for (const auto& r : facts.at("variants_153_MPa").at("rows")) {
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    const nlohmann::json& r = rows[k];
+    const std::string at = where + "[" + std::to_string(k) + "]";
     PaperVariant v;
-    v.name = r.at("variant").get<std::string>();
-    v.mode = r.at("mode").get<std::string>();
-    const auto sf = r.at("sigma_f_MPa").get<std::vector<double>>();
-    v.sigma_f = sf.at(0);
-    v.sigma_f_sd = sf.at(1);
-    const auto e = r.at("E_b_MPa").get<std::vector<double>>(), s = r.at("sigma_c_MPa").get<std::vector<double>>();
-    v.E_b_lo = e.front(), v.E_b_hi = e.back(), v.sigma_c_lo = s.front(), v.sigma_c_hi = s.back();
+    v.name = Text(r, "variant", at);
+    v.mode = Text(r, "mode", at);
+    std::tie(v.sigma_f, v.sigma_f_sd) = Pair(r, "sigma_f_MPa", at, "[mean, sd] in MPa");
+    std::tie(v.E_b_lo, v.E_b_hi) = Pair(r, "E_b_MPa", at, "[lo, hi] in MPa");
+    std::tie(v.sigma_c_lo, v.sigma_c_hi) = Pair(r, "sigma_c_MPa", at, "[lo, hi] in MPa");
     out.push_back(v);
   }
   return out;
@@ -62,27 +98,58 @@ FittedBond FittedBondOf(const FitRun& run) {
   return {r.values[ie], r.sigma[ie], r.values[is], r.sigma[is]};
 }
 
-PaperTableJob ReadPaperTableJob(const nlohmann::json& config, const std::string& file) {
+namespace {
+
+std::vector<double> NumberList(const nlohmann::json& j, const std::string& key, const std::string& where) {
+  const nlohmann::json& v = Member(j, key, where);
+  if (!v.is_array() || v.empty() || !std::all_of(v.begin(), v.end(), [](const nlohmann::json& x) { return x.is_number(); }))
+    throw std::invalid_argument(where + "." + key + ": got " + engine::QuoteForMessage(v.dump()) +
+                                "; expected a non-empty array of numbers");
+  return v.get<std::vector<double>>();
+}
+
+std::vector<std::string> TextList(const nlohmann::json& j, const std::string& key, const std::string& where) {
+  const nlohmann::json& v = Member(j, key, where);
+  if (!v.is_array() || v.empty() || !std::all_of(v.begin(), v.end(), [](const nlohmann::json& x) { return x.is_string(); }))
+    throw std::invalid_argument(where + "." + key + ": got " + engine::QuoteForMessage(v.dump()) +
+                                "; expected a non-empty array of strings");
+  return v.get<std::vector<std::string>>();
+}
+
+PaperTableJob ReadCheckedPaperTableJob(const nlohmann::json& config, const std::string& file) {
   PaperTableJob job;
-  job.variants = ReadPaperVariants(engine::ReadJsonFile(config.value("facts", std::string("data/paper_facts.json"))));
+  const std::string root = file + ": $";
+  const std::string facts = config.value("facts", std::string("data/paper_facts.json"));
+  job.variants = ReadPaperVariants(engine::ReadJsonFile(facts), facts);
   if (config.contains("grid")) {
-    job.grid_E_b = config["grid"].at("E_b_MPa").get<std::vector<double>>();
-    job.grid_sigma_c = config["grid"].at("sigma_c_MPa").get<std::vector<double>>();
+    job.grid_E_b = NumberList(config["grid"], "E_b_MPa", root + ".grid");
+    job.grid_sigma_c = NumberList(config["grid"], "sigma_c_MPa", root + ".grid");
   }
   job.tablet_seed = config.value("tablet_seed", std::uint64_t{1});
   const nlohmann::json fits = config.value("fits", nlohmann::json::object());
   for (const auto& [name, f] : fits.items()) {
     TableFit fit;
-    fit.curves = f.at("curves").get<std::vector<std::string>>();
+    fit.curves = TextList(f, "curves", root + ".fits." + name);
     fit.method = f.value("method", fit.method);
     fit.label = f.value("label", fit.label);
-    if (f.contains("parameters")) fit.parameters = f["parameters"].get<std::vector<std::string>>();
+    if (f.contains("parameters")) fit.parameters = TextList(f, "parameters", root + ".fits." + name);
     // The table's columns are read by name: the fit may vary more than these two, not fewer.
     if (!FitsBond(ParameterSpace::Make(fit.parameters)))
       throw std::invalid_argument(file + ": fits." + name + ".parameters must include E_b and sigma_c (the table's columns)");
     job.fits[name] = std::move(fit);
   }
   return job;
+}
+
+}  // namespace
+
+PaperTableJob ReadPaperTableJob(const nlohmann::json& config, const std::string& file) {
+  try {
+    return ReadCheckedPaperTableJob(config, file);
+  } catch (const nlohmann::json::exception& e) {
+    // A value of the wrong type where a default is read (config.value): name the file at least.
+    throw std::invalid_argument(file + ": " + engine::QuoteForMessage(e.what(), 2 * engine::kQuoteLimit));
+  }
 }
 
 std::optional<protocol::ScenarioFallback> TableScenario(const nlohmann::json& config, const std::string& file) {

@@ -163,6 +163,13 @@ EngineConfig ParseEngineConfig(const nlohmann::json& j, const std::string& path,
   }
   m.bond = ParseBond(r.Object("bond"));
   m.dt = r.Number("time_step_s", "s", Range::Positive(), 3e-6);
+  if (m.dt < kMinTimeStep) {
+    std::ostringstream why;
+    why << "got " << m.dt << " s; expected at least " << kMinTimeStep << " s (" << 3e-6 / kMinTimeStep
+        << " times below the paper's 3e-6 s, against a stability bound of 1e-5 s for the default sample): a shorter "
+           "step buys no accuracy and multiplies the number of steps the run takes by as much";
+    r.Fail("time_step_s", why.str());
+  }
   const double g = r.Number("gravity_m_s2", "m/s^2", Range::NonNegative(), 9.81);
   m.gravity = Vec3(0.0, 0.0, -g / c.material.density_scale);
   m.viscous_drag = r.Number("viscous_drag_kg_s", "kg/s", Range::NonNegative(), 0.0);
@@ -180,16 +187,6 @@ EngineConfig ParseEngineConfig(const nlohmann::json& j, const std::string& path,
   }
   r.Finish();
   return c;
-}
-
-nlohmann::json ReadJsonFile(const std::string& file) {
-  std::ifstream in(file);
-  if (!in) throw ConfigError(file + ": cannot open");
-  try {
-    return nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw ConfigError(file + ": not valid JSON: " + e.what());
-  }
 }
 
 }  // namespace agglofit::engine

@@ -58,7 +58,7 @@ class Filling final : public StageRunner {
     const std::vector<Vec3> pos = RandomSequentialAddition(radii, region, rng);
     for (std::size_t i = 0; i < radii.size(); ++i)
       s.particles.Add(pos[i], radii[i], sc.engine.material.Density(), static_cast<std::int64_t>(i));
-    c.sim.emplace(sc.engine.model, std::move(s));
+    NamingTimeStep(kTimeStepSetting, [&] { c.sim.emplace(sc.engine.model, std::move(s)); });
     rec.die_wall = c.sim->AddWall(Wall::Cylinder("die", Vec3::Zero(), Vec3::UnitZ(), rec.die_radius));
     rec.floor_wall = c.sim->AddWall(Wall::Plane("floor", Vec3::Zero(), Vec3::UnitZ()));
     rec.piston_wall = c.sim->AddWall(Wall::Plane("piston", Vec3(0, 0, rec.fill_height), -Vec3::UnitZ()));

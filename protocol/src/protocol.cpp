@@ -188,7 +188,7 @@ ProtocolResult RunProtocol(const Scenario& scenario, const ProtocolOptions& opti
   if (from) {
     CheckResumable(from->scenario, from->record.completed, scenario.resolved);
     c.record = std::move(from->record);
-    c.sim.emplace(scenario.engine.model, std::move(from->state));
+    detail::NamingTimeStep(detail::kTimeStepSetting, [&] { c.sim.emplace(scenario.engine.model, std::move(from->state)); });
   }
   if (!options.checkpoint_dir.empty()) {
     std::filesystem::create_directories(options.checkpoint_dir);

@@ -1,6 +1,7 @@
 #include "agglofit/protocol/scenario.h"
 
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 namespace agglofit::protocol {
@@ -11,10 +12,19 @@ namespace {
 
 constexpr double kPaperParticles = 120000.0;
 constexpr double kPaperDieDiameter = 2.5e-3;  // [m], Sec. 3
+constexpr std::size_t kMaxParticles = 1000000;
 
 SampleSpec ParseSample(JsonReader r) {
   SampleSpec s;
-  s.particles = static_cast<std::size_t>(r.Integer("particles", 10, 10000000, 5000));
+  s.particles = static_cast<std::size_t>(r.Integer("particles", 10, std::numeric_limits<std::int64_t>::max(), 5000));
+  // A bound rather than a progress line during filling: a sample that large is a typo, not a study. The
+  // paper's tablet has 120,000 particles; one of 5,000 takes about 2 min 20 s to prepare on two
+  // cores, so one of 10^6 takes of order 8 hours and one of 10^7 (which fills for minutes before the
+  // first progress line) days.
+  if (s.particles > kMaxParticles)
+    r.Fail("particles", "got " + std::to_string(s.particles) + "; expected at most " + std::to_string(kMaxParticles) +
+                            " (8 x the paper's 120,000; a tablet of 10^6 particles takes of order 8 hours to prepare "
+                            "on two cores)");
   s.seed = static_cast<std::uint64_t>(r.Integer("seed", 0, std::numeric_limits<std::int64_t>::max(), 1));
   const double scaled = kPaperDieDiameter * std::cbrt(static_cast<double>(s.particles) / kPaperParticles);
   s.die_diameter = r.Number("die_diameter_m", "m", Range::Positive(), scaled);
@@ -142,6 +152,12 @@ Scenario ParseScenario(const nlohmann::json& j, const std::string& path) {
   s.unloading = ParseUnloading(r.Object("unloading"), s.compaction.piston_speed);
   s.relaxation = ParseRelaxation(r.Object("relaxation"), s.unloading.piston_speed);
   s.diametral = ParseDiametral(r.Object("diametral"));
+  if (const double bonded = s.diametral.time_step_factor * s.engine.model.dt; bonded < kMinTimeStep) {
+    std::ostringstream m;
+    m << "got " << s.diametral.time_step_factor << ": the bonded stage's step " << bonded
+      << " s (this x engine.time_step_s) is below the shortest accepted, " << kMinTimeStep << " s";
+    throw ConfigError(r.PathOf("diametral") + ".time_step_factor: " + m.str());
+  }
   if (const nlohmann::json* e = r.Raw("effects")) {
     if (!e->is_object()) r.Fail("effects", "got " + e->dump() + "; expected an object of effects by name");
     s.effects = ParseEffects(JsonReader(*e, r.PathOf("effects"), &s.resolved["effects"]), e);

@@ -6,6 +6,7 @@
 #include <optional>
 #include <string>
 
+#include "agglofit/engine/time_step_guard.h"
 #include "agglofit/protocol/protocol.h"
 
 namespace agglofit::protocol::detail {
@@ -47,6 +48,19 @@ class StageRunner {
   // Runs the stage to its stop condition; returns why it stopped (a sentence for the summary).
   virtual std::string Run(StageContext& c) = 0;
 };
+
+// Runs `configure` (which builds the simulation or sets its model); a time step above the stability
+// bound is reported with the scenario setting that chose it (the engine knows no scenario).
+template <class Configure>
+void NamingTimeStep(const std::string& setting, Configure&& configure) {
+  try {
+    configure();
+  } catch (const engine::TimeStepError& e) {
+    throw engine::TimeStepError(setting + ": " + e.what());
+  }
+}
+inline constexpr const char* kTimeStepSetting = "$.engine.time_step_s";
+inline constexpr const char* kBondedTimeStepSetting = "$.engine.time_step_s x $.diametral.time_step_factor";
 
 std::unique_ptr<StageRunner> MakeFilling();
 std::unique_ptr<StageRunner> MakeCompaction();

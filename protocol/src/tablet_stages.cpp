@@ -199,7 +199,7 @@ class Diametral final : public StageRunner {
         e.effect->BondedContactLaw(sim.model().particle_contact, bonded.particle_contact);
         e.effect->BondedWallLaw(sim.model().wall_contact, bonded.wall_contact);
       }
-      sim.SetModel(std::move(bonded));
+      NamingTimeStep(kBondedTimeStepSetting, [&] { sim.SetModel(std::move(bonded)); });
     }
     const double n0 = static_cast<double>(out.formation.bonds);
     out.bond_coordination_initial = 2.0 * n0 / static_cast<double>(n);

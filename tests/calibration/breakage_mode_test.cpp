@@ -233,9 +233,13 @@ std::string WriteFile(const std::string& name, const std::string& text) {
 constexpr const char* kSimulatedHeader = "# simulated\ndLD,sigma1_MPa,bonds_broken,break_rate_norm,kinetic_energy_ratio\n";
 
 TEST(BreakageModeReader, ReadsTheSimulationColumnsAlongTheCurve) {
+  // Five hand-written rows, then rows to the reader's minimum: row k (from 6) has break rate k, E_k ratio 10 k.
+  std::string rows;
+  for (std::size_t k = 6; k <= kMinCurveRows; ++k)
+    rows += std::to_string(0.001 * k) + ",0.05,7," + std::to_string(k) + "," + std::to_string(10 * k) + "\n";
   const std::string path = WriteFile("ok.csv", std::string(kSimulatedHeader) +
                                                    "0.001,0.1,0,0,1.5\n# mid-file note\n0.002,0.2,1,1.9,2.5\n"
-                                                   "0.003,0.3,3,3.8,4\n0.004,0.2,5,3.8,8\n0.005,0.1,6,1.9,9\n");
+                                                   "0.003,0.3,3,3.8,4\n0.004,0.2,5,3.8,8\n0.005,0.1,6,1.9,9\n" + rows);
   std::vector<std::string> warnings;
   const std::vector<Curve> curves = ReadCurves(path, {}, warnings);  // the extra columns are ignored
   const SimulationExtras e = ReadSimulationExtras(path);
@@ -244,6 +248,7 @@ TEST(BreakageModeReader, ReadsTheSimulationColumnsAlongTheCurve) {
   ASSERT_EQ(e.kinetic_energy_ratio.size(), curves[0].dLD.size());
   EXPECT_DOUBLE_EQ(e.break_rate_norm[1], 1.9);
   EXPECT_DOUBLE_EQ(e.kinetic_energy_ratio[4], 9.0);
+  EXPECT_DOUBLE_EQ(e.break_rate_norm[6], 7.0);
 }
 
 TEST(BreakageModeReader, ABadCellNamesFileLineAndColumn) {
@@ -265,6 +270,20 @@ TEST(BreakageModeReader, LabCurveHasNoExtras) {
   const SimulationExtras e = ReadSimulationExtras(path);
   EXPECT_TRUE(e.break_rate_norm.empty());
   EXPECT_TRUE(e.kinetic_energy_ratio.empty());
+}
+
+// A curve that only falls has its peak at the first point: no rise, so no steepest tangent (0/0). It is
+// refused with the reason, never classified with NaN probabilities.
+TEST(BreakageMode, APeakAtTheFirstPointIsRefusedNotNaN) {
+  const Curve falling = Sample(0.04, [](double x) { return 1.0 - 10.0 * x; });
+  try {
+    const BreakageClassification c = ClassifyBreakage(falling);
+    ADD_FAILURE() << "classified as " << ToString(c.mode) << " with P(brittle) " << c.p_brittle;
+  } catch (const CurveError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("analytic: unclassifiable: the (smoothed) peak sigma_1"), std::string::npos) << m;
+    EXPECT_NE(m.find("at the first point"), std::string::npos) << m;
+  }
 }
 
 // Mean probabilities, worked by hand: (0.6 + 0.2) / 2, (0.3 + 0.7) / 2, (0.1 + 0.1) / 2.

@@ -78,6 +78,25 @@ TEST(PaperTable, VariantsReadFromThePaperFacts) {
   EXPECT_EQ(variants[0].sigma_f, 0.84);
 }
 
+// A wrong facts file is named with the JSON path, not by the JSON library or a vector's range check.
+TEST(PaperTable, AWrongFactsFileIsNamedWithThePath) {
+  auto error = [](const nlohmann::json& facts) {
+    try {
+      (void)ReadPaperVariants(facts, "facts.json");
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(error(nlohmann::json::object()).find("facts.json: $.variants_153_MPa: missing"), std::string::npos);
+  const nlohmann::json short_sf = nlohmann::json::parse(
+      R"({"variants_153_MPa": {"rows": [{"variant": "PS", "mode": "brittle", "sigma_f_MPa": [0.8],
+          "E_b_MPa": [200, 300], "sigma_c_MPa": [10, 12]}]}})");
+  const std::string e = error(short_sf);
+  EXPECT_NE(e.find("facts.json: $.variants_153_MPa.rows[0].sigma_f_MPa: got [0.8]; expected [mean, sd] in MPa"),
+            std::string::npos) << e;
+}
+
 TEST(PaperTable, ConfigWithoutTheTableColumnsIsRejectedAtLoadTime) {
   nlohmann::json config = nlohmann::json::parse(R"({"fits": {"PS": {"curves": ["a.csv"], "parameters": ["E_b"]}}})");
   config["facts"] = std::string(AGGLOFIT_SOURCE_DIR) + "/data/paper_facts.json";

@@ -1,7 +1,12 @@
 // The scenario configuration: defaults from the paper and SPEC.md, errors that name the JSON path.
 #include <cmath>
 
+#include <filesystem>
+
+#include <sys/stat.h>
+
 #include "agglofit/protocol/scenario.h"
+#include "agglofit/protocol/scenario_file.h"
 #include "test_util.h"
 
 namespace agglofit::testing {
@@ -61,6 +66,95 @@ TEST(Scenario, OverridesSetNestedValuesFromTheCommandLine) {
   EXPECT_THROW(ApplyOverride(j, "no_value"), ConfigError);
   EXPECT_THROW(ApplyOverride(j, "engine..bond=1"), ConfigError);
   EXPECT_THROW(ApplyOverride(j, "engine.bond.E_b_Pa.x=1"), ConfigError);  // inside a number
+}
+
+// The message of loading `text` as a scenario file (written to a scratch file named `name`), or "no error".
+std::string LoadError(const std::string& name, const std::string& text) {
+  const std::string path = ScratchPath(name);
+  std::ofstream(path, std::ios::binary) << text;
+  try {
+    (void)LoadScenario(path, {});
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+TEST(ScenarioFile, NullOrEmptyObjectIsAnErrorNamingTheFile) {
+  const std::string null = LoadError("null.json", "null\n");
+  EXPECT_NE(null.find("null.json: $: the file holds null; expected a JSON object"), std::string::npos) << null;
+  const std::string empty = LoadError("empty.json", "{}");
+  EXPECT_NE(empty.find("empty.json: $: the file holds an empty object"), std::string::npos) << empty;
+  const std::string nothing = LoadError("nothing.json", "");
+  EXPECT_NE(nothing.find("nothing.json: not valid JSON"), std::string::npos) << nothing;
+  EXPECT_EQ(LoadError("one.json", R"({"sample": {"seed": 2}})"), "no error");
+}
+
+TEST(ScenarioFile, ADuplicateKeyIsAnErrorNamingTheKeyAndTheFile) {
+  const std::string top = LoadError("dup.json", R"({"sample": {"seed": 2}, "sample": {"seed": 3}})");
+  EXPECT_NE(top.find("dup.json: $.sample: duplicate key"), std::string::npos) << top;
+  const std::string nested = LoadError("dup2.json", R"({"engine": {"bond": {"E_b_Pa": 1e8, "E_b_Pa": 2e8}}})");
+  EXPECT_NE(nested.find("dup2.json: $.engine.bond.E_b_Pa: duplicate key"), std::string::npos) << nested;
+  // The same key in two different objects is no duplicate.
+  EXPECT_EQ(LoadError("same.json", R"({"compaction": {"max_steps": 9}, "unloading": {"max_steps": 9}})"), "no error");
+}
+
+TEST(ScenarioFile, AUtf8ByteOrderMarkIsAcceptedAndUtf16IsNamed) {
+  EXPECT_EQ(LoadError("bom.json", "\xEF\xBB\xBF{\"sample\": {\"seed\": 2}}"), "no error");
+  const std::string utf16 = LoadError("utf16.json", std::string("\xFF\xFE{\0}\0", 6));
+  EXPECT_NE(utf16.find("utf16.json: is UTF-16"), std::string::npos) << utf16;
+}
+
+TEST(ScenarioFile, NumberOverflowNamesTheFileAndThePath) {
+  const std::string e = LoadError("big.json", R"({"compaction": {"sigma_z_Pa": 1e999}})");
+  EXPECT_NE(e.find("big.json: $.compaction.sigma_z_Pa: "), std::string::npos) << e;
+  EXPECT_NE(e.find("1e999"), std::string::npos) << e;
+  const std::string in_array = LoadError("big2.json", R"({"effects": {"x": [1, 2, -1e400]}})");
+  EXPECT_NE(in_array.find("big2.json: $.effects.x[2]: "), std::string::npos) << in_array;
+}
+
+TEST(ScenarioFile, SyntaxErrorsQuoteShortlyAndPrintably) {
+  // A 1 MB string with a control byte in it: the parser's "last read" would be the whole string.
+  const std::string e = LoadError("long.json", "{\"a\": \"" + std::string(1000000, 'x') + "\x01\"}");
+  EXPECT_LT(e.size(), 1000u) << e.substr(0, 1000);
+  EXPECT_NE(e.find("long.json: not valid JSON at $.a: "), std::string::npos) << e.substr(0, 1000);
+}
+
+TEST(ScenarioFile, OnlyARegularFileIsReadAndCannotOpenSaysWhy) {
+  auto error = [](const std::string& path) {
+    try {
+      (void)LoadScenario(path, {});
+    } catch (const std::exception& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  const std::string missing = error(ScratchPath("missing.json"));
+  EXPECT_NE(missing.find("missing.json: cannot open: No such file or directory"), std::string::npos) << missing;
+  const std::string dir = ScratchPath("dir.json");
+  std::filesystem::create_directories(dir);
+  EXPECT_NE(error(dir).find("dir.json: is a directory; expected a regular file"), std::string::npos) << error(dir);
+  const std::string fifo = ScratchPath("fifo.json");
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  const std::string f = error(fifo);  // opening it would block for ever
+  EXPECT_NE(f.find("fifo.json: is a FIFO (named pipe); expected a regular file"), std::string::npos) << f;
+  std::filesystem::remove(fifo);
+  std::filesystem::remove(dir);
+}
+
+TEST(Scenario, TheTimeStepHasAFloor) {
+  // 1e-300 s would never move a wall: every stage would run to its step limit.
+  const std::string e = LoadError("dt.json", R"({"engine": {"time_step_s": 1e-300}})");
+  EXPECT_NE(e.find("dt.json: $.engine.time_step_s: got 1e-300 s; expected at least 1e-09 s"), std::string::npos) << e;
+  EXPECT_EQ(LoadError("dt_ok.json", R"({"engine": {"time_step_s": 1e-9}})"), "no error");
+  const std::string f = LoadError("factor.json", R"({"diametral": {"time_step_factor": 1e-10}})");
+  EXPECT_NE(f.find("factor.json: $.diametral.time_step_factor: got 1e-10"), std::string::npos) << f;
+}
+
+TEST(Scenario, TheParticleCountHasACeiling) {
+  const std::string e = LoadError("n.json", R"({"sample": {"particles": 10000000}})");
+  EXPECT_NE(e.find("n.json: $.sample.particles: got 10000000; expected at most 1000000"), std::string::npos) << e;
+  EXPECT_EQ(LoadError("n_ok.json", R"({"sample": {"particles": 1000000}})"), "no error");
 }
 
 }  // namespace

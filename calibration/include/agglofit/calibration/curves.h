@@ -9,6 +9,7 @@
 //   replicate (optional)                 a label: rows with the same label are one replicate.
 // Replicates (from one file or several) are resampled onto a common dL/D grid (their overlap), with
 // the mean and standard deviation at each grid point.
+#include <cstddef>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -31,8 +32,17 @@ struct TabletSize {
   double thickness_m = 0.0;
 };
 
-// Reads every replicate of one file; throws CurveError naming the file, line and column. Warnings
-// (e.g. a suspicious magnitude) are appended to `warnings`.
+// The fewest data rows a curve may have, and why.
+inline constexpr std::size_t kMinCurveRows = 20;
+inline constexpr const char* kMinCurveRowsWhy =
+    "the fit compares the curves on a grid of 60 points and the breakage mode measures drops over 0.005 of dL/D; "
+    "with fewer rows both read straight lines drawn between a handful of points, and the fit's 1-sigma would count "
+    "those interpolated points as data";
+
+// Reads every replicate of one file; throws CurveError naming the file, line, column and value for a
+// bad cell and for a curve that cannot be fitted: fewer than kMinCurveRows rows, dL/D outside [0, 1]
+// or not increasing, a peak sigma_1 <= 0 or above 100 MPa (a unit slip). Only a regular file is read;
+// a UTF-8 byte-order mark is skipped. Warnings (e.g. a suspicious magnitude) are appended to `warnings`.
 std::vector<Curve> ReadCurves(const std::string& path, const TabletSize& size, std::vector<std::string>& warnings);
 
 struct CurveSet {

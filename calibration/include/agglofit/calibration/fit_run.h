@@ -52,6 +52,9 @@ struct FitJob {
   FitOptions fit;
   bool full_curve = false;                         // also simulate the fitted curve at full resolution
   FitProgress progress;
+  // Called with the data once read, before any tablet is prepared: a caller that needs more of the
+  // data than the fit (characterise classifies its mean) refuses it here, not after the fit.
+  std::function<void(const CurveSet& data)> check_data;
 };
 
 struct FitRun {
@@ -64,6 +67,8 @@ struct FitRun {
   nlohmann::json json;                             // what fit.json holds
 };
 
+// Reads and checks every curve, checks that the parameters apply to the scenario (at their bounds),
+// and only then prepares the tablets and fits.
 FitRun RunFitJob(const FitJob& job);
 
 // fit_curve.csv: per grid point, the data's mean and sd, the residual weight and the fit [MPa].

@@ -38,7 +38,7 @@ struct PaperVariant {
   double sigma_c() const { return 0.5 * (sigma_c_lo + sigma_c_hi); }
 };
 
-std::vector<PaperVariant> ReadPaperVariants(const nlohmann::json& facts);
+std::vector<PaperVariant> ReadPaperVariants(const nlohmann::json& facts, const std::string& file = "");
 
 // One simulated point of the table.
 struct TablePoint {

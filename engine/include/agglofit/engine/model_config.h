@@ -41,12 +41,18 @@ struct EngineConfig {
   Model model;
 };
 
+// The shortest time step accepted [s]: 3,000 times below the paper's 3e-6 s. A step of 1e-300 s
+// would never move a wall and run every stage to its step limit.
+inline constexpr double kMinTimeStep = 1e-9;
+
 // Parses and validates; throws ConfigError naming the JSON path, the value, the unit and the
 // expectation. `path` prefixes every reported path (e.g. "$.engine"). With `resolved`, the full
 // configuration with every default filled in is written there.
 EngineConfig ParseEngineConfig(const nlohmann::json& j, const std::string& path = "$",
                                nlohmann::json* resolved = nullptr);
-// Reads a file; JSON syntax errors name the file and the byte position.
+// Reads a JSON file (a regular file only; a UTF-8 byte-order mark is skipped, UTF-16/32 refused).
+// Errors name the file and the JSON path: a syntax error, a number beyond the double range (1e999),
+// a key given twice in one object; quoted text is cut short and non-printable bytes escaped.
 nlohmann::json ReadJsonFile(const std::string& file);
 
 }  // namespace agglofit::engine

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "agglofit/engine/time_step_guard.h"
 #include "agglofit/protocol/scenario.h"
 
 namespace agglofit::protocol {
@@ -28,5 +29,17 @@ struct LoadedScenario {
 // fallback's prefix, or "$").
 LoadedScenario LoadScenario(const std::string& file, const std::vector<std::string>& sets,
                             const std::optional<ScenarioFallback>& fallback = std::nullopt);
+
+// Runs `run`; a time step refused while the scenario runs (its message names the JSON path) also
+// names the file the scenario came from, when there is one.
+template <class Run>
+auto NamingScenarioFile(const std::string& file, Run&& run) -> decltype(run()) {
+  try {
+    return run();
+  } catch (const engine::TimeStepError& e) {
+    if (file.empty()) throw;
+    throw engine::TimeStepError(file + ": " + e.what());
+  }
+}
 
 }  // namespace agglofit::protocol

@@ -1,0 +1,143 @@
+// The command line on bad input: each mistake is refused before any tablet is prepared, with a
+// message that names the file, the path or the flag, and no command prints NaN for a result.
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <sys/stat.h>
+#include <sys/wait.h>
+
+#include "test_util.h"
+
+namespace agglofit::testing {
+namespace {
+
+struct CommandResult {
+  int status = -1;     // exit status
+  std::string output;  // stdout and stderr
+};
+
+CommandResult Run(const std::string& args) {
+  CommandResult r;
+  const std::string cmd = "timeout 60 " + std::string(AGGLOFIT_BINARY) + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  char buf[4096];
+  for (std::size_t n; (n = fread(buf, 1, sizeof buf, p)) > 0;) r.output.append(buf, n);
+  const int w = pclose(p);
+  r.status = WIFEXITED(w) ? WEXITSTATUS(w) : -1;
+  return r;
+}
+
+std::string Write(const std::string& name, const std::string& text) {
+  const std::string path = ScratchPath(name);
+  std::ofstream(path) << text;
+  return path;
+}
+
+// 40 rows, dL/D 0.0005 apart: a rise to 1 MPa at dL/D 0.01, then a fall (classifiable).
+std::string GoodCurve() {
+  std::string s = "dLD,sigma1_MPa\n";
+  for (int k = 1; k <= 40; ++k) s += std::to_string(0.0005 * k) + "," + std::to_string(k <= 20 ? 0.05 * k : 0.05 * (40 - k) + 0.1) + "\n";
+  return Write("good.csv", s);
+}
+
+// 40 rows that only fall: the peak is at the first point.
+std::string FallingCurve() {
+  std::string s = "dLD,sigma1_MPa\n";
+  for (int k = 1; k <= 40; ++k) s += std::to_string(0.0005 * k) + "," + std::to_string(1.0 - 0.02 * k) + "\n";
+  return Write("falling.csv", s);
+}
+
+bool Contains(const std::string& text, const std::string& what) { return text.find(what) != std::string::npos; }
+
+// The flags that keep a fit's files in this test's scratch space.
+std::string FitPlaces(const std::string& tag) {
+  return "--cache " + ScratchPath(tag + "_cache") + " --out " + ScratchPath(tag + "_out");
+}
+
+TEST(CommandLine, EvaluationBudgetsMustBePositive) {
+  const std::string curve = GoodCurve();
+  for (const std::string v : {"-1", "0"}) {
+    const CommandResult r = Run("fit --curves " + curve + " --max-evaluations " + v + " " + FitPlaces("budget"));
+    EXPECT_NE(r.status, 0) << v << ": " << r.output;
+    EXPECT_TRUE(Contains(r.output, "--max-evaluations")) << r.output;
+  }
+  const CommandResult g = Run("fit --curves " + curve + " --global-evaluations -1 " + FitPlaces("budget"));
+  EXPECT_NE(g.status, 0) << g.output;
+  EXPECT_TRUE(Contains(g.output, "--global-evaluations")) << g.output;
+  EXPECT_FALSE(std::filesystem::exists(ScratchPath("budget_cache")));
+}
+
+TEST(CommandLine, FitParametersAreCheckedBeforeAnyTabletIsPrepared) {
+  const std::string curve = GoodCurve();
+  struct Case {
+    std::string parameters, expected;
+  };
+  for (const Case& c : {Case{"foo", "unknown fit parameter 'foo'"}, Case{"E_b,E_b", "'E_b' is given twice"},
+                        Case{"E_b,engine.bond.E_b_Pa:1e8:3e8", "sets engine.bond.E_b_Pa, which 'E_b' sets already"},
+                        Case{"E_b,engine.bond.E_bb_Pa:1e8:3e8", "$.engine.bond.E_bb_Pa: unknown key"}}) {
+    const CommandResult r = Run("fit --curves " + curve + " --parameters " + c.parameters + " " + FitPlaces("params"));
+    EXPECT_NE(r.status, 0) << c.parameters << ": " << r.output;
+    EXPECT_TRUE(Contains(r.output, c.expected)) << c.parameters << ": " << r.output;
+    EXPECT_FALSE(std::filesystem::exists(ScratchPath("params_cache"))) << c.parameters << ": a tablet was prepared";
+  }
+}
+
+TEST(CommandLine, ClassifyNeverPrintsNaN) {
+  const std::string good = GoodCurve(), falling = FallingCurve();
+  const CommandResult one = Run("classify " + falling);
+  EXPECT_NE(one.status, 0) << one.output;
+  EXPECT_TRUE(Contains(one.output, "falling.csv: unclassifiable")) << one.output;
+  EXPECT_FALSE(Contains(one.output, "nan")) << one.output;
+  // With a good curve beside it, the bad one is left out of the combined call, which is the good one's.
+  for (const std::string json : {"", " --json"}) {
+    const CommandResult two = Run("classify " + falling + " " + good + json);
+    EXPECT_EQ(two.status, 0) << two.output;
+    EXPECT_FALSE(Contains(two.output, "nan")) << two.output;
+    EXPECT_TRUE(Contains(two.output, "unclassifiable")) << two.output;
+    if (json.empty()) EXPECT_TRUE(Contains(two.output, "all 1 curves")) << two.output;
+    else EXPECT_TRUE(Contains(two.output, "\"curves\": 1")) << two.output;
+  }
+}
+
+TEST(CommandLine, CharacteriseRefusesAnUnclassifiableDataMeanBeforeAnyTablet) {
+  const CommandResult r = Run("characterise " + FallingCurve() + " --facts " + std::string(AGGLOFIT_SOURCE_DIR) +
+                              "/data/paper_facts.json " + FitPlaces("char"));
+  EXPECT_NE(r.status, 0) << r.output;
+  EXPECT_TRUE(Contains(r.output, "unclassifiable")) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(ScratchPath("char_cache")));
+}
+
+TEST(CommandLine, CharacteriseFactsOnAWrongFileNameIt) {
+  // The shipped facts with one variant's sigma_f cut to a single number (it is [mean, sd]).
+  nlohmann::json facts = ReadJsonFile(std::string(AGGLOFIT_SOURCE_DIR) + "/data/paper_facts.json");
+  facts["variants_153_MPa"]["rows"][1]["sigma_f_MPa"] = {0.51};
+  const std::string wrong = Write("wrong_facts.json", facts.dump());
+  const CommandResult r = Run("characterise " + GoodCurve() + " --facts " + wrong + " " + FitPlaces("facts"));
+  EXPECT_NE(r.status, 0) << r.output;
+  EXPECT_TRUE(Contains(r.output, "wrong_facts.json: $.variants_153_MPa.rows[1].sigma_f_MPa: got [0.51]")) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(ScratchPath("facts_cache")));
+}
+
+TEST(CommandLine, ATimeStepAboveTheBoundNamesTheFileAndThePath) {
+  // 1e-4 s is ten times the stability bound of the default sample (1e-5 s).
+  const std::string config =
+      Write("dt_cfg.json", R"({"engine": {"time_step_s": 1e-4}, "sample": {"particles": 100}})");
+  const CommandResult r = Run("simulate " + config + " --quiet --no-vtk --out " + ScratchPath("dt_out"));
+  EXPECT_NE(r.status, 0) << r.output;
+  EXPECT_TRUE(Contains(r.output, "dt_cfg.json: $.engine.time_step_s: time step")) << r.output;
+}
+
+TEST(CommandLine, AFifoGivenAsACurveIsRefusedNotWaitedOn) {
+  const std::string fifo = ScratchPath("curve_fifo.csv");
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  const CommandResult r = Run("classify " + fifo);  // without the check: blocked until `timeout` kills it
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_TRUE(Contains(r.output, "curve_fifo.csv: is a FIFO (named pipe); expected a regular file")) << r.output;
+  std::filesystem::remove(fifo);
+}
+
+}  // namespace
+}  // namespace agglofit::testing
