@@ -196,9 +196,22 @@ FitJob VariantFitJob(const PaperTableJob& job, const TableFit& f) {
   return fit;
 }
 
+// Every fit's curves are read and checked before the tablet is prepared and the grid is run (hours):
+// a bad curve file is refused now, not after them.
+void CheckFitCurves(const PaperTableJob& job) {
+  for (const auto& [name, f] : job.fits) {
+    std::vector<Curve> curves;
+    std::vector<std::string> warnings;  // the fit itself reports them
+    for (const std::string& file : f.curves)
+      for (Curve& c : ReadCurves(file, {}, warnings)) curves.push_back(std::move(c));
+    (void)Resample(std::move(curves));
+  }
+}
+
 }  // namespace
 
 PaperTable RunPaperTable(const PaperTableJob& job) {
+  CheckFitCurves(job);
   PaperTable table;
   TabletSimulator sim(job.scenario, job.tablet_seed, job.cache);
   std::vector<TablePoint> forward;

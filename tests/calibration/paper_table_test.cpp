@@ -1,6 +1,9 @@
 // The paper-table method on hand-made grids: mode agreement, the inverse region and the paper point in it.
 #include <cmath>
 
+#include <filesystem>
+#include <fstream>
+
 #include "agglofit/calibration/paper_table.h"
 #include "test_util.h"
 
@@ -95,6 +98,22 @@ TEST(PaperTable, AWrongFactsFileIsNamedWithThePath) {
   const std::string e = error(short_sf);
   EXPECT_NE(e.find("facts.json: $.variants_153_MPa.rows[0].sigma_f_MPa: got [0.8]; expected [mean, sd] in MPa"),
             std::string::npos) << e;
+}
+
+// The table runs its grid (hours) before the fits: their curves are checked before the tablet is made.
+TEST(PaperTable, FitCurvesAreCheckedBeforeTheTabletIsPrepared) {
+  const std::string bad = ScratchPath("table_bad.csv");
+  std::ofstream(bad) << "dLD,sigma1_MPa\n0.001,0.1\n0.002,0.2\n";
+  PaperTableJob job;
+  job.cache = ScratchPath("table_cache");
+  job.fits["PS"].curves = {bad};
+  try {
+    (void)RunPaperTable(job);
+    ADD_FAILURE() << "no error";
+  } catch (const CurveError& e) {
+    EXPECT_NE(std::string(e.what()).find("table_bad.csv: 2 data rows"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(std::filesystem::exists(job.cache)) << "a tablet was prepared";
 }
 
 TEST(PaperTable, ConfigWithoutTheTableColumnsIsRejectedAtLoadTime) {
