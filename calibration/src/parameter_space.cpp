@@ -78,10 +78,6 @@ ParameterSpace ParameterSpace::Make(const std::vector<std::string>& items) {
     if (!(p.lo < p.hi)) throw std::invalid_argument("fit parameter '" + item + "': expected lo < hi");
     if (p.log && !(p.lo > 0.0)) throw std::invalid_argument("fit parameter '" + item + "': a log scale needs lo > 0");
     if (s.Find(p.name) != s.size()) throw std::invalid_argument("fit parameter '" + p.name + "' is given twice");
-    if (const auto same = std::find(fitted_keys.begin(), fitted_keys.end(), p.paths[0]); same != fitted_keys.end())
-      throw std::invalid_argument("fit parameter '" + item + "' sets " + p.paths[0] + ", which '" +
-                                  s.params_[static_cast<std::size_t>(same - fitted_keys.begin())].name +
-                                  "' sets already; each setting may be fitted once");
     fitted_keys.push_back(p.paths[0]);
     s.params_.push_back(std::move(p));
   }

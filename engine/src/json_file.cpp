@@ -20,8 +20,8 @@ class JsonPathTracker {
   bool Follow(nlohmann::json::parse_event_t event, const nlohmann::json& parsed) {
     using Event = nlohmann::json::parse_event_t;
     switch (event) {
-      case Event::object_start: levels_.push_back({false}); break;
-      case Event::array_start: levels_.push_back({true}); break;
+      case Event::object_start: Open(false); break;
+      case Event::array_start: Open(true); break;
       case Event::key: {
         Level& top = levels_.back();
         top.key = parsed.get<std::string>();
@@ -58,6 +58,11 @@ class JsonPathTracker {
     std::string key;
     std::set<std::string> keys;
   };
+
+  void Open(bool is_array) {
+    levels_.emplace_back();
+    levels_.back().is_array = is_array;
+  }
 
   void Completed() {
     if (!levels_.empty() && levels_.back().is_array) ++levels_.back().index;

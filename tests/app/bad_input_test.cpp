@@ -76,7 +76,7 @@ TEST(CommandLine, FitParametersAreCheckedBeforeAnyTabletIsPrepared) {
     std::string parameters, expected;
   };
   for (const Case& c : {Case{"foo", "unknown fit parameter 'foo'"}, Case{"E_b,E_b", "'E_b' is given twice"},
-                        Case{"E_b,engine.bond.E_b_Pa:1e8:3e8", "sets engine.bond.E_b_Pa, which 'E_b' sets already"},
+                        Case{"E_b,engine.bond.E_b_Pa:1e8:3e8", "'E_b' is given twice"},  // by its scenario key
                         Case{"E_b,engine.bond.E_bb_Pa:1e8:3e8", "$.engine.bond.E_bb_Pa: unknown key"}}) {
     const CommandResult r = Run("fit --curves " + curve + " --parameters " + c.parameters + " " + FitPlaces("params"));
     EXPECT_NE(r.status, 0) << c.parameters << ": " << r.output;
