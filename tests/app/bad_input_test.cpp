@@ -18,7 +18,7 @@ struct CommandResult {
   std::string output;  // stdout and stderr
 };
 
-CommandResult Run(const std::string& args) {
+CommandResult RunAgglofit(const std::string& args) {
   CommandResult r;
   const std::string cmd = "timeout 60 " + std::string(AGGLOFIT_BINARY) + " " + args + " 2>&1";
   FILE* p = popen(cmd.c_str(), "r");
@@ -60,11 +60,11 @@ std::string FitPlaces(const std::string& tag) {
 TEST(CommandLine, EvaluationBudgetsMustBePositive) {
   const std::string curve = GoodCurve();
   for (const std::string v : {"-1", "0"}) {
-    const CommandResult r = Run("fit --curves " + curve + " --max-evaluations " + v + " " + FitPlaces("budget"));
+    const CommandResult r = RunAgglofit("fit --curves " + curve + " --max-evaluations " + v + " " + FitPlaces("budget"));
     EXPECT_NE(r.status, 0) << v << ": " << r.output;
     EXPECT_TRUE(Contains(r.output, "--max-evaluations")) << r.output;
   }
-  const CommandResult g = Run("fit --curves " + curve + " --global-evaluations -1 " + FitPlaces("budget"));
+  const CommandResult g = RunAgglofit("fit --curves " + curve + " --global-evaluations -1 " + FitPlaces("budget"));
   EXPECT_NE(g.status, 0) << g.output;
   EXPECT_TRUE(Contains(g.output, "--global-evaluations")) << g.output;
   EXPECT_FALSE(std::filesystem::exists(ScratchPath("budget_cache")));
@@ -78,7 +78,7 @@ TEST(CommandLine, FitParametersAreCheckedBeforeAnyTabletIsPrepared) {
   for (const Case& c : {Case{"foo", "unknown fit parameter 'foo'"}, Case{"E_b,E_b", "'E_b' is given twice"},
                         Case{"E_b,engine.bond.E_b_Pa:1e8:3e8", "'E_b' is given twice"},  // by its scenario key
                         Case{"E_b,engine.bond.E_bb_Pa:1e8:3e8", "$.engine.bond.E_bb_Pa: unknown key"}}) {
-    const CommandResult r = Run("fit --curves " + curve + " --parameters " + c.parameters + " " + FitPlaces("params"));
+    const CommandResult r = RunAgglofit("fit --curves " + curve + " --parameters " + c.parameters + " " + FitPlaces("params"));
     EXPECT_NE(r.status, 0) << c.parameters << ": " << r.output;
     EXPECT_TRUE(Contains(r.output, c.expected)) << c.parameters << ": " << r.output;
     EXPECT_FALSE(std::filesystem::exists(ScratchPath("params_cache"))) << c.parameters << ": a tablet was prepared";
@@ -87,13 +87,13 @@ TEST(CommandLine, FitParametersAreCheckedBeforeAnyTabletIsPrepared) {
 
 TEST(CommandLine, ClassifyNeverPrintsNaN) {
   const std::string good = GoodCurve(), falling = FallingCurve();
-  const CommandResult one = Run("classify " + falling);
+  const CommandResult one = RunAgglofit("classify " + falling);
   EXPECT_NE(one.status, 0) << one.output;
   EXPECT_TRUE(Contains(one.output, "falling.csv: unclassifiable")) << one.output;
   EXPECT_FALSE(Contains(one.output, "nan")) << one.output;
   // With a good curve beside it, the bad one is left out of the combined call, which is the good one's.
   for (const std::string json : {"", " --json"}) {
-    const CommandResult two = Run("classify " + falling + " " + good + json);
+    const CommandResult two = RunAgglofit("classify " + falling + " " + good + json);
     EXPECT_EQ(two.status, 0) << two.output;
     EXPECT_FALSE(Contains(two.output, "nan")) << two.output;
     EXPECT_TRUE(Contains(two.output, "unclassifiable")) << two.output;
@@ -103,7 +103,7 @@ TEST(CommandLine, ClassifyNeverPrintsNaN) {
 }
 
 TEST(CommandLine, CharacteriseRefusesAnUnclassifiableDataMeanBeforeAnyTablet) {
-  const CommandResult r = Run("characterise " + FallingCurve() + " --facts " + std::string(AGGLOFIT_SOURCE_DIR) +
+  const CommandResult r = RunAgglofit("characterise " + FallingCurve() + " --facts " + std::string(AGGLOFIT_SOURCE_DIR) +
                               "/data/paper_facts.json " + FitPlaces("char"));
   EXPECT_NE(r.status, 0) << r.output;
   EXPECT_TRUE(Contains(r.output, "unclassifiable")) << r.output;
@@ -115,7 +115,7 @@ TEST(CommandLine, CharacteriseFactsOnAWrongFileNameIt) {
   nlohmann::json facts = ReadJsonFile(std::string(AGGLOFIT_SOURCE_DIR) + "/data/paper_facts.json");
   facts["variants_153_MPa"]["rows"][1]["sigma_f_MPa"] = {0.51};
   const std::string wrong = Write("wrong_facts.json", facts.dump());
-  const CommandResult r = Run("characterise " + GoodCurve() + " --facts " + wrong + " " + FitPlaces("facts"));
+  const CommandResult r = RunAgglofit("characterise " + GoodCurve() + " --facts " + wrong + " " + FitPlaces("facts"));
   EXPECT_NE(r.status, 0) << r.output;
   EXPECT_TRUE(Contains(r.output, "wrong_facts.json: $.variants_153_MPa.rows[1].sigma_f_MPa: got [0.51]")) << r.output;
   EXPECT_FALSE(std::filesystem::exists(ScratchPath("facts_cache")));
@@ -125,7 +125,7 @@ TEST(CommandLine, ATimeStepAboveTheBoundNamesTheFileAndThePath) {
   // 1e-4 s is ten times the stability bound of the default sample (1e-5 s).
   const std::string config =
       Write("dt_cfg.json", R"({"engine": {"time_step_s": 1e-4}, "sample": {"particles": 100}})");
-  const CommandResult r = Run("simulate " + config + " --quiet --no-vtk --out " + ScratchPath("dt_out"));
+  const CommandResult r = RunAgglofit("simulate " + config + " --quiet --no-vtk --out " + ScratchPath("dt_out"));
   EXPECT_NE(r.status, 0) << r.output;
   EXPECT_TRUE(Contains(r.output, "dt_cfg.json: $.engine.time_step_s: time step")) << r.output;
 }
@@ -133,7 +133,7 @@ TEST(CommandLine, ATimeStepAboveTheBoundNamesTheFileAndThePath) {
 TEST(CommandLine, AFifoGivenAsACurveIsRefusedNotWaitedOn) {
   const std::string fifo = ScratchPath("curve_fifo.csv");
   ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
-  const CommandResult r = Run("classify " + fifo);  // without the check: blocked until `timeout` kills it
+  const CommandResult r = RunAgglofit("classify " + fifo);  // without the check: blocked until `timeout` kills it
   EXPECT_EQ(r.status, 1) << r.output;
   EXPECT_TRUE(Contains(r.output, "curve_fifo.csv: is a FIFO (named pipe); expected a regular file")) << r.output;
   std::filesystem::remove(fifo);

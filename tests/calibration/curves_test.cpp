@@ -54,13 +54,18 @@ std::string ErrorWithRow(std::size_t row, const std::string& replacement) {
 
 
 TEST(Curves, ReadsTensionStressInMPaWithCommentsAndReplicates) {
-  const std::string path = WriteFile("ok.csv", std::string("# a comment\ndLD,sigma1_MPa,replicate\n") +
-                                                   "0.001,0.1,a\n0.002,0.2,a\n0.003,0.3,a\n0.004,0.25,a\n0.005,0.1,a\n"
-                                                   "0.001,0.2,b\n0.002,0.4,b\n0.003,0.6,b\n0.004,0.5,b\n0.005,0.2,b\n");
+  // Two replicates of 20 rows (the reader's minimum): a rises to 0.3 MPa at row 10, b to twice that.
+  std::ostringstream text;
+  text << "# a comment\ndLD,sigma1_MPa,replicate\n";
+  for (const char* label : {"a", "b"})
+    for (int k = 1; k <= 20; ++k)
+      text << 0.001 * k << "," << (label[0] == 'a' ? 1.0 : 2.0) * 0.03 * (k <= 10 ? k : 20 - k + 1) << "," << label << "\n";
+  const std::string path = WriteFile("ok.csv", text.str());
   std::vector<std::string> warnings;
   const std::vector<Curve> c = ReadCurves(path, {}, warnings);
   ASSERT_EQ(c.size(), 2u);
-  EXPECT_DOUBLE_EQ(c[0].sigma1[2], 0.3e6);  // stored in Pa
+  EXPECT_DOUBLE_EQ(c[0].sigma1[9], 0.3e6);  // stored in Pa
+  EXPECT_DOUBLE_EQ(c[1].sigma1[9], 0.6e6);
   EXPECT_DOUBLE_EQ(c[1].dLD[4], 0.005);
   EXPECT_TRUE(warnings.empty());
 }

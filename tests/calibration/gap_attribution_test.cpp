@@ -121,6 +121,17 @@ TEST(GapAttribution, TheNoiseLevelOfCorrelatedNoiseIsWhatCorrelatedNoiseExplains
   EXPECT_EQ(0.0, agglofit::calibration::gap::ExplainedByNoise(J, 2.0 * J, S).mean);
 }
 
+TEST(GapAttribution, TheNoiseLeftByTheBaseFitIsTheNoiseOutsideItsSensitivities) {
+  // White noise leaves n - p of its n variance units after a fit of p parameters; noise that only
+  // moves the curve along the base sensitivities (a stronger or stiffer packing) leaves nothing.
+  const int n = 12;
+  Eigen::MatrixXd J(n, 2);
+  J.col(0) = Eigen::VectorXd::LinSpaced(n, 0.0, 1.0);
+  J.col(1) = Eigen::VectorXd::Ones(n);
+  EXPECT_NEAR(n - 2.0, agglofit::calibration::gap::NoiseLeftByBase(J, Eigen::MatrixXd::Identity(n, n)), 1e-10);
+  EXPECT_NEAR(0.0, agglofit::calibration::gap::NoiseLeftByBase(J, J * J.transpose()), 1e-10);
+}
+
 TEST(GapAttribution, MismatchedSizesAreRefused) {
   EXPECT_THROW(ExplainBeyondBase(Eigen::VectorXd::Zero(3), Eigen::MatrixXd::Zero(4, 1), Eigen::MatrixXd::Zero(3, 1)),
                std::invalid_argument);

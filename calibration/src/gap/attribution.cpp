@@ -71,4 +71,11 @@ NoiseLevel ExplainedByNoise(const Eigen::MatrixXd& base, const Eigen::MatrixXd& 
   return level;
 }
 
+double NoiseLeftByBase(const Eigen::MatrixXd& base, const Eigen::MatrixXd& S) {
+  if (base.rows() != S.rows() || S.rows() != S.cols())
+    throw std::invalid_argument("NoiseLeftByBase: base sensitivities and noise covariance differ in size");
+  const Eigen::MatrixXd MS = Complement(base, S);              // (I - P) S
+  return Complement(base, MS.transpose()).trace();             // tr((I - P) S (I - P))
+}
+
 }  // namespace agglofit::calibration::gap

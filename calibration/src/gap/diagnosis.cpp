@@ -449,6 +449,7 @@ GapResult RunGap(const GapJob& job) {
   j["held_out"]["weighted_rms_base"] = any_held ? nlohmann::json(held0) : nlohmann::json(nullptr);
   j["noise"] = {{"scatter_measured", scatter.has_value()},
                 {"noise_rms", std::sqrt(std::max(0.0, S.trace()) / static_cast<double>(n))},
+                {"noise_rms_after_base_fit", std::sqrt(std::max(0.0, NoiseLeftByBase(J, S)) / static_cast<double>(n))},
                 {"note", scatter ? "packing scatter of the data replicates and the simulated tablets pooled (objective.h)"
                                  : "one curve on one tablet: no scatter measured, unit noise assumed"}};
   j["regions"]["base"] = Localisation(*base, e0);
@@ -535,8 +536,8 @@ std::string GapMarkdown(const nlohmann::json& g) {
   md << "# Gap diagnosis\n\n";
   if (v.at("effect") == "none") {
     md << "**None of the library's effects explains the gap.** " << v.value("reason", std::string()) << ". The base fit's "
-       << "weighted RMS misfit is " << Num(g.at("base_fit").at("weighted_rms")) << " (the packing noise alone gives about "
-       << Num(g.at("noise").at("noise_rms")) << "); where it lies is in the regions below.\n\n";
+       << "weighted RMS misfit is " << Num(g.at("base_fit").at("weighted_rms")) << " (packing noise alone would leave about "
+       << Num(g.at("noise").value("noise_rms_after_base_fit", 0.0)) << " after the base fit); where it lies is in the regions below.\n\n";
   } else {
     md << "**The likely cause: `" << v.at("effect").get<std::string>() << "`.** With it the weighted RMS misfit shrinks by "
        << Percent(v.at("shrink_fitted")) << " on the fitted data and by " << Percent(v.at("shrink_held_out"))

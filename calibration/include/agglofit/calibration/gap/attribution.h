@@ -43,4 +43,9 @@ struct NoiseLevel {
 };
 NoiseLevel ExplainedByNoise(const Eigen::MatrixXd& base, const Eigen::MatrixXd& signature, const Eigen::MatrixXd& S);
 
+// The squared residual that packing noise alone leaves at a least-squares fit of the base
+// parameters, tr((I - P_J) S (I - P_J)): most packing scatter is a stronger or stiffer tablet, which
+// E_b and sigma_c absorb, so this is far below tr(S).
+double NoiseLeftByBase(const Eigen::MatrixXd& base, const Eigen::MatrixXd& S);
+
 }  // namespace agglofit::calibration::gap
