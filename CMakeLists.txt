@@ -13,6 +13,17 @@ set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 # errno is never read: sqrt may be a single instruction.
 add_compile_options(-Wall -Wextra -ffp-contract=off -fno-math-errno)
 
+# The libFuzzer targets of fuzz/ (scripts/fuzz.sh): every library is instrumented for coverage and
+# with ASan and UBSan (any UBSan finding aborts), which needs clang.
+option(AGGLOFIT_FUZZ "Build the libFuzzer targets of fuzz/ (clang only)" OFF)
+if(AGGLOFIT_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "AGGLOFIT_FUZZ needs clang (libFuzzer), e.g. -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -g -O1)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenMP REQUIRED)
 find_package(nlohmann_json 3.9 REQUIRED)
@@ -26,6 +37,9 @@ add_subdirectory(engine)
 add_subdirectory(protocol)
 add_subdirectory(calibration)
 add_subdirectory(app)
+if(AGGLOFIT_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 
 include(CTest)
 if(BUILD_TESTING)

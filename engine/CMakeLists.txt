@@ -13,6 +13,7 @@ add_library(agglofit_engine
   src/time_step_guard.cpp
   src/observables.cpp
   src/checkpoint.cpp
+  src/checkpoint_checks.cpp
   src/vtk_writer.cpp
   src/lammps_data.cpp
   src/model_config.cpp

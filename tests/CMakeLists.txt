@@ -116,6 +116,7 @@ agglofit_add_test_executable(agglofit_calibration_tests
   calibration/objective_test.cpp
   calibration/fit_test.cpp
   calibration/fit_resume_test.cpp
+  calibration/degenerate_fit_test.cpp
 )
 add_dependencies(agglofit_calibration_tests agglofit)  # the resume test runs the command line
 agglofit_discover_tests(agglofit_calibration_tests LABEL fast FILTER "-TwinFit.*:FitResume.*" FIXTURE loose_tablets)

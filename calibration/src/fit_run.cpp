@@ -66,6 +66,10 @@ FitRun RunFitJob(const FitJob& job) {
   }
   ObjectiveOptions oo;
   oo.log_path = job.log_path;
+  oo.on_log_line_skipped = [&](const std::string& w) {
+    warnings.push_back(w);
+    Warn(job.progress, w);
+  };
   if (job.progress.evaluation)
     oo.on_evaluation = [&job, &space](const Evaluation& e, std::size_t count) { job.progress.evaluation(e, count, space); };
   CurveObjective objective(job.scenario, std::move(tablets), std::move(data), space, oo);

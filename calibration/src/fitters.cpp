@@ -24,13 +24,17 @@ class Budget {
     std::vector<double> v = objective_.space().Values(Clamp(u));
     if (objective_.evaluations() - start_ >= max_ && !objective_.Cached(v)) return nullptr;
     const Evaluation& e = objective_.Evaluate(v);
-    if (!e.ok) ++infeasible_;
+    if (!e.ok) {
+      ++infeasible_;
+      last_failure_ = e.failure;
+    }
     if (e.ok && (!best_ || e.cost < best_->cost)) best_ = &e;
     return &e;
   }
   bool Exhausted() const { return objective_.evaluations() - start_ >= max_; }
   const Evaluation* best() const { return best_; }
   std::size_t infeasible() const { return infeasible_; }
+  const std::string& last_failure() const { return last_failure_; }
   // Into the box, and onto a 1e-12 grid: a point reached twice by different round-off (u from a
   // value and back) must hit the cache, not run the simulation again.
   static std::vector<double> Clamp(std::vector<double> u) {
@@ -43,13 +47,22 @@ class Budget {
   std::size_t max_, start_;
   const Evaluation* best_ = nullptr;
   std::size_t infeasible_ = 0;
+  std::string last_failure_;
 };
+
+[[noreturn]] void AllInfeasible(const Budget& b, const std::string& termination) {
+  throw std::runtime_error("every evaluation was infeasible: " + termination +
+                           (b.last_failure().empty() ? "" : "; the last one: " + b.last_failure()));
+}
 
 double Penalty(const CurveObjective& o) { return 1e6 * static_cast<double>(o.residual_count()); }
 
+std::vector<std::vector<double>> ToUnits(const ParameterSpace& s, const std::vector<double>& u, const Eigen::MatrixXd& cu);
+
 // Forward-difference Jacobian of the residuals in u at `u` (steps go inwards at an upper bound).
-bool Jacobian(Budget& b, const std::vector<double>& u, const std::vector<double>& r0, double h,
-              Eigen::MatrixXd& J) {
+// Returns why it is unavailable (an infeasible step point, the budget, a non-finite slope), or "".
+std::string Jacobian(Budget& b, const std::vector<double>& u, const std::vector<double>& r0, double h,
+                     Eigen::MatrixXd& J) {
   const std::size_t n = u.size(), m = r0.size();
   J.resize(static_cast<Eigen::Index>(m), static_cast<Eigen::Index>(n));
   for (std::size_t k = 0; k < n; ++k) {
@@ -57,10 +70,23 @@ bool Jacobian(Budget& b, const std::vector<double>& u, const std::vector<double>
     const double step = u[k] + h <= 1.0 ? h : -h;
     up[k] += step;
     const Evaluation* e = b.Evaluate(up);
-    if (!e || !e->ok) return false;
+    if (!e) return "no evaluation left in the budget for the slope along parameter " + std::to_string(k);
+    if (!e->ok) return "the point of the slope along parameter " + std::to_string(k) + " is infeasible: " + e->failure;
     for (std::size_t i = 0; i < m; ++i) J(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(k)) = (e->residuals[i] - r0[i]) / step;
   }
-  return true;
+  // Never hand a NaN or an infinity to a decomposition (Ceres' dense SVD reads past them).
+  if (!J.allFinite()) return "the finite-difference Jacobian is not finite";
+  return "";
+}
+
+// The covariance in parameter units, or why not (`why`): a non-finite result is no uncertainty.
+std::vector<std::vector<double>> FiniteCovariance(const ParameterSpace& s, const std::vector<double>& u,
+                                                  const Eigen::MatrixXd& cu, std::string& why) {
+  if (!cu.allFinite()) {
+    why = "the covariance is not finite";
+    return {};
+  }
+  return ToUnits(s, u, cu);
 }
 
 // Covariance in parameter units from a covariance in u: C = D C_u D with D = d value / d u.
@@ -131,8 +157,12 @@ void Summarise(CurveObjective& o, const Evaluation& best, FitResult& r) {
   r.rms = std::sqrt(best.cost / std::max<std::size_t>(1, best.residuals.size()));
   r.rms_pre_peak = npre ? std::sqrt(pre / npre) : 0.0;
   r.rms_post_peak = npost ? std::sqrt(post / npost) : 0.0;
+  // Without a covariance there is no uncertainty to report: NaN (null in fit.json), not a zero that
+  // reads as perfect precision; sigma_unavailable says why.
   r.sigma.resize(r.values.size());
-  for (std::size_t k = 0; k < r.values.size(); ++k) r.sigma[k] = r.covariance.empty() ? 0.0 : std::sqrt(std::max(0.0, r.covariance[k][k]));
+  for (std::size_t k = 0; k < r.values.size(); ++k)
+    r.sigma[k] = r.covariance.empty() ? std::numeric_limits<double>::quiet_NaN() : std::sqrt(std::max(0.0, r.covariance[k][k]));
+  if (r.covariance.empty() && r.sigma_unavailable.empty()) r.sigma_unavailable = "no covariance was computed";
 }
 
 nlopt::algorithm LocalAlgorithm(const std::string& name) {
@@ -194,14 +224,15 @@ FitResult FitWithNlopt(CurveObjective& o, const FitOptions& opt) {
       r.termination = opt.local + " stopped: " + e.what();
     }
   }
-  if (!budget.best()) throw std::runtime_error("every evaluation was infeasible: " + r.termination);
+  if (!budget.best()) AllInfeasible(budget, r.termination);
   const Evaluation best = *budget.best();
   // The uncertainty from a forward-difference Jacobian at the optimum (n more DEM runs, outside the budget).
   Budget extra(o, n);
   Eigen::MatrixXd J;
   const std::vector<double> ub = o.space().Normalised(best.values);
-  if (Jacobian(extra, ub, best.residuals, opt.step, J))
-    r.covariance = ToUnits(o.space(), ub, CovarianceU(o, best, J, NormalInverse(J)));
+  r.sigma_unavailable = Jacobian(extra, ub, best.residuals, opt.step, J);
+  if (r.sigma_unavailable.empty())
+    r.covariance = FiniteCovariance(o.space(), ub, CovarianceU(o, best, J, NormalInverse(J)), r.sigma_unavailable);
   r.infeasible = budget.infeasible() + extra.infeasible();
   Summarise(o, best, r);
   return r;
@@ -222,7 +253,7 @@ class SimulatorCost : public ceres::CostFunction {
     std::copy(e->residuals.begin(), e->residuals.end(), residuals);
     if (jacobians && jacobians[0]) {
       Eigen::MatrixXd J;
-      if (!Jacobian(budget_, u, e->residuals, h_, J)) return false;
+      if (!Jacobian(budget_, u, e->residuals, h_, J).empty()) return false;
       for (std::size_t i = 0; i < m; ++i)
         for (std::size_t k = 0; k < n; ++k) jacobians[0][i * n + k] = J(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(k));
     }
@@ -273,7 +304,7 @@ FitResult FitWithCeres(CurveObjective& o, const FitOptions& opt) {
   ceres::Solver::Summary summary;
   ceres::Solve(so, &problem, &summary);
   r.termination = "Ceres: " + summary.message + (budget.Exhausted() ? " (evaluation budget reached)" : "");
-  if (!budget.best()) throw std::runtime_error("every evaluation was infeasible: " + r.termination);
+  if (!budget.best()) AllInfeasible(budget, r.termination);
   const Evaluation best = *budget.best();
   // Covariance at the best point: ceres::Covariance evaluates the Jacobian there (extra DEM runs).
   std::vector<double> ub = o.space().Normalised(best.values);
@@ -287,12 +318,18 @@ FitResult FitWithCeres(CurveObjective& o, const FitOptions& opt) {
   copt.null_space_rank = -1;
   ceres::Covariance covariance(copt);
   std::vector<std::pair<const double*, const double*>> blocks{{u.data(), u.data()}};
+  // Our Jacobian first, checked finite: Ceres then evaluates the same (cached) points.
   Eigen::MatrixXd J;
-  if (covariance.Compute(blocks, &cov_problem) && Jacobian(extra, ub, best.residuals, opt.step, J)) {
-    // (J^T J)^-1 from Ceres; its Jacobian points are the cached ones just evaluated.
-    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> A(n, n);
-    covariance.GetCovarianceBlock(u.data(), u.data(), A.data());
-    r.covariance = ToUnits(o.space(), ub, CovarianceU(o, best, J, A));
+  r.sigma_unavailable = Jacobian(extra, ub, best.residuals, opt.step, J);
+  if (r.sigma_unavailable.empty()) {
+    if (covariance.Compute(blocks, &cov_problem)) {
+      // (J^T J)^-1 from Ceres.
+      Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> A(n, n);
+      covariance.GetCovarianceBlock(u.data(), u.data(), A.data());
+      r.covariance = FiniteCovariance(o.space(), ub, CovarianceU(o, best, J, A), r.sigma_unavailable);
+    } else {
+      r.sigma_unavailable = "Ceres could not compute the covariance at the best point";
+    }
   }
   r.infeasible = budget.infeasible() + extra.infeasible();
   Summarise(o, best, r);
@@ -325,6 +362,7 @@ nlohmann::json FitResult::ToJson(const ParameterSpace& space) const {
   }
   j["parameters"] = params;
   j["covariance"] = covariance;
+  if (!sigma_unavailable.empty()) j["sigma_unavailable"] = sigma_unavailable;
   j["cost"] = cost;
   j["residual_rms"] = rms;
   j["residual_rms_pre_peak"] = rms_pre_peak;

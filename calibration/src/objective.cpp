@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <exception>
 #include <filesystem>
 #include <fstream>
@@ -137,7 +138,7 @@ void CurveObjective::LoadLog() {
   }
   in.seekg(0);
   std::string line;
-  while (std::getline(in, line)) {
+  for (std::size_t number = 1; std::getline(in, line); ++number) {
     if (line.empty()) continue;
     nlohmann::json j;
     try {
@@ -145,18 +146,46 @@ void CurveObjective::LoadLog() {
     } catch (const nlohmann::json::exception&) {
       continue;  // a line cut short by an interruption
     }
-    if (j.value("fingerprint", "") != fingerprint_) continue;  // another fit's evaluation
-    Evaluation e;
+    if (!j.is_object() || !j.contains("fingerprint") || j.at("fingerprint") != fingerprint_) continue;  // another fit's
+    if (std::optional<Evaluation> e = FromLogLine(j, options_.log_path + ":" + std::to_string(number)))
+      cache_[e->values] = std::move(*e);
+  }
+}
+
+// An evaluation of this fit from its log line, or none (the point is evaluated again) when the line
+// does not hold one this objective could have written: fields of the wrong type or count, a
+// non-finite cost or residual (JSON null) of an evaluation marked ok. The reason goes to
+// options_.on_log_line_skipped.
+std::optional<Evaluation> CurveObjective::FromLogLine(const nlohmann::json& j, const std::string& where) const {
+  Evaluation e;
+  std::string why;
+  try {
     e.values = j.at("values").get<std::vector<double>>();
     e.ok = j.at("ok").get<bool>();
     e.failure = j.value("failure", "");
-    e.residuals = j.at("residuals").get<std::vector<double>>();
-    e.simulated = j.at("simulated").get<std::vector<double>>();
-    e.cost = j.at("cost").get<double>();
     e.seconds = j.at("seconds").get<double>();
-    e.from_log = true;
-    cache_[e.values] = e;
+    if (e.values.size() != space_.size())
+      why = std::to_string(e.values.size()) + " parameter values; expected " + std::to_string(space_.size());
+    else if (e.ok) {
+      e.residuals = j.at("residuals").get<std::vector<double>>();
+      e.simulated = j.at("simulated").get<std::vector<double>>();
+      e.cost = j.at("cost").get<double>();
+      if (e.residuals.size() != residual_count() || e.simulated.size() != residual_count() * tablets_.size())
+        why = std::to_string(e.residuals.size()) + " residuals and " + std::to_string(e.simulated.size()) +
+              " simulated points; expected " + std::to_string(residual_count()) + " and " +
+              std::to_string(residual_count() * tablets_.size());
+    }
+  } catch (const nlohmann::json::exception& ex) {
+    // nlohmann writes a non-finite number as null: an evaluation of a build that kept non-finite costs.
+    why = std::string("a field is missing or of the wrong type (a non-finite cost or residual is written as null): ") + ex.what();
   }
+  if (why.empty() && e.ok && !std::isfinite(e.cost)) why = "a non-finite cost";
+  if (!why.empty()) {
+    if (options_.on_log_line_skipped) options_.on_log_line_skipped(where + ": skipped, evaluated again: " + why);
+    return std::nullopt;
+  }
+  e.from_log = true;
+  return e;
 }
 
 void CurveObjective::AppendLog(const Evaluation& e) const {
@@ -186,6 +215,21 @@ ProtocolResult CurveObjective::Simulate(const std::vector<double>& values, std::
   return RunBondedStage(tablets_[tablet].state, j);
 }
 
+// A residual that is not finite (a zero weight: data whose stress is zero everywhere; a simulation
+// that diverged) gives no cost to compare and no slope: the point is infeasible, and says why.
+void CurveObjective::CheckFinite(const Evaluation& e, const std::vector<double>& mean) const {
+  if (std::isfinite(e.cost)) return;
+  for (std::size_t k = 0; k < e.residuals.size(); ++k) {
+    if (std::isfinite(e.residuals[k])) continue;
+    std::ostringstream s;
+    s << "non-finite residual " << e.residuals[k] << " at dL/D = " << data_.grid[k] << " (simulated " << mean[k]
+      << " Pa, data " << data_.mean[k] << " Pa, weight " << weights_[k] << " Pa)";
+    if (!(weights_[k] > 0.0)) s << ": the weight is zero because the data's peak stress is " << *std::max_element(data_.mean.begin(), data_.mean.end()) << " Pa";
+    throw ProtocolError(s.str());
+  }
+  throw ProtocolError("non-finite cost " + std::to_string(e.cost) + " (the squared residuals overflow)");
+}
+
 const Evaluation& CurveObjective::Evaluate(const std::vector<double>& values) {
   if (const auto it = cache_.find(values); it != cache_.end()) return it->second;
   Evaluation e;
@@ -209,8 +253,9 @@ const Evaluation& CurveObjective::Evaluate(const std::vector<double>& values) {
     for (const std::vector<double>& c : on_grid) e.simulated.insert(e.simulated.end(), c.begin(), c.end());
     const std::vector<double> mean = SimulatedMean(e);
     for (std::size_t k = 0; k < data_.grid.size(); ++k) e.residuals.push_back((mean[k] - data_.mean[k]) / weights_[k]);
-    e.ok = true;
     for (double r : e.residuals) e.cost += r * r;
+    CheckFinite(e, mean);
+    e.ok = true;
   } catch (const std::exception& ex) {
     e.ok = false;
     e.failure = ex.what();

@@ -73,8 +73,11 @@ class Reader {
   template <class T>
   void GetArray(std::vector<T>& v, const char* what) {
     const auto n = Get<std::uint64_t>(what);
-    Need(n * sizeof(T), what);
+    // Compared as a count, not as bytes: a huge count must not wrap n * sizeof(T) into a small size.
+    if (n > (buf_.size() - pos_) / sizeof(T))
+      throw CheckpointError(path_ + ": payload ends inside '" + what + "' (file damaged)");
     v.resize(n);
+    if (n == 0) return;  // an empty vector's data() may be null, which memcpy must not get
     std::memcpy(reinterpret_cast<char*>(v.data()), buf_.data() + pos_, n * sizeof(T));
     pos_ += n * sizeof(T);
   }
@@ -213,7 +216,6 @@ State Deserialise(Reader& r, std::uint32_t version, std::string& metadata) {
     e.mode = r.Get<BondBreak>("bond breaks");
     b.breaks.push_back(e);
   }
-  b.Reindex(p.size());
   return s;
 }
 
@@ -252,9 +254,10 @@ LoadedCheckpoint LoadCheckpoint(const std::string& path) {
                           std::to_string(kOldestReadableCheckpointVersion) + " to " + std::to_string(kCheckpointVersion));
   std::uint64_t length;
   std::memcpy(&length, file.data() + sizeof(kMagic) + sizeof(version), sizeof(length));
-  if (file.size() != kHeader + length + sizeof(std::uint64_t))
+  // Compared without adding to `length` first: a huge length would wrap the sum onto the file size.
+  if (file.size() < kHeader + sizeof(std::uint64_t) || length != file.size() - kHeader - sizeof(std::uint64_t))
     throw CheckpointError(path + ": truncated or padded: " + std::to_string(file.size()) + " bytes, header says " +
-                          std::to_string(kHeader + length + sizeof(std::uint64_t)));
+                          (length > file.size() ? "more" : std::to_string(kHeader + length + sizeof(std::uint64_t))));
   const std::string payload = file.substr(kHeader, length);
   std::uint64_t sum;
   std::memcpy(&sum, file.data() + kHeader + length, sizeof(sum));
@@ -264,6 +267,8 @@ LoadedCheckpoint LoadCheckpoint(const std::string& path) {
   LoadedCheckpoint out;
   out.state = Deserialise(r, version, out.metadata);
   if (!r.AtEnd()) throw CheckpointError(path + ": trailing bytes after the state");
+  CheckStateConsistent(out.state, path);
+  out.state.bonds.Reindex(out.state.particles.size());
   return out;
 }
 

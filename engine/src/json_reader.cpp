@@ -2,8 +2,58 @@
 
 #include <cmath>
 #include <sstream>
+#include <utility>
 
 namespace agglofit::engine {
+
+namespace {
+
+constexpr std::size_t kExcerptChars = 200;
+
+}  // namespace
+
+// Throws once an array or object opens kMaxJsonDepth containers deep (nlohmann's parser itself is
+// iterative; the callback sees the depth before the container is opened).
+nlohmann::json::parser_callback_t JsonDepthLimit(const std::string& where) {
+  return [where](int depth, nlohmann::json::parse_event_t event, nlohmann::json&) {
+    if ((event == nlohmann::json::parse_event_t::object_start || event == nlohmann::json::parse_event_t::array_start) &&
+        depth >= kMaxJsonDepth)
+      throw ConfigError(where + ": arrays and objects nested deeper than " + std::to_string(kMaxJsonDepth) +
+                        " levels; expected a document at most " + std::to_string(kMaxJsonDepth) + " levels deep");
+    return true;
+  };
+}
+
+namespace {
+
+template <class Input>
+nlohmann::json ParseWithLimit(Input&& in, const std::string& where) {
+  try {
+    return nlohmann::json::parse(std::forward<Input>(in), JsonDepthLimit(where));
+  } catch (const nlohmann::json::parse_error& e) {
+    throw ConfigError(where + ": not valid JSON: " + ExcerptText(e.what()));
+  }
+}
+
+}  // namespace
+
+nlohmann::json ParseJson(std::istream& in, const std::string& where) { return ParseWithLimit(in, where); }
+nlohmann::json ParseJson(const std::string& text, const std::string& where) { return ParseWithLimit(text, where); }
+
+std::string ExcerptText(const std::string& text) {
+  if (text.size() <= kExcerptChars) return text;
+  return text.substr(0, kExcerptChars) + "... (" + std::to_string(text.size()) + " characters in all)";
+}
+
+std::string Excerpt(const nlohmann::json& value) {
+  // Long strings are cut before the dump, so a 50 MB string is not copied whole to quote 200 characters.
+  if (value.is_string() && value.get_ref<const std::string&>().size() > kExcerptChars) {
+    const std::string& s = value.get_ref<const std::string&>();
+    return nlohmann::json(s.substr(0, kExcerptChars)).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) +
+           "... (a string of " + std::to_string(s.size()) + " characters)";
+  }
+  return ExcerptText(value.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
+}
 
 std::string Range::Describe() const {
   std::ostringstream s;
@@ -25,7 +75,7 @@ bool Range::Contains(double v) const {
 JsonReader::JsonReader(const nlohmann::json& value, std::string path, nlohmann::json* resolved)
     : value_(value), path_(std::move(path)), resolved_(resolved) {
   if (!value_.is_object() && !value_.is_null())
-    throw ConfigError(path_ + ": expected a JSON object, got " + value_.dump());
+    throw ConfigError(path_ + ": expected a JSON object, got " + Excerpt(value_));
   if (resolved_ && !resolved_->is_object()) *resolved_ = nlohmann::json::object();
 }
 
@@ -55,7 +105,7 @@ double JsonReader::Number(const std::string& key, const std::string& unit, const
     Record(key, *fallback);
     return *fallback;
   }
-  if (!v->is_number()) Fail(key, "got " + v->dump() + "; expected a number [" + unit + "] " + range.Describe());
+  if (!v->is_number()) Fail(key, "got " + Excerpt(*v) + "; expected a number [" + unit + "] " + range.Describe());
   const double x = v->get<double>();
   if (!range.Contains(x)) {
     std::ostringstream s;
@@ -74,7 +124,7 @@ std::int64_t JsonReader::Integer(const std::string& key, std::int64_t lo, std::i
     Record(key, *fallback);
     return *fallback;
   }
-  if (!v->is_number_integer()) Fail(key, "got " + v->dump() + "; expected " + expect);
+  if (!v->is_number_integer()) Fail(key, "got " + Excerpt(*v) + "; expected " + expect);
   const auto x = v->get<std::int64_t>();
   if (x < lo || x > hi) Fail(key, "got " + std::to_string(x) + "; expected " + expect);
   return x;
@@ -93,7 +143,7 @@ std::string JsonReader::Choice(const std::string& key, const std::vector<std::st
   if (v->is_string())
     for (const std::string& o : options)
       if (v->get<std::string>() == o) return o;
-  Fail(key, "got " + v->dump() + "; expected one of " + list);
+  Fail(key, "got " + Excerpt(*v) + "; expected one of " + list);
 }
 
 JsonReader JsonReader::Object(const std::string& key, bool required) {
@@ -103,7 +153,7 @@ JsonReader JsonReader::Object(const std::string& key, bool required) {
     if (required) Fail(key, "missing; expected an object");
     return JsonReader(nlohmann::json::object(), PathOf(key), child);
   }
-  if (!v->is_object()) Fail(key, "got " + v->dump() + "; expected an object");
+  if (!v->is_object()) Fail(key, "got " + Excerpt(*v) + "; expected an object");
   return JsonReader(*v, PathOf(key), child);
 }
 
@@ -113,7 +163,7 @@ void JsonReader::Finish() const {
     if (read_.count(key)) continue;
     std::string known;
     for (const std::string& k : read_) known += (known.empty() ? "" : ", ") + k;
-    throw ConfigError(PathOf(key) + ": unknown key (value " + v.dump() + "); known keys here: " + known);
+    throw ConfigError(ExcerptText(PathOf(key)) + ": unknown key (value " + Excerpt(v) + "); known keys here: " + known);
   }
 }
 

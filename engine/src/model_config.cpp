@@ -82,7 +82,7 @@ PaperContactLaw ParsePaperContact(JsonReader& r, const Material& mat, double& wa
     if (v->is_string() && *v == "k1") kt = k1;
     else if (v->is_string() && *v == "k2") kt = k2;
     else if (v->is_number() && v->get<double>() > 0) kt = v->get<double>();
-    else r.Fail("kt", "got " + v->dump() + "; expected \"k1\", \"k2\" or a positive stiffness [N/m]");
+    else r.Fail("kt", "got " + Excerpt(*v) + "; expected \"k1\", \"k2\" or a positive stiffness [N/m]");
   } else {
     r.Record("kt", "k1");
   }
@@ -185,11 +185,7 @@ EngineConfig ParseEngineConfig(const nlohmann::json& j, const std::string& path,
 nlohmann::json ReadJsonFile(const std::string& file) {
   std::ifstream in(file);
   if (!in) throw ConfigError(file + ": cannot open");
-  try {
-    return nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw ConfigError(file + ": not valid JSON: " + e.what());
-  }
+  return ParseJson(in, file);
 }
 
 }  // namespace agglofit::engine

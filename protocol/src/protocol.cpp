@@ -34,10 +34,20 @@ std::vector<std::unique_ptr<detail::StageRunner>> Stages() {
 
 const char* StageName(Stage s) { return kStageNames[static_cast<int>(s)]; }
 
+namespace {
+
+Stage StageAt(int index) {
+  if (index < 0 || index >= kStageCount)
+    throw ProtocolError("stage " + std::to_string(index) + " in a protocol record; expected 0 to " + std::to_string(kStageCount - 1));
+  return static_cast<Stage>(index);
+}
+
+}  // namespace
+
 Stage StageNamed(const std::string& name) {
   for (int k = 0; k < kStageCount; ++k)
     if (name == kStageNames[k]) return static_cast<Stage>(k);
-  throw ProtocolError("unknown stage '" + name + "' in a protocol record");
+  throw ProtocolError("unknown stage '" + ExcerptText(name) + "' in a protocol record");
 }
 
 std::string CheckpointPath(const std::string& dir, Stage s) {
@@ -105,7 +115,7 @@ ProtocolRecord ProtocolRecord::FromJson(const nlohmann::json& j) {
                               a.at("time_s").get<double>(), a.at("piston_z_m").get<double>(), a.at("sigma_z_Pa").get<double>(),
                               a.at("porosity").get<double>(), a.at("coordination").get<double>()});
     } else {
-      r.compaction.push_back({static_cast<Stage>(a.at(0).get<int>()), a.at(1).get<std::int64_t>(), a.at(2).get<double>(),
+      r.compaction.push_back({StageAt(a.at(0).get<int>()), a.at(1).get<std::int64_t>(), a.at(2).get<double>(),
                               a.at(3).get<double>(), a.at(4).get<double>(), a.at(5).get<double>(), a.at(6).get<double>()});
     }
   }
@@ -132,18 +142,61 @@ ProtocolRecord ProtocolRecord::FromJson(const nlohmann::json& j) {
   return r;
 }
 
+namespace {
+
+// The record and the scenario against the state they travel with: the stage count in range, the
+// walls it names present, and the particles the scenario made all there or counted as removed.
+void CheckRecordMatchesState(const std::string& path, const ProtocolCheckpoint& c) {
+  const ProtocolRecord& r = c.record;
+  auto fail = [&path](const std::string& field, const std::string& what) {
+    throw ProtocolError(path + ": field '" + field + "' of the protocol record: " + what + " (file damaged or not written by agglofit)");
+  };
+  if (r.completed < 1 || r.completed > kStageCount)
+    fail("completed", "got " + std::to_string(r.completed) + "; expected 1 to " + std::to_string(kStageCount) + " stages done");
+  const std::size_t walls = c.state.walls.size();
+  const std::pair<const char*, std::size_t> named[] = {{"walls.die", r.die_wall}, {"walls.floor", r.floor_wall}, {"walls.piston", r.piston_wall}};
+  for (const auto& [field, index] : named)
+    if (index >= walls) fail(field, "wall " + std::to_string(index) + "; the state has " + std::to_string(walls) + " walls");
+  for (std::size_t k = 0; k < r.compaction.size(); ++k)
+    if (r.compaction[k].stage != Stage::kCompaction && r.compaction[k].stage != Stage::kUnloading)
+      fail("compaction_rows[" + std::to_string(k) + "].stage", "got stage " + std::to_string(static_cast<int>(r.compaction[k].stage)) +
+                                                                "; expected compaction or unloading");
+  const nlohmann::json* particles = nullptr;
+  if (c.scenario.is_object() && c.scenario.contains("sample") && c.scenario["sample"].is_object() &&
+      c.scenario["sample"].contains("particles"))
+    particles = &c.scenario["sample"]["particles"];
+  if (!particles || !particles->is_number_unsigned())
+    fail("scenario.sample.particles", "missing or not a count; expected the particle count of the run");
+  const auto made = particles->get<std::uint64_t>(), here = static_cast<std::uint64_t>(c.state.particles.size());
+  if (here > made || made - here != r.removed_particles)
+    fail("scenario.sample.particles", "the scenario made " + std::to_string(made) + " particles and " +
+                                          std::to_string(r.removed_particles) + " were removed, but the state holds " +
+                                          std::to_string(here));
+}
+
+}  // namespace
+
 ProtocolCheckpoint ReadProtocolCheckpoint(const std::string& path) {
   LoadedCheckpoint loaded = LoadCheckpoint(path);
   ProtocolCheckpoint c;
+  nlohmann::json meta;
   try {
-    const nlohmann::json meta = nlohmann::json::parse(loaded.metadata);
-    if (meta.value("format", "") != kFormat) throw ProtocolError(path + ": not a checkpoint of the tablet protocol");
+    meta = ParseJson(loaded.metadata, path + " (metadata)");
+  } catch (const ConfigError& e) {
+    throw ProtocolError(std::string("the checkpoint's protocol record is unreadable: ") + e.what());
+  }
+  if (!meta.is_object() || !meta.contains("format") || meta.at("format") != kFormat)
+    throw ProtocolError(path + ": not a checkpoint of the tablet protocol");
+  try {
     c.scenario = meta.at("scenario");
     c.record = ProtocolRecord::FromJson(meta.at("record"));
   } catch (const nlohmann::json::exception& e) {
-    throw ProtocolError(path + ": the checkpoint's protocol record is unreadable (" + e.what() + ")");
+    throw ProtocolError(path + ": the checkpoint's protocol record is unreadable (" + ExcerptText(e.what()) + ")");
+  } catch (const ProtocolError& e) {
+    throw ProtocolError(path + ": the checkpoint's protocol record is unreadable (" + ExcerptText(e.what()) + ")");
   }
   c.state = std::move(loaded.state);
+  CheckRecordMatchesState(path, c);
   return c;
 }
 
@@ -174,8 +227,8 @@ void CheckResumable(const nlohmann::json& from, int completed, const nlohmann::j
     if (first >= completed) continue;  // not read yet
     std::string path = "$" + pointer;
     for (char& ch : path) if (ch == '/') ch = '.';
-    conflicts += "\n  " + path + ": " + (from.contains(ptr) ? from.at(ptr).dump() : "(absent)") + " in the checkpoint, " +
-                 (scenario.contains(ptr) ? scenario.at(ptr).dump() : "(absent)") + " now";
+    conflicts += "\n  " + path + ": " + (from.contains(ptr) ? Excerpt(from.at(ptr)) : "(absent)") + " in the checkpoint, " +
+                 (scenario.contains(ptr) ? Excerpt(scenario.at(ptr)) : "(absent)") + " now";
   }
   if (!conflicts.empty())
     throw ProtocolError("the checkpoint is after the " + std::string(kStageNames[completed - 1]) +

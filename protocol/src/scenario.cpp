@@ -1,5 +1,6 @@
 #include "agglofit/protocol/scenario.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -110,7 +111,7 @@ std::vector<ActiveEffect> ParseEffects(JsonReader r, const nlohmann::json* given
     JsonReader er = r.Object(spec.name);
     bool enabled = true;
     if (const nlohmann::json* e = er.Raw("enabled")) {
-      if (!e->is_boolean()) er.Fail("enabled", "got " + e->dump() + "; expected true or false");
+      if (!e->is_boolean()) er.Fail("enabled", "got " + Excerpt(*e) + "; expected true or false");
       enabled = e->get<bool>();
     }
     er.Record("enabled", enabled);
@@ -134,7 +135,7 @@ Scenario ParseScenario(const nlohmann::json& j, const std::string& path) {
   JsonReader r(j, path, &s.resolved);
   {
     const nlohmann::json* e = r.Raw("engine");
-    if (e && !e->is_object()) r.Fail("engine", "got " + e->dump() + "; expected an object");
+    if (e && !e->is_object()) r.Fail("engine", "got " + Excerpt(*e) + "; expected an object");
     s.engine = ParseEngineConfig(e ? *e : nlohmann::json::object(), r.PathOf("engine"), &s.resolved["engine"]);
   }
   s.sample = ParseSample(r.Object("sample"));
@@ -143,7 +144,7 @@ Scenario ParseScenario(const nlohmann::json& j, const std::string& path) {
   s.relaxation = ParseRelaxation(r.Object("relaxation"), s.unloading.piston_speed);
   s.diametral = ParseDiametral(r.Object("diametral"));
   if (const nlohmann::json* e = r.Raw("effects")) {
-    if (!e->is_object()) r.Fail("effects", "got " + e->dump() + "; expected an object of effects by name");
+    if (!e->is_object()) r.Fail("effects", "got " + Excerpt(*e) + "; expected an object of effects by name");
     s.effects = ParseEffects(JsonReader(*e, r.PathOf("effects"), &s.resolved["effects"]), e);
   }
   for (const ActiveEffect& a : s.effects)
@@ -155,22 +156,25 @@ Scenario ParseScenario(const nlohmann::json& j, const std::string& path) {
 void ApplyOverride(nlohmann::json& j, const std::string& assignment) {
   const std::size_t eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0)
-    throw ConfigError("--set " + assignment + ": expected path=value, e.g. engine.bond.E_b_Pa=200e6");
+    throw ConfigError("--set " + ExcerptText(assignment) + ": expected path=value, e.g. engine.bond.E_b_Pa=200e6");
   const std::string key = assignment.substr(0, eq), text = assignment.substr(eq + 1);
   nlohmann::json value;
   try {
-    value = nlohmann::json::parse(text);
+    value = nlohmann::json::parse(text, JsonDepthLimit("--set " + ExcerptText(key)));
   } catch (const nlohmann::json::parse_error&) {
     value = text;  // a bare word: a string such as a law name
   }
+  if (std::count(key.begin(), key.end(), '.') >= kMaxJsonDepth)
+    throw ConfigError("--set " + ExcerptText(key) + ": a path deeper than " + std::to_string(kMaxJsonDepth) +
+                      " levels; expected a document at most " + std::to_string(kMaxJsonDepth) + " levels deep");
   nlohmann::json* node = &j;
   std::size_t start = 0;
   while (true) {
     const std::size_t dot = key.find('.', start);
     const std::string part = key.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
-    if (part.empty()) throw ConfigError("--set " + assignment + ": empty name in the path '" + key + "'");
+    if (part.empty()) throw ConfigError("--set " + ExcerptText(assignment) + ": empty name in the path '" + ExcerptText(key) + "'");
     if (!node->is_object()) {
-      if (!node->is_null()) throw ConfigError("--set " + assignment + ": '" + part + "' is inside a value that is not an object");
+      if (!node->is_null()) throw ConfigError("--set " + ExcerptText(assignment) + ": '" + ExcerptText(part) + "' is inside a value that is not an object");
       *node = nlohmann::json::object();
     }
     node = &(*node)[part];

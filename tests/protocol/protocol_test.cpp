@@ -3,11 +3,13 @@
 // one shared run (fixture protocol_run).
 #include <cstring>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <set>
 
 #include <unistd.h>
 
+#include "agglofit/engine/checkpoint.h"
 #include "agglofit/engine/observables.h"
 #include "agglofit/protocol/protocol.h"
 #include "agglofit/protocol/tablet_measures.h"
@@ -329,6 +331,51 @@ TEST(TabletProtocol, ResumingRefusesChangesToStagesAlreadyRun) {
   } catch (const ProtocolError& e) {
     EXPECT_NE(std::string(e.what()).find("$.compaction.sigma_z_Pa"), std::string::npos) << e.what();
   }
+}
+
+// A protocol checkpoint whose record or scenario disagrees with its state, written by the writer (so
+// the checksum is valid): the shared run's relaxation checkpoint with one metadata field altered.
+// ReadProtocolCheckpoint must refuse it, naming the file and the field.
+std::string ProtocolCheckpointErrorWith(const std::function<void(nlohmann::json&)>& alter) {
+  LoadedCheckpoint c = LoadCheckpoint(CheckpointPath(SharedRun().dir, Stage::kRelaxation));
+  nlohmann::json meta = nlohmann::json::parse(c.metadata);
+  alter(meta);
+  const std::string path = ScratchDir("altered") + ".ckpt";
+  SaveCheckpoint(path, c.state, meta.dump());
+  std::string error;
+  try {
+    ReadProtocolCheckpoint(path);
+  } catch (const ProtocolError& e) {
+    error = e.what();
+  }
+  std::filesystem::remove(path);
+  EXPECT_NE(std::string::npos, error.find(path)) << "the file is not named in: " << error;
+  return error;
+}
+
+TEST(ProtocolCheckpoint, ARecordInconsistentWithItsStateIsRefusedNamingTheField) {
+  // completed = -1 indexed the stage names before the first stage.
+  EXPECT_NE(std::string::npos, ProtocolCheckpointErrorWith([](nlohmann::json& m) { m["record"]["completed"] = -1; })
+                                   .find("'completed'"));
+  EXPECT_NE(std::string::npos, ProtocolCheckpointErrorWith([](nlohmann::json& m) { m["record"]["completed"] = 6; })
+                                   .find("'completed'"));
+  EXPECT_NE(std::string::npos, ProtocolCheckpointErrorWith([](nlohmann::json& m) { m["record"]["walls"]["die"] = 17; })
+                                   .find("'walls.die'"));
+  // The shared run made 300 particles; a scenario saying 5,000 over them is not this state's.
+  const std::string more = ProtocolCheckpointErrorWith([](nlohmann::json& m) { m["scenario"]["sample"]["particles"] = 5000; });
+  EXPECT_NE(std::string::npos, more.find("'scenario.sample.particles'")) << more;
+  EXPECT_NE(std::string::npos, more.find("5000")) << more;
+  const std::string stage = ProtocolCheckpointErrorWith([](nlohmann::json& m) {
+    m["record"]["compaction_rows"][0] = {9, 0, 0.0, 0.0, 0.0, 0.0, 0.0};  // a positional row of stage 9
+  });
+  EXPECT_NE(std::string::npos, stage.find("stage 9")) << stage;
+}
+
+TEST(ProtocolCheckpoint, TheUnalteredCheckpointReads) {
+  const std::string path = CheckpointPath(SharedRun().dir, Stage::kRelaxation);
+  const ProtocolCheckpoint c = ReadProtocolCheckpoint(path);
+  EXPECT_EQ(4, c.record.completed);
+  EXPECT_EQ(300u, c.state.particles.size() + c.record.removed_particles);
 }
 
 // Expects RunProtocol to fail with a message containing `text`, keeping the checkpoints before.

@@ -1,7 +1,11 @@
 // The scenario configuration: defaults from the paper and SPEC.md, errors that name the JSON path.
 #include <cmath>
+#include <filesystem>
+#include <functional>
+#include <fstream>
 
 #include "agglofit/protocol/scenario.h"
+#include "agglofit/protocol/scenario_file.h"
 #include "test_util.h"
 
 namespace agglofit::testing {
@@ -50,6 +54,59 @@ TEST(Scenario, ErrorsNameThePathTheValueAndTheExpectation) {
   EXPECT_NE(message({{"compaction", {{"sigma_z_Pa", 1e6}, {"approach_until_sigma_z_Pa", 2e6}}}})
                 .find("approach_until_sigma_z_Pa"), std::string::npos);
   EXPECT_NE(message({{"engine", {{"bond", {{"E_b_Pa", "soft"}}}}}}).find("$.engine.bond.E_b_Pa"), std::string::npos);
+}
+
+// `depth` arrays, one inside the other, around a 1.
+std::string NestedArrays(std::size_t depth) { return std::string(depth, '[') + "1" + std::string(depth, ']'); }
+
+std::string ConfigErrorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+// 100,000 levels (a 200 kB file) overflowed the stack in the copies and dumps that recurse over
+// them; the parse now stops at kMaxJsonDepth, naming the file and the limit.
+TEST(ScenarioFile, ADocumentNestedTooDeepIsRefusedNamingTheFileAndTheLimit) {
+  const std::string file = ScratchPath("deep_scenario.json");
+  std::ofstream(file) << "{\"sample\": {\"particles\": " << NestedArrays(100000) << "}}";
+  const std::string error = ConfigErrorOf([&] { LoadScenario(file, {}); });
+  std::filesystem::remove(file);
+  EXPECT_NE(std::string::npos, error.find(file)) << error;
+  EXPECT_NE(std::string::npos, error.find("nested deeper than " + std::to_string(kMaxJsonDepth) + " levels")) << error;
+}
+
+TEST(ScenarioFile, NestingUpToTheLimitParses) {
+  // The document's own object is one level: kMaxJsonDepth levels in all are read, one more is not.
+  EXPECT_NO_THROW(ParseJson("{\"a\": " + NestedArrays(kMaxJsonDepth - 1) + "}", "limit"));
+  const std::string error = ConfigErrorOf([] { ParseJson("{\"a\": " + NestedArrays(kMaxJsonDepth) + "}", "one more"); });
+  EXPECT_EQ(0u, error.find("one more: ")) << error;
+}
+
+TEST(Scenario, AnOverrideNestedTooDeepIsRefused) {
+  nlohmann::json j = nlohmann::json::object();
+  const std::string value = ConfigErrorOf([&] { ApplyOverride(j, "sample.particles=" + NestedArrays(100000)); });
+  EXPECT_NE(std::string::npos, value.find("--set sample.particles: arrays and objects nested deeper than")) << value;
+  std::string path = "a";
+  for (int k = 0; k < 100000; ++k) path += ".a";
+  const std::string deep = ConfigErrorOf([&] { ApplyOverride(j, path + "=1"); });
+  EXPECT_NE(std::string::npos, deep.find("a path deeper than " + std::to_string(kMaxJsonDepth))) << deep.substr(0, 300);
+}
+
+// A value quoted in an error is cut to about 200 characters: a 100,000-character string or a long
+// array gives a message of a few hundred characters that still says how long the value was.
+TEST(Scenario, LongValuesAreCutInErrorMessages) {
+  const std::string text(100000, 'x');
+  const std::string s = ConfigErrorOf([&] { ParseScenario({{"diametral", {{"platen_speed_m_s", text}}}}); });
+  EXPECT_NE(std::string::npos, s.find("$.diametral.platen_speed_m_s: got \"xxx")) << s.substr(0, 300);
+  EXPECT_NE(std::string::npos, s.find("100000 characters")) << s.substr(0, 300);
+  EXPECT_LT(s.size(), 600u);
+  const std::string a = ConfigErrorOf([] { ParseScenario({{"sample", {{"junk", std::vector<int>(30000, 7)}}}}); });
+  EXPECT_NE(std::string::npos, a.find("$.sample.junk: unknown key (value [7,7,")) << a.substr(0, 300);
+  EXPECT_LT(a.size(), 900u);  // the list of the known keys follows the value
 }
 
 TEST(Scenario, OverridesSetNestedValuesFromTheCommandLine) {

@@ -16,6 +16,7 @@
 
 #include <functional>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -41,6 +42,8 @@ struct ObjectiveOptions {
   double window_margin = 0.002;    // run to dL/D = end of the data + this
   std::string log_path;            // JSON lines; empty: no log
   std::function<void(const Evaluation&, std::size_t)> on_evaluation;  // progress (evaluation, count)
+  // A log line of this fit that is not reloaded ("<log>:<line>: skipped, evaluated again: <why>").
+  std::function<void(const std::string&)> on_log_line_skipped;
 };
 
 // A relaxed tablet to run the diametral stage on.
@@ -93,6 +96,8 @@ class CurveObjective {
   // One tablet's curve over the data window, interpolated at the grid points (safe to run concurrently).
   std::vector<double> SimulateOnGrid(const std::vector<double>& values, std::size_t tablet) const;
   void LoadLog();
+  std::optional<Evaluation> FromLogLine(const nlohmann::json& line, const std::string& where) const;
+  void CheckFinite(const Evaluation& e, const std::vector<double>& mean) const;
   void AppendLog(const Evaluation& e) const;
 
   nlohmann::json scenario_;

@@ -32,7 +32,12 @@ struct LoadedCheckpoint {
   std::string metadata;
 };
 // Throws CheckpointError naming the file and what is wrong (missing, not a checkpoint, other
-// version, truncated, checksum mismatch).
+// version, truncated, checksum mismatch, or contents that CheckStateConsistent refuses).
 LoadedCheckpoint LoadCheckpoint(const std::string& path);
+
+// Throws CheckpointError naming `where` and the field unless every array length agrees with the
+// particle count, every particle, pair and strip index is in range, every enum is one of its values
+// and every number is finite (radii and masses positive): what the step loop relies on unchecked.
+void CheckStateConsistent(const State& state, const std::string& where);
 
 }  // namespace agglofit::engine

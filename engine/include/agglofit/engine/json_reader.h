@@ -19,6 +19,23 @@ class ConfigError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// The deepest nesting of arrays and objects read. agglofit's documents are a few levels deep; a
+// deeper one is refused while it is parsed, before anything recurses over it (a copy, a dump, an
+// error message), which at tens of thousands of levels overflows the stack.
+inline constexpr int kMaxJsonDepth = 64;
+// Parses JSON, refusing nesting deeper than kMaxJsonDepth. Throws ConfigError "<where>: ..." naming
+// what is wrong (invalid JSON with nlohmann's position, or the depth limit).
+nlohmann::json ParseJson(std::istream& in, const std::string& where);
+nlohmann::json ParseJson(const std::string& text, const std::string& where);
+// The parser callback that enforces the limit (throws ConfigError "<where>: ..."), for callers that
+// handle invalid JSON themselves.
+nlohmann::json::parser_callback_t JsonDepthLimit(const std::string& where);
+
+// What an error message quotes of a value: its JSON text (or the text), cut to about 200 characters
+// with the full length said, so that a huge value does not make a huge message.
+std::string Excerpt(const nlohmann::json& value);
+std::string ExcerptText(const std::string& text);
+
 // An admissible interval for a number; open or closed at each end.
 struct Range {
   double lo = -1e300, hi = 1e300;
