@@ -67,6 +67,7 @@ void PrintFit(const FitRun& run, const std::string& out) {
   const FitResult& r = run.result;
   for (std::size_t k = 0; k < r.values.size(); ++k)
     std::printf("%s = %.4g +- %.2g %s\n", run.space[k].name.c_str(), r.values[k], r.sigma[k], run.space[k].unit.c_str());
+  if (!r.sigma_unavailable.empty()) std::printf("1-sigma unavailable: %s\n", r.sigma_unavailable.c_str());
   std::printf("%zu evaluations (%zu DEM runs, %zu infeasible) in %.1f s; %s; residual RMS %.3f (pre-peak %.3f, post-peak %.3f)\n",
               r.evaluations, r.simulations, r.infeasible, r.seconds, r.termination.c_str(), r.rms, r.rms_pre_peak,
               r.rms_post_peak);

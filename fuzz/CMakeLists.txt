@@ -6,3 +6,7 @@ foreach(target curve_reader scenario_reader checkpoint_reader)
   target_link_libraries(fuzz_${target} PRIVATE agglofit::calibration agglofit::protocol agglofit::engine)
   target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)
 endforeach()
+
+# The checkpoint target's seeds come from a real run (make_checkpoint_seeds corpus/checkpoint_reader).
+add_executable(make_checkpoint_seeds make_checkpoint_seeds.cpp)
+target_link_libraries(make_checkpoint_seeds PRIVATE agglofit::protocol agglofit::engine)

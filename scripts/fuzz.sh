@@ -15,6 +15,11 @@ if [ ! -f build-fuzz/CMakeCache.txt ]; then
 fi
 targets=(curve_reader scenario_reader checkpoint_reader)
 nice -n 19 cmake --build build-fuzz -j"$jobs" --target "${targets[@]/#/fuzz_}"
+# The checkpoint seeds are payloads of a real run's checkpoints (fuzz/make_checkpoint_seeds.cpp).
+if ! ls fuzz/corpus/checkpoint_reader/*_30 > /dev/null 2>&1; then
+  nice -n 19 cmake --build build-fuzz -j"$jobs" --target make_checkpoint_seeds
+  OMP_NUM_THREADS=1 build-fuzz/fuzz/make_checkpoint_seeds fuzz/corpus/checkpoint_reader
+fi
 for t in "${targets[@]}"; do
   mkdir -p "build-fuzz/corpus/$t" "build-fuzz/crashes/$t"
   echo "== fuzz_$t: ${seconds} s"
