@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "agglofit/engine/input_file.h"
+#include "agglofit/engine/json_reader.h"
 #include "agglofit/engine/model_config.h"
 
 namespace agglofit::engine {
@@ -97,9 +98,10 @@ nlohmann::json ReadJsonFile(const std::string& file) {
   in.seekg(0);
   // A UTF-8 byte-order mark is skipped by the parser, as the curve reader skips it.
   JsonPathTracker tracker(file);
+  const nlohmann::json::parser_callback_t depth_limit = JsonDepthLimit(file);  // no deep recursion later
   try {
-    return nlohmann::json::parse(in, [&tracker](int, nlohmann::json::parse_event_t event, nlohmann::json& parsed) {
-      return tracker.Follow(event, parsed);
+    return nlohmann::json::parse(in, [&](int depth, nlohmann::json::parse_event_t event, nlohmann::json& parsed) {
+      return depth_limit(depth, event, parsed) && tracker.Follow(event, parsed);
     });
   } catch (const nlohmann::json::parse_error& e) {
     throw ConfigError(file + ": not valid JSON at " + tracker.Path() + ": " + ShortParseMessage(e.what()));
