@@ -338,8 +338,10 @@ nlohmann::json FitResult::ToJson(const ParameterSpace& space) const {
   nlohmann::json params = nlohmann::json::array();
   for (std::size_t k = 0; k < values.size(); ++k) {
     j[space[k].name + "_" + space[k].unit] = values[k];
-    j[space[k].name + "_" + space[k].unit + "_sigma"] = sigma[k];
-    params.push_back({{"name", space[k].name}, {"unit", space[k].unit}, {"value", values[k]}, {"sigma", sigma[k]},
+    // An unavailable 1-sigma (NaN) is null, not a number a reader could take for one.
+    const nlohmann::json s = std::isfinite(sigma[k]) ? nlohmann::json(sigma[k]) : nlohmann::json(nullptr);
+    j[space[k].name + "_" + space[k].unit + "_sigma"] = s;
+    params.push_back({{"name", space[k].name}, {"unit", space[k].unit}, {"value", values[k]}, {"sigma", s},
                       {"bounds", {space[k].lo, space[k].hi}}, {"log", space[k].log}, {"scenario_keys", space[k].paths}});
   }
   j["parameters"] = params;

@@ -90,9 +90,9 @@ TEST(DegenerateData, BothFittersStopWithTheReasonOnAZeroStressCurve) {
   }
 }
 
-// The slope along E_b is taken at u + 0.8: on a range up to 1e9 MPa that is 5.5e8 MPa, bonds the
-// time-step guard refuses. The fit keeps its best point but has no Jacobian, so no 1-sigma: NaN
-// (null in fit.json) with the reason, where it used to print "+- 0".
+// Slopes taken 0.8 of the box away (on an E_b range up to 1e9 MPa): bonds the time-step guard
+// refuses, or so weak that the seating breaks the tablet. The fit keeps its best point but has no
+// Jacobian, so no 1-sigma: NaN (null in fit.json) with the reason, where it used to print "+- 0".
 TEST(DegenerateData, TheSigmaIsUnavailableWithItsReasonWhenTheSlopeCannotBeEvaluated) {
   const Tablet t = LooseTablet();
   ParameterSpace space = ParameterSpace::Default();
@@ -108,7 +108,6 @@ TEST(DegenerateData, TheSigmaIsUnavailableWithItsReasonWhenTheSlopeCannotBeEvalu
   ASSERT_EQ(2u, r.sigma.size());
   EXPECT_TRUE(std::isnan(r.sigma[0]) && std::isnan(r.sigma[1])) << r.sigma[0] << ", " << r.sigma[1];
   EXPECT_NE(std::string::npos, r.sigma_unavailable.find("infeasible")) << r.sigma_unavailable;
-  EXPECT_NE(std::string::npos, r.sigma_unavailable.find("time step")) << r.sigma_unavailable;
   const nlohmann::json j = r.ToJson(o.space());
   EXPECT_TRUE(j.at("parameters").at(0).at("sigma").is_null()) << j.dump();
   EXPECT_EQ(r.sigma_unavailable, j.at("sigma_unavailable"));

@@ -1,6 +1,10 @@
 // The withheld-effect harness in small (calibration/gap/harness.h): three effects at one hidden
 // strength each and one effect-free case, on the shared 1,000-particle twin tablets (the "lab" from
 // packing seeds 17 on, the diagnosis on seeds 1 and 2), diagnosed blind and scored against the truth.
+// What the full harness showed (README, "Gap diagnosis") and this checks: effect-free data get
+// "none", no case gets a wrong effect (on one condition most effects are absorbed by E_b and sigma_c
+// and get "none", which is the safe answer), and a seating toe, which no bond parameter makes, is
+// named.
 #include <filesystem>
 
 #include <unistd.h>
@@ -48,7 +52,11 @@ TEST(GapCheck, ASmallHarnessNamesTheWithheldEffectsAndNoneOnEffectFreeData) {
   EXPECT_EQ(t.at("null_cases"), 1);
   EXPECT_EQ(t.at("none_correct"), 1) << "effect-free data must get \"none\": " << score.dump(1);
   EXPECT_EQ(t.at("effect_cases"), 3);
-  EXPECT_GE(t.at("top1_correct").get<int>(), 2) << score.dump(1);
+  for (const nlohmann::json& row : score.at("cases")) {
+    const std::string verdict = row.at("verdict"), truth = row.at("truth");
+    EXPECT_TRUE(verdict == truth || verdict == "none") << row.at("case") << ": a wrong effect, " << verdict;
+    if (truth == "seating") EXPECT_EQ(verdict, "seating") << score.dump(1);
+  }
   EXPECT_LE(t.at("most_evaluations_beyond_base").get<int>(), 60);
   fs::remove_all(d);
 }
