@@ -69,7 +69,8 @@ TEST(GapConditions, ErrorsNameTheFileThePathAndWhatWasExpected) {
             std::string::npos);
   EXPECT_NE(error_of(R"({"conditions": [{"name": "x", "curves": ["z.csv"]}]})", {d + "/a.csv"}).find("not among the curves"),
             std::string::npos);
-  EXPECT_NE(error_of("{not json").find("not JSON"), std::string::npos);
+  EXPECT_NE(error_of("{not json").find(d + "/c.json: not valid JSON"), std::string::npos) << error_of("{not json");
+  EXPECT_NE(error_of(R"({"conditions": [], "conditions": []})").find("duplicate key"), std::string::npos);
 }
 
 TEST(GapDiagnosis, AnUnknownEffectIsRefusedBeforeAnyWorkAndTheKnownOnesAreListed) {

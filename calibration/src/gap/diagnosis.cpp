@@ -13,6 +13,8 @@
 #include "agglofit/calibration/gap/attribution.h"
 #include "agglofit/calibration/gap/regions.h"
 #include "agglofit/calibration/joint_objective.h"
+#include "agglofit/engine/json_reader.h"
+#include "agglofit/engine/model_config.h"
 #include "agglofit/protocol/effects/effect.h"
 #include "agglofit/protocol/scenario.h"
 
@@ -22,18 +24,19 @@ using protocol::EffectSpec;
 
 // -- conditions.json
 
+nlohmann::json ReadGapJson(const std::string& path) {
+  try {
+    return engine::ReadJsonFile(path);
+  } catch (const engine::ConfigError& e) {
+    throw std::invalid_argument(e.what());
+  }
+}
+
 ConditionsFile ReadConditions(const std::string& path, const std::vector<std::string>& curves) {
   auto fail = [&](const std::string& where, const std::string& what) {
     throw std::invalid_argument(path + ": " + where + ": " + what);
   };
-  std::ifstream in(path);
-  if (!in) throw std::invalid_argument(path + ": cannot open the conditions file");
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception& e) {
-    throw std::invalid_argument(path + ": not JSON: " + e.what());
-  }
+  const nlohmann::json j = ReadGapJson(path);
   if (!j.is_object() || !j.contains("conditions") || !j["conditions"].is_array() || j["conditions"].empty())
     fail("/conditions", "expected a non-empty array of {\"name\", \"set\", \"curves\"}");
   const std::filesystem::path dir = std::filesystem::path(path).parent_path();

@@ -184,14 +184,8 @@ void MakeCases(const HarnessJob& job, const std::string& dir) {
 namespace {
 
 nlohmann::json ReadTruth(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::invalid_argument(path + ": a case needs its truth.json (the scorer's truth)");
-  nlohmann::json t;
-  try {
-    t = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception& e) {
-    throw std::invalid_argument(path + ": not JSON: " + e.what());
-  }
+  if (!fs::exists(path)) throw std::invalid_argument(path + ": a case needs its truth.json (the scorer's truth)");
+  const nlohmann::json t = ReadGapJson(path);
   if (!t.is_object() || !t.contains("effect") || !t["effect"].is_string())
     throw std::invalid_argument(path + ": $.effect: expected \"<registry name>\", \"none\" or \"unknown\"");
   const std::string e = t["effect"];
@@ -229,14 +223,7 @@ nlohmann::json ScoreCases(const HarnessJob& job, const std::string& dir,
     std::sort(curves.begin(), curves.end());
     if (curves.empty()) throw std::invalid_argument(c.string() + ": a case folder needs its curves (*.csv)");
     GapJob g = job.diagnosis;
-    if (fs::exists(c / "scenario.json")) {
-      std::ifstream in(c / "scenario.json");
-      try {
-        g.scenario = nlohmann::json::parse(in);
-      } catch (const nlohmann::json::exception& e) {
-        throw std::invalid_argument((c / "scenario.json").string() + ": not JSON: " + e.what());
-      }
-    }
+    if (fs::exists(c / "scenario.json")) g.scenario = ReadGapJson((c / "scenario.json").string());
     if (fs::exists(c / "conditions.json")) {
       const ConditionsFile f = ReadConditions((c / "conditions.json").string(), curves);
       g.conditions = f.conditions;

@@ -51,6 +51,11 @@ struct ConditionsFile {
 };
 ConditionsFile ReadConditions(const std::string& path, const std::vector<std::string>& curves = {});
 
+// A JSON file of the diagnosis (conditions.json, a case's truth.json or scenario.json), read by the
+// engine's path-precise reader (duplicate keys, depth, syntax named by file and JSON path); its
+// errors as std::invalid_argument.
+nlohmann::json ReadGapJson(const std::string& path);
+
 struct GapJob {
   nlohmann::json scenario;                 // the base scenario (overrides applied)
   std::vector<Condition> conditions;       // at least one
