@@ -42,22 +42,6 @@ CurveSet FlatData(double sigma) {
   return d;
 }
 
-// Data made by the engine at E_b = 220, sigma_c = 12 MPa on the same tablet, on a grid of 20 points.
-CurveSet TwinData(const Tablet& t) {
-  nlohmann::json j = t.state.scenario;
-  j["diametral"] = shared::LooseScenario()["diametral"];
-  ApplyOverride(j, "engine.bond.E_b_Pa=220e6");
-  ApplyOverride(j, "engine.bond.sigma_c_Pa=12e6");
-  ApplyOverride(j, "engine.bond.tau_c_Pa=12e6");
-  const ProtocolResult r = RunProtocol(ParseScenario(j), ProtocolOptions{}, t.state);
-  Curve c{"twin", {}, {}};
-  for (const CurveRow& row : r.diametral.curve) {
-    c.dLD.push_back(row.dLD);
-    c.sigma1.push_back(row.sigma1);
-  }
-  return Resample({c}, 20);
-}
-
 // sigma = 0 everywhere: the weight floor (2 % of the peak) is 0, so (sim - 0) / 0 is infinite. Such
 // an evaluation used to be "ok" with an infinite cost.
 TEST(DegenerateData, AZeroStressCurveMakesEveryEvaluationInfeasibleNamingTheZeroWeight) {
@@ -97,7 +81,7 @@ TEST(DegenerateData, TheSigmaIsUnavailableWithItsReasonWhenTheSlopeCannotBeEvalu
   const Tablet t = LooseTablet();
   ParameterSpace space = ParameterSpace::Default();
   space[0].hi = 1e9;  // [MPa]
-  CurveObjective o(shared::LooseScenario(), {t}, TwinData(t), space);
+  CurveObjective o(shared::LooseScenario(), {t}, shared::TwinData(t, shared::LooseScenario()["diametral"], 20), space);
   FitOptions opt;
   opt.method = "nlopt";
   opt.max_evaluations = 1;  // the start only

@@ -57,22 +57,6 @@ struct ScratchCleanup : ::testing::Environment {
 };
 const auto* const kCleanup = ::testing::AddGlobalTestEnvironment(new ScratchCleanup);
 
-// Data made by the engine itself at E_b = 220, sigma_c = 12 MPa on the same tablet.
-CurveSet TwinData(const Tablet& t, const nlohmann::json& scenario) {
-  nlohmann::json j = t.state.scenario;
-  j["diametral"] = scenario["diametral"];
-  ApplyOverride(j, "engine.bond.E_b_Pa=220e6");
-  ApplyOverride(j, "engine.bond.sigma_c_Pa=12e6");
-  ApplyOverride(j, "engine.bond.tau_c_Pa=12e6");
-  const ProtocolResult r = RunProtocol(ParseScenario(j), ProtocolOptions{}, t.state);
-  Curve c{"twin", {}, {}};
-  for (const CurveRow& row : r.diametral.curve) {
-    c.dLD.push_back(row.dLD);
-    c.sigma1.push_back(row.sigma1);
-  }
-  return Resample({c}, 40);
-}
-
 // The first `count` seeds that complete, in seed order; a failing seed is replaced by the next one,
 // and after `count` spares the call gives up.
 TEST(PrepareTablets, TakesTheFirstSeedsThatCompleteAndGivesUpAfterAsManySpares) {
@@ -93,7 +77,7 @@ TEST(PrepareTablets, TakesTheFirstSeedsThatCompleteAndGivesUpAfterAsManySpares) 
 TEST(CurveObjective, IsZeroAtTheParametersThatMadeTheDataAndPositiveElsewhere) {
   const nlohmann::json sc = SmallTablet();
   Tablet t = PrepareTablet(sc, 3, SharedCache());
-  const CurveSet data = TwinData(t, sc);
+  const CurveSet data = shared::TwinData(t, sc["diametral"], 40);
   CurveObjective o(sc, {t}, data, ParameterSpace::Default());
   const Evaluation& at_truth = o.Evaluate({220.0, 12.0});
   ASSERT_TRUE(at_truth.ok) << at_truth.failure;
@@ -113,7 +97,7 @@ TEST(CurveObjective, IsZeroAtTheParametersThatMadeTheDataAndPositiveElsewhere) {
 TEST(CurveObjective, AnUnstablePointIsInfeasibleAndTheLogResumesWithoutReruns) {
   const nlohmann::json sc = SmallTablet();
   Tablet t = PrepareTablet(sc, 3, SharedCache());
-  const CurveSet data = TwinData(t, sc);
+  const CurveSet data = shared::TwinData(t, sc["diametral"], 40);
   ParameterSpace space = ParameterSpace::Default();
   space[0].hi = 1e9;  // MPa: bonds so stiff that the time step guard refuses the run
   ObjectiveOptions opt;
@@ -145,7 +129,7 @@ TEST(CurveObjective, AnUnstablePointIsInfeasibleAndTheLogResumesWithoutReruns) {
 TEST(JointObjective, ConcatenatesItsConditionsAndKeepsTheirScatterApart) {
   const nlohmann::json sc = SmallTablet();
   const std::vector<Tablet> t = PrepareTablets(sc, 3, 2, SharedCache());
-  const CurveSet a = TwinData(t[0], sc), b = TwinData(t[1], sc);
+  const CurveSet a = shared::TwinData(t[0], sc["diametral"], 40), b = shared::TwinData(t[1], sc["diametral"], 40);
   ObjectiveOptions opt;
   opt.log_path = Scratch("joint") + ".jsonl";
   std::filesystem::remove(opt.log_path);
