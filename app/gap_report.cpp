@@ -14,6 +14,10 @@ namespace {
 
 using calibration::gap::GapResult;
 
+// Both bar charts: clustered histograms of the CSV's columns.
+constexpr const char* kClusteredBars =
+    "set style data histograms\nset style histogram clustered gap 1\nset style fill solid 0.8 border -1\n";
+
 void Warn(const std::string& why) {
   if (!why.empty()) std::fprintf(stderr, "agglofit gap: warning: no PNG: %s\n", why.c_str());
 }
@@ -72,7 +76,7 @@ void WriteRegions(const std::string& dir, const nlohmann::json& g) {
   WriteFileAtomically(dir + "/gap_regions.csv", csv.str());
   Warn(RenderGnuplot(dir, "gap_regions",
                      "set title 'Share of the base fit''s weighted squared misfit, by curve region'\n"
-                     "set style data histograms\nset style histogram clustered gap 1\nset style fill solid 0.8 border -1\n"
+                     + std::string(kClusteredBars) +
                      "set ylabel 'share of the base misfit [-]'\nset xtics rotate by -30\nset yrange [0:*]\n"
                      "plot 'gap_regions.csv' using 2:xtic(1) lc rgb '#808080' title 'base fit', '' using 3 lc rgb '#c03020' "
                      "title 'with the verdict''s effect'\n"));
@@ -88,7 +92,7 @@ void WriteRanking(const std::string& dir, const nlohmann::json& g) {
   WriteFileAtomically(dir + "/gap_ranking.csv", csv.str());
   Warn(RenderGnuplot(dir, "gap_ranking",
                      "set title 'Candidate effects: explained misfit above packing noise (noise sd)'\n"
-                     "set style data histograms\nset style histogram clustered gap 1\nset style fill solid 0.8 border -1\n"
+                     + std::string(kClusteredBars) +
                      "set ylabel 'z [noise sd]'\nset xtics rotate by -30\nset arrow from graph 0, first 3 to graph 1, first 3 nohead dt 2\n"
                      "plot 'gap_ranking.csv' using 2:xtic(1) lc rgb '#2050a0' title 'screening (signature at the probe)', "
                      "'' using 3 lc rgb '#c03020' title 'refit (drop of the misfit)'\n"));
