@@ -18,6 +18,7 @@
 #include "fit_report.h"
 #include "plot.h"
 #include "protocol_outputs.h"
+#include "report_html.h"
 
 namespace agglofit::app {
 
@@ -157,11 +158,12 @@ void RunCharacterise(const CharacteriseOptions& o) {
                {"particle_E_MPa", map.particle_E_MPa}, {"region", region}}},
       {"sigma_f_data_MPa", peak / 1e6}};
   WriteFileAtomically(o.fit.out + "/characterise.json", j.dump(2) + "\n");
+  WriteFileAtomically(o.fit.out + "/report.html", CharacteriseReportHtml(j, o.fit.out));
   std::printf("\n| material | E_b [MPa] | sigma_c [MPa] | sigma_f data [MPa] | mode (data) | mode (fitted DEM) | map region |\n"
               "|---|---|---|---|---|---|---|\n| %s | %.4g +- %.2g | %.4g +- %.2g | %.3f | %s | %s | %s |\n",
               o.name.c_str(), bond.E_b, bond.E_b_sd, bond.sigma_c, bond.sigma_c_sd, peak / 1e6,
               std::string(ToString(lab_mode.mode)).c_str(), std::string(ToString(sim_mode.mode)).c_str(), region.c_str());
-  std::printf("outputs in %s: characterise.json, mode_map.png, mode_map.csv, fit.png, fit.json, fit_curve.csv\n",
+  std::printf("outputs in %s: report.html, characterise.json, mode_map.png, mode_map.csv, fit.png, fit.json, fit_curve.csv\n",
               o.fit.out.c_str());
 }
 

@@ -47,7 +47,7 @@ void RunGapCommand(GapOptions o) {
                 v.at("shrink_held_out").is_number()
                     ? (std::to_string(static_cast<int>(std::lround(100.0 * v.at("shrink_held_out").get<double>()))) + " %").c_str()
                     : "-");
-  std::printf("\noutputs in %s: gap.json, gap.md, gap_curves.png, gap_regions.png, gap_ranking.png, evaluations.jsonl\n",
+  std::printf("\noutputs in %s: report.html, gap.json, gap.md, gap_curves.png, gap_regions.png, gap_ranking.png, evaluations.jsonl\n",
               o.out.c_str());
 }
 

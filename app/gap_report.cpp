@@ -7,6 +7,7 @@
 
 #include "plot.h"
 #include "protocol_outputs.h"
+#include "report_html.h"
 
 namespace agglofit::app {
 
@@ -107,6 +108,7 @@ void WriteGapOutputs(const std::string& dir, const GapResult& r) {
   WriteCurves(dir, r);
   WriteRegions(dir, r.json);
   WriteRanking(dir, r.json);
+  WriteFileAtomically(dir + "/report.html", GapReportHtml(r.json, dir));  // after the PNGs it embeds
 }
 
 }  // namespace agglofit::app

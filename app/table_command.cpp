@@ -1,6 +1,6 @@
 // `agglofit table CONFIG --out DIR`: the paper's six variants (Sec. 4.1.6, Fig. 9) beside ours, forward,
-// inverse and fitted (calibration/paper_table.h, which also describes CONFIG), written as table.md,
-// table.csv, table.json and the grid's points as grid.csv.
+// inverse and fitted (calibration/paper_table.h, which also describes CONFIG), written as report.html,
+// table.md, table.csv, table.json and the grid's points as grid.csv.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -14,6 +14,7 @@
 #include "commands.h"
 #include "fit_report.h"
 #include "protocol_outputs.h"
+#include "report_html.h"
 
 namespace agglofit::app {
 
@@ -155,12 +156,11 @@ void RunTable(const TableOptions& o) {
   md += MdFootnote(job, table, elapsed());
   WriteFileAtomically(o.out + "/table.md", md);
   WriteFileAtomically(o.out + "/table.csv", csv);
-  WriteFileAtomically(o.out + "/table.json",
-                      nlohmann::json({{"rows", rows}, {"grid", {{"E_b_MPa", job.grid_E_b}, {"sigma_c_MPa", job.grid_sigma_c}}},
-                                      {"scenario", base}, {"runs", table.runs}, {"wall_seconds", elapsed()}})
-                              .dump(2) +
-                          "\n");
-  std::printf("%s\noutputs in %s: table.md, table.csv, table.json, grid.csv\n", md.c_str(), o.out.c_str());
+  const nlohmann::json table_json = {{"rows", rows}, {"grid", {{"E_b_MPa", job.grid_E_b}, {"sigma_c_MPa", job.grid_sigma_c}}},
+                                     {"scenario", base}, {"runs", table.runs}, {"wall_seconds", elapsed()}};
+  WriteFileAtomically(o.out + "/table.json", table_json.dump(2) + "\n");
+  WriteFileAtomically(o.out + "/report.html", TableReportHtml(table_json, o.out));
+  std::printf("%s\noutputs in %s: report.html, table.md, table.csv, table.json, grid.csv\n", md.c_str(), o.out.c_str());
 }
 
 }  // namespace

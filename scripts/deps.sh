@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs the Debian packages agglofit builds with, when any is missing (needs root or sudo).
 set -euo pipefail
-packages=(g++ cmake make libeigen3-dev libnlopt-cxx-dev libceres-dev nlohmann-json3-dev libgtest-dev libcli11-dev gnuplot-nox)
+packages=(g++ cmake make libeigen3-dev libnlopt-cxx-dev libceres-dev nlohmann-json3-dev libgtest-dev libcli11-dev gnuplot-nox
+          chromium)  # chromium: the report.html test renders the page headless
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

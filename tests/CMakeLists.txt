@@ -8,7 +8,7 @@
 # A new test file goes into the sources of the executable of its folder below; its tests get the label
 # and fixtures of the agglofit_discover_tests() call whose filter they match:
 #   agglofit_unit_tests         fast, no shared tablets (laws, engine, scenario, measures, curves, modes,
-#                               the command line on bad input)
+#                               the command line on bad input, report.html in headless chromium)
 #   agglofit_protocol_tests     fast, may read the shared protocol run (fixture protocol_run)
 #   agglofit_calibration_tests  fast, may read the shared loose tablets (fixture loose_tablets); slow:
 #                               the twin fits (fixtures twin_packings, twin_all) and the killed fit
@@ -101,8 +101,10 @@ agglofit_add_test_executable(agglofit_unit_tests
   calibration/gap_attribution_test.cpp
   calibration/gap_diagnosis_test.cpp
   app/bad_input_test.cpp
+  app/report_html_test.cpp
 )
 add_dependencies(agglofit_unit_tests agglofit)  # the bad-input tests run the command line
+target_link_libraries(agglofit_unit_tests PRIVATE agglofit_report)  # report.html, rendered in chromium
 agglofit_discover_tests(agglofit_unit_tests LABEL fast)
 
 # Each effect's tests are in protocol/effects/<name>_test.cpp (picked up here, like the effects'

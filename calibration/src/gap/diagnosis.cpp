@@ -533,24 +533,32 @@ std::string Percent(const nlohmann::json& x) { return x.is_number() ? Num(100.0 
 
 }  // namespace
 
+GapVerdictText GapVerdict(const nlohmann::json& g) {
+  const nlohmann::json& v = g.at("verdict");
+  std::ostringstream body;
+  GapVerdictText t;
+  if (v.at("effect") == "none") {
+    t.headline = "None of the library's effects explains the gap.";
+    body << v.value("reason", std::string()) << ". The base fit's weighted RMS misfit is " << Num(g.at("base_fit").at("weighted_rms"))
+         << " (packing noise alone would leave about " << Num(g.at("noise").value("noise_rms_after_base_fit", 0.0))
+         << " after the base fit); where it lies is in the regions below.";
+  } else {
+    t.headline = "The likely cause: " + v.at("effect").get<std::string>() + ".";
+    body << "With it the weighted RMS misfit shrinks by " << Percent(v.at("shrink_fitted")) << " on the fitted data and by "
+         << Percent(v.at("shrink_held_out")) << " on the held-out data; its drop lies " << Num(v.at("drop_z"))
+         << " noise sd above what it would explain of packing noise. Fitted parameters (1 sigma):";
+    for (const auto& p : v.at("parameters"))
+      body << " " << p.at("name").get<std::string>() << " = " << Num(p.at("value"), 4) << " +- " << Num(p.value("sigma", 0.0), 2)
+           << " " << p.at("unit").get<std::string>() << ";";
+  }
+  t.body = body.str();
+  return t;
+}
+
 std::string GapMarkdown(const nlohmann::json& g) {
   std::ostringstream md;
-  const nlohmann::json& v = g.at("verdict");
-  md << "# Gap diagnosis\n\n";
-  if (v.at("effect") == "none") {
-    md << "**None of the library's effects explains the gap.** " << v.value("reason", std::string()) << ". The base fit's "
-       << "weighted RMS misfit is " << Num(g.at("base_fit").at("weighted_rms")) << " (packing noise alone would leave about "
-       << Num(g.at("noise").value("noise_rms_after_base_fit", 0.0)) << " after the base fit); where it lies is in the regions below.\n\n";
-  } else {
-    md << "**The likely cause: `" << v.at("effect").get<std::string>() << "`.** With it the weighted RMS misfit shrinks by "
-       << Percent(v.at("shrink_fitted")) << " on the fitted data and by " << Percent(v.at("shrink_held_out"))
-       << " on the held-out data; its drop lies " << Num(v.at("drop_z")) << " noise sd above what it would explain of packing "
-       << "noise. Fitted parameters (1 sigma):";
-    for (const auto& p : v.at("parameters"))
-      md << " " << p.at("name").get<std::string>() << " = " << Num(p.at("value"), 4) << " +- " << Num(p.value("sigma", 0.0), 2)
-         << " " << p.at("unit").get<std::string>() << ";";
-    md << "\n\n";
-  }
+  const GapVerdictText verdict = GapVerdict(g);
+  md << "# Gap diagnosis\n\n**" << verdict.headline << "** " << verdict.body << "\n\n";
   const nlohmann::json& h = g.at("held_out");
   md << "Held out: " << h.at("kind").get<std::string>();
   if (h.contains("condition")) md << " (" << h.at("condition").get<std::string>() << ")";

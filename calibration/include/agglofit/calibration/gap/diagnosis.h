@@ -88,6 +88,13 @@ struct GapResult {
 // without curves, a held_out that names no condition.
 GapResult RunGap(const GapJob& job);
 
+// The verdict paragraph of gap.md and report.html, as plain text: a headline (which effect, or none)
+// and the sentences that back it (how far the gap shrinks, the noise, the fitted parameters).
+struct GapVerdictText {
+  std::string headline, body;
+};
+GapVerdictText GapVerdict(const nlohmann::json& gap);
+
 // gap.md: the verdict paragraph first, then the regions, the ranking and the held-out check.
 std::string GapMarkdown(const nlohmann::json& gap);
 
