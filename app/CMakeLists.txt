@@ -1,7 +1,9 @@
-# report.html (report_html.h): a library of its own, so that the tests build pages without the commands.
-add_library(agglofit_report STATIC report_html.cpp)
-target_include_directories(agglofit_report PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(agglofit_report PUBLIC agglofit::calibration)
+# The app's pieces that need no DEM run, in a library of their own so that the tests use them without
+# the commands: report.html (report_html.h), the mode map's label places (map_labels.h), the die
+# curve's branches (die_branches.h).
+add_library(agglofit_app_pieces STATIC report_html.cpp map_labels.cpp die_branches.cpp)
+target_include_directories(agglofit_app_pieces PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(agglofit_app_pieces PUBLIC agglofit::calibration)
 
 add_executable(agglofit main.cpp bench_command.cpp simulate_command.cpp protocol_outputs.cpp plot.cpp calibration_commands.cpp fit_report.cpp table_command.cpp classify_command.cpp gap_command.cpp gap_report.cpp)
-target_link_libraries(agglofit PRIVATE agglofit::engine agglofit::protocol agglofit::calibration agglofit_report CLI11::CLI11)
+target_link_libraries(agglofit PRIVATE agglofit::engine agglofit::protocol agglofit::calibration agglofit_app_pieces CLI11::CLI11)

@@ -2,6 +2,7 @@
 // `agglofit fit`: E_b and sigma_c (or other parameters) fitted to sigma_1(dL/D) curves;
 // `agglofit characterise`: fit, breakage mode, and the place on the paper's mode map.
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <sstream>
@@ -16,6 +17,7 @@
 #include "classification_report.h"
 #include "commands.h"
 #include "fit_report.h"
+#include "map_labels.h"
 #include "plot.h"
 #include "protocol_outputs.h"
 #include "report_html.h"
@@ -98,24 +100,61 @@ std::string MapCsv(const std::vector<MapPoint>& points) {
   return csv.str();
 }
 
-// mode_map.png: the paper's variants (the first `variants` rows of mode_map.csv) and this material.
-void WriteMapPlot(const std::string& dir, const ModeMap& map, std::size_t variants) {
+// gnuplot's single-quoted string.
+std::string GnuplotQuoted(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("''") : std::string(1, c);
+  return q + "'";
+}
+
+// mode_map.png: the paper's three regions (and the transition band between semi-brittle and ductile),
+// the paper's variants (the first `variants` rows of mode_map.csv) with their names where they do
+// not overlap, and this material.
+void WriteMapPlot(const std::string& dir, const ModeMap& map, const std::vector<MapPoint>& points, std::size_t variants) {
+  // The plot area is fixed in the picture (900 x 600, see plot.h), so that the labels' pixels are known.
+  LogLogView view;
+  view.x_lo = 0.002, view.x_hi = 1.0, view.y_lo = 0.005, view.y_hi = 3.0;
+  view.width_px = (0.97 - 0.10) * 900, view.height_px = (0.91 - 0.10) * 600;
+  view.char_width_px = 6.5, view.line_height_px = 13.0, view.marker_px = 7.0;
+  std::vector<LabelledPoint> labelled;
+  for (std::size_t k = 0; k < variants; ++k) labelled.push_back({points[k].name, points[k].sigma_c_over_E_b, points[k].E_b_over_E});
+  // The material's point is an obstacle to the names too (the key names it; its own label is not drawn).
+  for (std::size_t k = variants; k < points.size(); ++k)
+    labelled.push_back({points[k].name, points[k].sigma_c_over_E_b, points[k].E_b_over_E});
+  const std::vector<PlacedLabel> placed = PlaceLabels(labelled, view);
+
+  std::ostringstream s;
+  s << "set title 'Mode map at 153 MPa (Horabik et al. 2020, Sec. 4.1.4): the paper''s regions and variants, and this fit'\n"
+    << "set lmargin at screen 0.10\nset rmargin at screen 0.97\nset bmargin at screen 0.10\nset tmargin at screen 0.91\n"
+    << "set logscale xy\nset format x '%g'\nset format y '%g'\nset xlabel 'sigma_c / E_b [-]' noenhanced\n"
+    << "set ylabel 'E_b / E [-]' noenhanced\nset xrange [" << view.x_lo << ":" << view.x_hi << "]\nset yrange [" << view.y_lo
+    << ":" << view.y_hi << "]\nset key top right opaque box\n";
+  // The regions as read from the paper's facts: brittle (a corner: E_b >= E and sigma_c < 0.01 E_b),
+  // semi-brittle, the transition band, ductile.
+  const double eb = map.brittle_E_b_over_E_at_least;
+  auto rect = [&](int id, double x0, double y0, double x1, double y1, const char* colour) {
+    s << "set object " << id << " rect from " << x0 << ", " << y0 << " to " << x1 << ", " << y1 << " fc rgb '" << colour
+      << "' fs solid 0.35 noborder behind\n";
+  };
+  rect(1, view.x_lo, view.y_lo, map.semi_brittle_below, view.y_hi, "#d8e4f4");
+  rect(2, map.semi_brittle_below, view.y_lo, map.ductile_above, view.y_hi, "#eeeeee");
+  rect(3, map.ductile_above, view.y_lo, view.x_hi, view.y_hi, "#f6e0d0");
+  rect(4, view.x_lo, eb, map.brittle_below, view.y_hi, "#b8c8a0");
+  const double mid_transition = std::sqrt(map.semi_brittle_below * map.ductile_above);
+  s << "set label 101 'brittle' at " << std::sqrt(view.x_lo * map.brittle_below) << ", " << std::sqrt(eb * view.y_hi)
+    << " center font ',10'\n"
+    << "set label 102 'semi-brittle' at " << std::sqrt(view.x_lo * map.semi_brittle_below) << ", 0.007 center font ',10'\n"
+    << "set label 103 'transition' at " << mid_transition << ", 0.03 center rotate by 90 font ',10'\n"
+    << "set label 104 'ductile' at " << std::sqrt(map.ductile_above * view.x_hi) << ", 0.007 center font ',10'\n";
+  for (std::size_t k = 0; k < variants; ++k)
+    s << "set label " << k + 1 << " " << GnuplotQuoted(points[k].name) << " at " << placed[k].x << ", " << placed[k].y
+      << " left font ',8' noenhanced front\n";
   // gnuplot skips the header line without counting it: the variants are data points 0 .. n-1.
   const std::string last = std::to_string(variants - 1), ours = std::to_string(variants);
-  std::ostringstream lines;
-  lines << "set arrow from " << map.semi_brittle_below << ", graph 0 to " << map.semi_brittle_below
-        << ", graph 1 nohead dt 2\nset arrow from " << map.ductile_above << ", graph 0 to " << map.ductile_above
-        << ", graph 1 nohead dt 2\n";
-  const std::string why = RenderGnuplot(
-      dir, "mode_map",
-      "set title 'Mode map at 153 MPa (Horabik et al. 2020, Sec. 4.1.4): the paper variants and this fit'\n"
-      "set datafile separator ','\nset logscale xy\n"
-      "set xlabel 'sigma_c / E_b [-]'\nset ylabel 'E_b / E [-]'\nset xrange [0.005:1]\nset yrange [0.005:2]\n" +
-      lines.str() +
-      "set label 'semi-brittle' at 0.012, 0.008\nset label 'ductile' at 0.3, 0.008\n"
-      "plot 'mode_map.csv' every ::0::" + last + " using 2:3 with points pt 7 ps 1.5 lc rgb '#2050a0' title 'paper variants', "
-      "'' every ::0::" + last + " using 2:3:1 with labels offset 0,1 font ',8' notitle, "
-      "'' every ::" + ours + "::" + ours + " using 2:3:4:5 with xyerrorbars pt 5 ps 1.5 lc rgb '#c03020' title 'this material (1 sigma)'\n");
+  s << "plot 'mode_map.csv' every ::0::" << last << " using 2:3 with points pt 7 ps 1.5 lc rgb '#2050a0' title 'paper variants', "
+    << "'' every ::" << ours << "::" << ours << " using 2:3:4:5 with xyerrorbars pt 5 ps 1.5 lc rgb '#c03020' "
+    << "title 'this material (1 sigma)'\n";
+  const std::string why = RenderGnuplot(dir, "mode_map", s.str());
   if (!why.empty()) std::fprintf(stderr, "agglofit characterise: warning: no PNG: %s\n", why.c_str());
 }
 
@@ -144,7 +183,7 @@ void RunCharacterise(const CharacteriseOptions& o) {
   const MapPoint ours = FitOnMap(map, f, o.name + " (fit)", std::string(ToString(sim_mode.mode)));
   points.push_back(ours);
   WriteFileAtomically(o.fit.out + "/mode_map.csv", MapCsv(points));
-  WriteMapPlot(o.fit.out, map, variants.size());
+  WriteMapPlot(o.fit.out, map, points, variants.size());
 
   const double peak = *std::max_element(f.data.mean.begin(), f.data.mean.end());
   const std::string region = MapRegion(map, ours.sigma_c_over_E_b, ours.E_b_over_E);

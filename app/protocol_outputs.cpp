@@ -6,6 +6,8 @@
 #include <stdexcept>
 
 #include "agglofit/calibration/curve_csv.h"
+#include "agglofit/protocol/scenario.h"
+#include "die_branches.h"
 #include "plot.h"
 
 namespace agglofit::app {
@@ -127,9 +129,23 @@ std::string WritePlots(const std::string& dir, const ProtocolResult& r) {
         << "plot 'curve.csv' using 1:2 with lines lw 2 title 'agglofit', '+' using (" << at << "):(" << sf
         << ") every ::0::0 with points pt 7 ps 1.5 title 'peak'\n";
   note(RenderGnuplot(dir, "sigma1", sigma.str()));
+  // The three branches of the die curve in their own colours; the log axis in powers of ten.
+  const CompactionSpec& spec = ParseScenario(r.scenario).compaction;
+  const std::vector<CompactionRow>& rows = r.record.compaction;
+  const DieBranches b = SplitDieBranches(rows, spec.approach_speed, spec.piston_speed);
   std::ostringstream comp;
   comp << "set title 'Compaction in the die and unloading'\nset xlabel 'porosity [-]'\nset ylabel 'sigma_z [MPa]'\n"
-       << "set logscale y\nplot 'compaction.csv' using 6:($5 > 0 ? $5 : 1/0) with lines lw 2 title 'sigma_z'\n";
+       << "set logscale y\nset format y '10^{%L}'\nset key top right\nplot ";
+  std::string sep;
+  auto branch = [&](std::size_t from, std::size_t to, const char* colour, const char* title) {
+    comp << sep << (sep.empty() ? "'compaction.csv'" : "''") << " every ::" << from << "::" << to
+         << " using 6:($5 > 0 ? $5 : 1/0) with lines lw 2 lc rgb '" << colour << "' title '" << title << "'";
+    sep = ", ";
+  };
+  if (b.approach_end > 0) branch(0, b.approach_end, "#909090", "approach (fast piston)");
+  branch(b.approach_end, b.compaction_end, "#2050a0", "compaction");
+  if (b.compaction_end + 1 < rows.size()) branch(b.compaction_end, rows.size() - 1, "#c03020", "unloading");
+  comp << "\n";
   note(RenderGnuplot(dir, "compaction", comp.str()));
   return problems;
 }

@@ -6,6 +6,7 @@
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
 #include <vector>
 
 #include "agglofit/calibration/gap/diagnosis.h"
@@ -144,15 +145,17 @@ std::string FitDiagnostics(const json& fit) {
   }
   std::string h = HtmlTable({"parameter", "fitted (1 sigma)", "bounds"}, params);
   if (fit.contains("sigma_unavailable")) h += "<p>1-sigma unavailable: " + E(fit.at("sigma_unavailable").get<std::string>()) + "</p>\n";
-  h += HtmlTable({"residual RMS (weighted)", "whole curve", "pre-peak", "post-peak"},
-                 {{"", Num(fit.at("residual_rms")), Num(fit.value("residual_rms_pre_peak", json())),
+  h += HtmlTable({"", "whole curve", "pre-peak", "post-peak"},
+                 {{"weighted residual RMS", Num(fit.at("residual_rms")), Num(fit.value("residual_rms_pre_peak", json())),
                    Num(fit.value("residual_rms_post_peak", json()))}});
   std::ostringstream e;
   e << "<p>" << Num(fit.at("evaluations")) << " evaluations (" << Num(fit.value("simulations", json())) << " DEM runs, "
     << Num(fit.value("infeasible", json())) << " infeasible) in " << Num(fit.value("wall_seconds", json()), 3) << " s; method "
     << E(Text(fit, "method")) << "; " << E(Text(fit, "termination")) << "; cost " << Num(fit.value("cost", json()))
-    << ". Tablets: " << E(fit.value("tablet_seeds", json::array()).dump()) << " (packing seeds); replicate curves: "
-    << Num(fit.value("replicates", json())) << ".</p>\n";
+    << ". Replicate curves: " << Num(fit.value("replicates", json())) << "; simulated tablets (packing seeds): ";
+  std::string sep;
+  for (const json& seed : fit.value("tablet_seeds", json::array())) e << std::exchange(sep, ", ") << E(seed.dump());
+  e << ".</p>\n";
   return h + e.str() + Warnings(fit);
 }
 
@@ -171,7 +174,7 @@ std::string ModeCell(const json& c) {
 
 std::string ModeDetails(const char* what, const json& c) {
   const json& p = c.at("probability");
-  return "<li>" + E(what) + " (" + E(Text(c, "source")) + "): " + ModeCell(c) + "; probability brittle " + Num(p.at("brittle"), 2) +
+  return "<li>" + E(what) + ": " + ModeCell(c) + "; probability brittle " + Num(p.at("brittle"), 2) +
          ", semi-brittle " + Num(p.at("semi_brittle"), 2) + ", ductile " + Num(p.at("ductile"), 2) + "</li>";
 }
 

@@ -102,9 +102,10 @@ agglofit_add_test_executable(agglofit_unit_tests
   calibration/gap_diagnosis_test.cpp
   app/bad_input_test.cpp
   app/report_html_test.cpp
+  app/plot_layout_test.cpp
 )
 add_dependencies(agglofit_unit_tests agglofit)  # the bad-input tests run the command line
-target_link_libraries(agglofit_unit_tests PRIVATE agglofit_report)  # report.html, rendered in chromium
+target_link_libraries(agglofit_unit_tests PRIVATE agglofit_app_pieces)  # report.html, plot layout
 agglofit_discover_tests(agglofit_unit_tests LABEL fast)
 
 # Each effect's tests are in protocol/effects/<name>_test.cpp (picked up here, like the effects'
