@@ -100,11 +100,11 @@ std::string Figure(const std::string& dir, const std::string& png, const std::st
 }
 
 constexpr const char* kStyle =
-    "body{font-family:sans-serif;max-width:960px;margin:2em auto;padding:0 1em;color:#222}"
+    "body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color:#222}"
     "h1{font-size:1.5em}h2{font-size:1.2em;border-bottom:1px solid #ccc;margin-top:2em}"
     ".verdict{background:#eef3fb;border-left:4px solid #2050a0;padding:0.6em 1em;font-size:1.05em}"
     "table{border-collapse:collapse;margin:0.5em 0}td,th{border:1px solid #bbb;padding:0.2em 0.5em;text-align:left}"
-    "th{background:#f0f0f0}figure{margin:1em 0}img{max-width:100%}.missing{color:#a03020}"
+    "th{background:#f0f0f0}table{font-size:0.85em}figure{margin:1em 0}img{max-width:100%}.missing{color:#a03020}"
     ".warnings li{color:#a05000}";
 
 std::string Page(const std::string& title, const std::string& body) {
