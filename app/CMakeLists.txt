@@ -7,3 +7,6 @@ target_link_libraries(agglofit_app_pieces PUBLIC agglofit::calibration)
 
 add_executable(agglofit main.cpp bench_command.cpp simulate_command.cpp protocol_outputs.cpp plot.cpp calibration_commands.cpp fit_report.cpp table_command.cpp classify_command.cpp gap_command.cpp gap_report.cpp)
 target_link_libraries(agglofit PRIVATE agglofit::engine agglofit::protocol agglofit::calibration agglofit_app_pieces CLI11::CLI11)
+# complete.json names the version that wrote a folder (app/outputs.h).
+target_compile_definitions(agglofit PRIVATE AGGLOFIT_VERSION="${PROJECT_VERSION}")
+target_sources(agglofit PRIVATE progress_line.cpp)

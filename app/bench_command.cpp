@@ -16,6 +16,7 @@
 #include "agglofit/engine/simulation.h"
 #include "agglofit/engine/thread_governor.h"
 #include "commands.h"
+#include "progress_line.h"
 
 namespace agglofit::app {
 
@@ -73,10 +74,10 @@ void RunBench(const BenchOptions& o) {
     spec.particles = o.particles;
     spec.seed = o.seed;
     spec.progress = [](const char* stage, int step, double z) {
-      std::fprintf(stderr, "\rpacking: %-15s step %6d  contacts/particle %.2f", stage, step, z);
+      StderrProgress().Status(Printf("packing: %-15s step %6d  contacts/particle %.2f", stage, step, z));
     };
     state = BuildDensePacking(spec, Material{});
-    std::fprintf(stderr, "\n");
+    StderrProgress().Clear();
     source = "built (RSA 0.30 -> 0.665, seed " + std::to_string(o.seed) + ")";
   }
   const Model model = BenchModel(o);

@@ -18,7 +18,9 @@
 #include "commands.h"
 #include "fit_report.h"
 #include "map_labels.h"
+#include "outputs.h"
 #include "plot.h"
+#include "progress_line.h"
 #include "protocol_outputs.h"
 #include "report_html.h"
 
@@ -39,7 +41,9 @@ struct SynthOptions {
 };
 
 void RunSynth(const SynthOptions& o) {
-  std::filesystem::create_directories(o.out);
+  std::vector<std::string> names{"synth.json"};
+  for (int r = 1; r <= o.replicates; ++r) names.push_back("replicate_" + std::to_string(r) + ".csv");
+  engine::OutputFolder folder = OpenOutputs(o.out, "synth", names);
   TwinJob job;
   job.scenario = LoadScenario(o.config, o.sets).given;
   job.E_b_MPa = o.E_b_MPa, job.sigma_c_MPa = o.sigma_c_MPa;
@@ -60,16 +64,17 @@ void RunSynth(const SynthOptions& o) {
       << "# tablet radius " << res.record.tablet_radius << " m, thickness " << res.record.tablet_thickness << " m\n"
       << "# break_rate_norm and kinetic_energy_ratio: the simulation's Fig. 11c-d columns (a lab curve has neither)\n";
     WriteCurveRows(s, res.diametral.curve, TwinCurveColumns());
-    const std::string path = o.out + "/replicate_" + std::to_string(twin.replicate + 1) + ".csv";
-    WriteFileAtomically(path, s.str());
+    const std::string name = "replicate_" + std::to_string(twin.replicate + 1) + ".csv", path = o.out + "/" + name;
+    folder.Write(name, s.str());
     nlohmann::json summary = Summary(res);
     summary.erase("scenario");
     record["replicates"].push_back({{"file", path}, {"packing_seed", twin.packing_seed}, {"summary", std::move(summary)}});
-    WriteFileAtomically(o.out + "/synth.json", record.dump(2) + "\n");
+    folder.Write("synth.json", record.dump(2) + "\n");
     const CurveRow& peak = res.diametral.curve[res.diametral.peak_row];
-    std::fprintf(stderr, "\r\033[K  %s (packing seed %llu): sigma_f %.4f MPa at dL/D %.4f\n", path.c_str(),
-                 static_cast<unsigned long long>(twin.packing_seed), peak.sigma1 / 1e6, peak.dLD);
+    StderrProgress().Line(Printf("  %s (packing seed %llu): sigma_f %.4f MPa at dL/D %.4f", path.c_str(),
+                                 static_cast<unsigned long long>(twin.packing_seed), peak.sigma1 / 1e6, peak.dLD));
   });
+  folder.Complete();
 }
 
 // The command line's fit options: where the scenario and outputs are, and the library's job.
@@ -79,10 +84,16 @@ struct FitCommandOptions {
   FitJob job;
 };
 
-FitRun RunFit(const FitCommandOptions& o) {
+FitRun RunFit(const FitCommandOptions& o, engine::OutputFolder& folder) {
   FitJob job = o.job;
   job.scenario = LoadScenario(o.config, o.sets).given;
-  return NamingScenarioFile(o.config, [&] { return RunAndReportFit(std::move(job), o.out); });
+  return NamingScenarioFile(o.config, [&] { return RunAndReportFit(std::move(job), folder); });
+}
+
+void RunFitCommand(const FitCommandOptions& o) {
+  engine::OutputFolder folder = OpenOutputs(o.out, "fit", FitOutputs(), {kEvaluationLog});
+  (void)RunFit(o, folder);
+  folder.Complete();
 }
 
 struct CharacteriseOptions {
@@ -110,7 +121,7 @@ std::string GnuplotQuoted(const std::string& s) {
 // mode_map.png: the paper's three regions (and the transition band between semi-brittle and ductile),
 // the paper's variants (the first `variants` rows of mode_map.csv) with their names where they do
 // not overlap, and this material.
-void WriteMapPlot(const std::string& dir, const ModeMap& map, const std::vector<MapPoint>& points, std::size_t variants) {
+void WriteMapPlot(engine::OutputFolder& folder, const ModeMap& map, const std::vector<MapPoint>& points, std::size_t variants) {
   // The plot area is fixed in the picture (900 x 600, see plot.h), so that the labels' pixels are known.
   LogLogView view;
   view.x_lo = 0.002, view.x_hi = 1.0, view.y_lo = 0.005, view.y_hi = 3.0;
@@ -154,8 +165,8 @@ void WriteMapPlot(const std::string& dir, const ModeMap& map, const std::vector<
   s << "plot 'mode_map.csv' every ::0::" << last << " using 2:3 with points pt 7 ps 1.5 lc rgb '#2050a0' title 'paper variants', "
     << "'' every ::" << ours << "::" << ours << " using 2:3:4:5 with xyerrorbars pt 5 ps 1.5 lc rgb '#c03020' "
     << "title 'this material (1 sigma)'\n";
-  const std::string why = RenderGnuplot(dir, "mode_map", s.str());
-  if (!why.empty()) std::fprintf(stderr, "agglofit characterise: warning: no PNG: %s\n", why.c_str());
+  const std::string why = RenderGnuplot(folder, "mode_map", s.str());
+  if (!why.empty()) StderrProgress().Line("agglofit characterise: warning: no PNG: " + why);
 }
 
 void RunCharacterise(const CharacteriseOptions& o) {
@@ -164,11 +175,14 @@ void RunCharacterise(const CharacteriseOptions& o) {
   const std::vector<PaperVariant> variants = ReadPaperVariants(facts, o.facts);
   if (!FitsBond(ParameterSpace::Make(o.fit.job.parameters)))
     throw std::invalid_argument("characterise places E_b and sigma_c on the mode map: --parameters must include both");
+  std::vector<std::string> names = FitOutputs();
+  names.insert(names.end(), {"characterise.json", "mode_map.csv", "mode_map.gp", "mode_map.png", "report.html"});
+  engine::OutputFolder folder = OpenOutputs(o.fit.out, "characterise", names, {kEvaluationLog});
   FitCommandOptions fo = o.fit;
   fo.job.full_curve = true;
   // The data mean is classified after the fit: a mean that cannot be is refused before it.
   fo.job.check_data = [&o](const CurveSet& d) { (void)ClassifyBreakage(Curve{o.name + " (data mean)", d.grid, d.mean}); };
-  const FitRun f = RunFit(fo);
+  const FitRun f = RunFit(fo, folder);
   const FittedBond bond = FittedBondOf(f);
 
   const Curve lab{o.name + " (data mean)", f.data.grid, f.data.mean};
@@ -182,8 +196,8 @@ void RunCharacterise(const CharacteriseOptions& o) {
   std::vector<MapPoint> points = PaperVariantsOnMap(map, variants);
   const MapPoint ours = FitOnMap(map, f, o.name + " (fit)", std::string(ToString(sim_mode.mode)));
   points.push_back(ours);
-  WriteFileAtomically(o.fit.out + "/mode_map.csv", MapCsv(points));
-  WriteMapPlot(o.fit.out, map, points, variants.size());
+  folder.Write("mode_map.csv", MapCsv(points));
+  WriteMapPlot(folder, map, points, variants.size());
 
   const double peak = *std::max_element(f.data.mean.begin(), f.data.mean.end());
   const std::string region = MapRegion(map, ours.sigma_c_over_E_b, ours.E_b_over_E);
@@ -196,13 +210,15 @@ void RunCharacterise(const CharacteriseOptions& o) {
                {"E_b_over_E", ours.E_b_over_E}, {"E_b_over_E_sd", ours.E_b_over_E_sd},
                {"particle_E_MPa", map.particle_E_MPa}, {"region", region}}},
       {"sigma_f_data_MPa", peak / 1e6}};
-  WriteFileAtomically(o.fit.out + "/characterise.json", j.dump(2) + "\n");
-  WriteFileAtomically(o.fit.out + "/report.html", CharacteriseReportHtml(j, o.fit.out));
+  folder.Write("characterise.json", j.dump(2) + "\n");
+  folder.Write("report.html", CharacteriseReportHtml(j, o.fit.out));  // after the PNGs it embeds
   std::printf("\n| material | E_b [MPa] | sigma_c [MPa] | sigma_f data [MPa] | mode (data) | mode (fitted DEM) | map region |\n"
               "|---|---|---|---|---|---|---|\n| %s | %.4g +- %.2g | %.4g +- %.2g | %.3f | %s | %s | %s |\n",
               o.name.c_str(), bond.E_b, bond.E_b_sd, bond.sigma_c, bond.sigma_c_sd, peak / 1e6,
               std::string(ToString(lab_mode.mode)).c_str(), std::string(ToString(sim_mode.mode)).c_str(), region.c_str());
-  std::printf("outputs in %s: report.html, characterise.json, mode_map.png, mode_map.csv, fit.png, fit.json, fit_curve.csv\n",
+  folder.Complete();
+  std::printf("outputs in %s: report.html, characterise.json, mode_map.png, mode_map.csv, fit.png, fit.json, fit_curve.csv, "
+              "complete.json\n",
               o.fit.out.c_str());
 }
 
@@ -266,7 +282,7 @@ void RegisterFit(CLI::App& app) {
   cmd->add_option("--curves", o->job.curves, "curve CSV files (dLD,sigma1_MPa or displacement_m,force_N)")
       ->required()->check(CLI::ExistingFile);
   AddFitOptions(cmd, *o);
-  cmd->callback([o] { (void)RunFit(*o); });
+  cmd->callback([o] { RunFitCommand(*o); });
 }
 
 void RegisterCharacterise(CLI::App& app) {

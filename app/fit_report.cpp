@@ -1,11 +1,10 @@
 #include "fit_report.h"
 
 #include <cstdio>
-#include <filesystem>
 #include <sstream>
 
 #include "plot.h"
-#include "protocol_outputs.h"
+#include "progress_line.h"
 
 namespace agglofit::app {
 
@@ -14,14 +13,14 @@ using namespace agglofit::calibration;
 PreparationProgress StderrPreparation(const std::string& cache) {
   PreparationProgress p;
   p.one_per_thread = [cache](std::size_t count) {
-    std::fprintf(stderr, "preparing %zu tablets (or reusing them from %s), one per thread\n", count, cache.c_str());
+    StderrProgress().Line(Printf("preparing %zu tablets (or reusing them from %s), one per thread", count, cache.c_str()));
   };
   p.seed_replaced = [](std::uint64_t seed, const std::string& why) {
-    std::fprintf(stderr, "\r\033[K  packing seed %llu failed, the next seed replaces it: %s\n",
-                 static_cast<unsigned long long>(seed), why.c_str());
+    StderrProgress().Line(Printf("  packing seed %llu failed, the next seed replaces it: %s",
+                                 static_cast<unsigned long long>(seed), why.c_str()));
   };
   p.stage = [](const protocol::ProgressInfo& i) {
-    std::fprintf(stderr, "\r\033[K  preparing tablet: %-11s %s", i.stage, i.quantity.c_str());
+    StderrProgress().Status(Printf("  preparing tablet: %-11s %s", i.stage, i.quantity.c_str()));
   };
   return p;
 }
@@ -31,36 +30,36 @@ namespace {
 FitProgress StderrFitProgress(const std::string& cache) {
   FitProgress p;
   p.preparation = StderrPreparation(cache);
-  p.warning = [](const std::string& w) { std::fprintf(stderr, "agglofit fit: warning: %s\n", w.c_str()); };
+  p.warning = [](const std::string& w) { StderrProgress().Line("agglofit fit: warning: " + w); };
   p.tablet_ready = [](std::uint64_t seed, const std::string& checkpoint) {
-    std::fprintf(stderr, "\r\033[K  tablet of seed %llu: %s\n", static_cast<unsigned long long>(seed), checkpoint.c_str());
+    StderrProgress().Line(Printf("  tablet of seed %llu: %s", static_cast<unsigned long long>(seed), checkpoint.c_str()));
   };
   p.resumed = [](std::size_t reloaded, const std::string& log) {
-    std::fprintf(stderr, "resuming: %zu evaluations reloaded from %s\n", reloaded, log.c_str());
+    StderrProgress().Line(Printf("resuming: %zu evaluations reloaded from %s", reloaded, log.c_str()));
   };
   p.evaluation = [](const Evaluation& e, std::size_t count, const ParameterSpace& space) {
     std::string values;
     for (std::size_t k = 0; k < e.values.size(); ++k)
       values += (k ? ", " : "") + space[k].name + " " + std::to_string(e.values[k]).substr(0, 7) + " " + space[k].unit;
-    if (e.ok) std::fprintf(stderr, "evaluation %2zu: %s -> cost %.4g (%.1f s)\n", count, values.c_str(), e.cost, e.seconds);
-    else std::fprintf(stderr, "evaluation %2zu: %s -> infeasible: %s\n", count, values.c_str(), e.failure.c_str());
+    if (e.ok) StderrProgress().Line(Printf("evaluation %2zu: %s -> cost %.4g (%.1f s)", count, values.c_str(), e.cost, e.seconds));
+    else StderrProgress().Line(Printf("evaluation %2zu: %s -> infeasible: %s", count, values.c_str(), e.failure.c_str()));
   };
   return p;
 }
 
-void WriteFitPlot(const std::string& dir, const FitRun& run) {
+void WriteFitPlot(engine::OutputFolder& folder, const std::string& sub, const FitRun& run) {
   std::ostringstream title;
   title.precision(4);
   for (std::size_t k = 0; k < run.result.values.size(); ++k)
     title << (k ? ", " : "") << run.space[k].name << " = " << run.result.values[k] << " +- " << run.result.sigma[k] << " "
           << run.space[k].unit;
   const std::string why = RenderGnuplot(
-      dir, "fit",
+      folder, sub + "fit",
       "set title '" + title.str() + "'\nset xlabel 'dL/D [-]'\nset ylabel 'sigma_1 [MPa]'\n"
       "plot 'fit_curve.csv' using 1:($2-$3):($2+$3) with filledcurves fc rgb '#c8d8f0' title 'data mean +- sd', "
       "'' using 1:2 with lines lw 2 lc rgb '#2050a0' title 'data mean', '' using 1:5 with lines lw 2 lc rgb '#c03020' "
       "title 'fitted DEM'\n");
-  if (!why.empty()) std::fprintf(stderr, "agglofit fit: warning: no PNG: %s\n", why.c_str());
+  if (!why.empty()) StderrProgress().Line("agglofit fit: warning: no PNG: " + why);
 }
 
 void PrintFit(const FitRun& run, const std::string& out) {
@@ -76,15 +75,19 @@ void PrintFit(const FitRun& run, const std::string& out) {
 
 }  // namespace
 
-FitRun RunAndReportFit(FitJob job, const std::string& out) {
-  std::filesystem::create_directories(out);
-  job.log_path = out + "/evaluations.jsonl";
+std::vector<std::string> FitOutputs() {
+  return {"fit.json", "fit_curve.csv", "fit.gp", "fit.png", kEvaluationLog};
+}
+
+FitRun RunAndReportFit(FitJob job, engine::OutputFolder& folder, const std::string& sub) {
+  job.log_path = folder.Path(sub + kEvaluationLog);
   job.progress = StderrFitProgress(job.cache);
   FitRun run = RunFitJob(job);
-  WriteFileAtomically(out + "/fit.json", run.json.dump(2) + "\n");
-  WriteFileAtomically(out + "/fit_curve.csv", FitCurveCsv(run));
-  WriteFitPlot(out, run);
-  PrintFit(run, out);
+  folder.Record(sub + kEvaluationLog);
+  folder.Write(sub + "fit.json", run.json.dump(2) + "\n");
+  folder.Write(sub + "fit_curve.csv", FitCurveCsv(run));
+  WriteFitPlot(folder, sub, run);
+  PrintFit(run, sub.empty() ? folder.dir() : folder.dir() + "/" + sub.substr(0, sub.size() - 1));
   return run;
 }
 

@@ -2,15 +2,16 @@
 // it, and how far the gap shrinks with it (calibration/gap/diagnosis.h); gap.json, gap.md and plots.
 // `agglofit gap-check`: the withheld-effect harness (calibration/gap/harness.h).
 #include <cstdio>
-#include <filesystem>
 #include <sstream>
 
 #include "agglofit/calibration/gap/diagnosis.h"
 #include "agglofit/calibration/gap/harness.h"
 #include "agglofit/protocol/scenario_file.h"
 #include "commands.h"
+#include "fit_report.h"
 #include "gap_report.h"
-#include "protocol_outputs.h"
+#include "outputs.h"
+#include "progress_line.h"
 
 namespace agglofit::app {
 
@@ -25,7 +26,9 @@ struct GapOptions {
 };
 
 void RunGapCommand(GapOptions o) {
-  std::filesystem::create_directories(o.out);
+  std::vector<std::string> names = GapOutputs();
+  names.push_back(kEvaluationLog);
+  engine::OutputFolder folder = OpenOutputs(o.out, "gap", names, {kEvaluationLog});
   GapJob job = o.job;
   job.scenario = protocol::LoadScenario(o.config, o.sets).given;
   if (!o.conditions.empty()) {
@@ -35,10 +38,12 @@ void RunGapCommand(GapOptions o) {
   } else {
     job.conditions = {Condition{"all", nlohmann::json::object(), o.curves}};
   }
-  job.log_path = o.out + "/evaluations.jsonl";
-  job.progress = [](const std::string& line) { std::fprintf(stderr, "gap: %s\n", line.c_str()); };
+  job.log_path = folder.Path(kEvaluationLog);
+  job.progress = [](const std::string& line) { StderrProgress().Line("gap: " + line); };
   const GapResult r = RunGap(job);
-  WriteGapOutputs(o.out, r);
+  folder.Record(kEvaluationLog);
+  WriteGapOutputs(folder, "", r);
+  folder.Complete();
   const nlohmann::json& v = r.json.at("verdict");
   std::printf("verdict: %s", v.at("effect").get<std::string>().c_str());
   if (v.at("effect") != "none")
@@ -47,7 +52,8 @@ void RunGapCommand(GapOptions o) {
                 v.at("shrink_held_out").is_number()
                     ? (std::to_string(static_cast<int>(std::lround(100.0 * v.at("shrink_held_out").get<double>()))) + " %").c_str()
                     : "-");
-  std::printf("\noutputs in %s: report.html, gap.json, gap.md, gap_curves.png, gap_regions.png, gap_ranking.png, evaluations.jsonl\n",
+  std::printf("\noutputs in %s: report.html, gap.json, gap.md, gap_curves.png, gap_regions.png, gap_ranking.png, "
+              "evaluations.jsonl, complete.json\n",
               o.out.c_str());
 }
 
@@ -71,24 +77,29 @@ struct GapCheckOptions {
 };
 
 void RunGapCheckCommand(GapCheckOptions o) {
-  std::filesystem::create_directories(o.out);
+  // The made cases and each case's evaluation log are resumable (calibration/gap/harness.h).
+  engine::OutputFolder folder = OpenOutputs(o.out, "gap-check", {"gap_check.json", "gap_check.md"},
+                                            {"cases/", kEvaluationLog});
   HarnessJob h = o.harness;
   // Without a scenario file the harness's small tablets, with the --set overrides on top.
   h.diagnosis.scenario =
       protocol::LoadScenario(o.config, o.sets, protocol::ScenarioFallback{HarnessScenario(), "the harness scenario"}).given;
-  h.progress = [](const std::string& line) { std::fprintf(stderr, "gap-check: %s\n", line.c_str()); };
+  h.progress = [](const std::string& line) { StderrProgress().Line("gap-check: " + line); };
   h.out = o.out;
   std::string cases = o.cases;
   if (cases.empty()) {
-    cases = o.out + "/cases";
+    cases = folder.Path("cases");
     MakeCases(h, cases);
+    folder.Record("cases/");
   }
   const nlohmann::json score = ScoreCases(h, cases, [&](const std::string& name, const GapResult& r) {
-    WriteGapOutputs(o.out + "/" + name, r);
+    folder.Record(name + "/" + kEvaluationLog);
+    WriteGapOutputs(folder, name + "/", r);
   });
-  WriteFileAtomically(o.out + "/gap_check.json", score.dump(2) + "\n");
+  folder.Write("gap_check.json", score.dump(2) + "\n");
   const std::string md = HarnessMarkdown(score);
-  WriteFileAtomically(o.out + "/gap_check.md", md);
+  folder.Write("gap_check.md", md);
+  folder.Complete();
   std::printf("%s\noutputs in %s: gap_check.json, gap_check.md, <case>/gap.json\n", md.c_str(), o.out.c_str());
 }
 

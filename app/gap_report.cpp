@@ -1,12 +1,10 @@
 #include "gap_report.h"
 
 #include <cmath>
-#include <cstdio>
-#include <filesystem>
 #include <sstream>
 
 #include "plot.h"
-#include "protocol_outputs.h"
+#include "progress_line.h"
 #include "report_html.h"
 
 namespace agglofit::app {
@@ -20,11 +18,11 @@ constexpr const char* kClusteredBars =
     "set style data histograms\nset style histogram clustered gap 1\nset style fill solid 0.8 border -1\n";
 
 void Warn(const std::string& why) {
-  if (!why.empty()) std::fprintf(stderr, "agglofit gap: warning: no PNG: %s\n", why.c_str());
+  if (!why.empty()) StderrProgress().Line("agglofit gap: warning: no PNG: " + why);
 }
 
 // One block per condition (gnuplot's index), separated by two blank lines.
-void WriteCurves(const std::string& dir, const GapResult& r) {
+void WriteCurves(engine::OutputFolder& folder, const std::string& sub, const GapResult& r) {
   std::ostringstream csv, plot;
   csv.precision(9);
   bool best = false;
@@ -36,7 +34,7 @@ void WriteCurves(const std::string& dir, const GapResult& r) {
       csv << p.dLD[k] << ',' << p.data_mean[k] << ',' << p.data_sd[k] << ',' << p.base[k] << ','
           << (p.best.empty() ? std::string("NaN") : std::to_string(p.best[k])) << '\n';
   }
-  WriteFileAtomically(dir + "/gap_curves.csv", csv.str());
+  folder.Write(sub + "gap_curves.csv", csv.str());
   plot << "set title 'Data (mean +- sd), base fit and the best refit'\nset xlabel 'dL/D [-]'\nset ylabel 'sigma_1 [MPa]'\n"
        << "set key top left\nplot ";
   for (std::size_t c = 0; c < r.curves.size(); ++c) {
@@ -48,10 +46,10 @@ void WriteCurves(const std::string& dir, const GapResult& r) {
     if (best) plot << ", '' index " << i << " using 1:5 with lines lw 2 lc rgb '#c03020' title '" << name << ": with the effect'";
   }
   plot << "\n";
-  Warn(RenderGnuplot(dir, "gap_curves", plot.str()));
+  Warn(RenderGnuplot(folder, sub + "gap_curves", plot.str()));
 }
 
-void WriteRegions(const std::string& dir, const nlohmann::json& g) {
+void WriteRegions(engine::OutputFolder& folder, const std::string& sub, const nlohmann::json& g) {
   std::ostringstream csv;
   csv.precision(6);
   csv << "region,base_share,best_share\n";
@@ -74,8 +72,8 @@ void WriteRegions(const std::string& dir, const nlohmann::json& g) {
       }
       csv << '\n';
     }
-  WriteFileAtomically(dir + "/gap_regions.csv", csv.str());
-  Warn(RenderGnuplot(dir, "gap_regions",
+  folder.Write(sub + "gap_regions.csv", csv.str());
+  Warn(RenderGnuplot(folder, sub + "gap_regions",
                      "set title 'Share of the base fit''s weighted squared misfit, by curve region'\n"
                      + std::string(kClusteredBars) +
                      "set ylabel 'share of the base misfit [-]'\nset xtics rotate by -30\nset yrange [0:*]\n"
@@ -83,15 +81,15 @@ void WriteRegions(const std::string& dir, const nlohmann::json& g) {
                      "title 'with the verdict''s effect'\n"));
 }
 
-void WriteRanking(const std::string& dir, const nlohmann::json& g) {
+void WriteRanking(engine::OutputFolder& folder, const std::string& sub, const nlohmann::json& g) {
   std::ostringstream csv;
   csv.precision(6);
   csv << "effect,screen_z,drop_z\n";
   for (const auto& r : g.at("ranking"))
     csv << r.at("effect").get<std::string>() << ',' << std::max(-5.0, r.at("screen").at("z").get<double>()) << ','
         << (r.contains("refit") ? std::to_string(std::max(-5.0, r.at("refit").at("drop_z").get<double>())) : std::string("0")) << '\n';
-  WriteFileAtomically(dir + "/gap_ranking.csv", csv.str());
-  Warn(RenderGnuplot(dir, "gap_ranking",
+  folder.Write(sub + "gap_ranking.csv", csv.str());
+  Warn(RenderGnuplot(folder, sub + "gap_ranking",
                      "set title 'Candidate effects: explained misfit above packing noise (noise sd)'\n"
                      + std::string(kClusteredBars) +
                      "set ylabel 'z [noise sd]'\nset xtics rotate by -30\nset arrow from graph 0, first 3 to graph 1, first 3 nohead dt 2\n"
@@ -101,14 +99,22 @@ void WriteRanking(const std::string& dir, const nlohmann::json& g) {
 
 }  // namespace
 
-void WriteGapOutputs(const std::string& dir, const GapResult& r) {
-  std::filesystem::create_directories(dir);
-  WriteFileAtomically(dir + "/gap.json", r.json.dump(2) + "\n");
-  WriteFileAtomically(dir + "/gap.md", calibration::gap::GapMarkdown(r.json));
-  WriteCurves(dir, r);
-  WriteRegions(dir, r.json);
-  WriteRanking(dir, r.json);
-  WriteFileAtomically(dir + "/report.html", GapReportHtml(r.json, dir));  // after the PNGs it embeds
+std::vector<std::string> GapOutputs() {
+  std::vector<std::string> names{"gap.json", "gap.md", "report.html"};
+  for (const char* plot : {"gap_curves", "gap_regions", "gap_ranking"})
+    for (const char* ext : {".csv", ".gp", ".png"}) names.push_back(std::string(plot) + ext);
+  return names;
+}
+
+void WriteGapOutputs(engine::OutputFolder& folder, const std::string& sub, const GapResult& r) {
+  folder.Write(sub + "gap.json", r.json.dump(2) + "\n");
+  folder.Write(sub + "gap.md", calibration::gap::GapMarkdown(r.json));
+  WriteCurves(folder, sub, r);
+  WriteRegions(folder, sub, r.json);
+  WriteRanking(folder, sub, r.json);
+  // After the PNGs it embeds.
+  const std::string dir = sub.empty() ? folder.dir() : folder.dir() + "/" + sub.substr(0, sub.size() - 1);
+  folder.Write(sub + "report.html", GapReportHtml(r.json, dir));
 }
 
 }  // namespace agglofit::app

@@ -3,11 +3,17 @@
 // (gap_curves: the data with the base fit and the best refit; gap_regions: the misfit share by region
 // before and after; gap_ranking: each candidate's screening and refit evidence).
 #include <string>
+#include <vector>
 
 #include "agglofit/calibration/gap/diagnosis.h"
+#include "agglofit/engine/output_folder.h"
 
 namespace agglofit::app {
 
-void WriteGapOutputs(const std::string& dir, const calibration::gap::GapResult& result);
+// The names WriteGapOutputs writes (in its subfolder).
+std::vector<std::string> GapOutputs();
+
+// Writes them into the folder's subfolder `sub` ("" or e.g. "case_1/").
+void WriteGapOutputs(engine::OutputFolder& folder, const std::string& sub, const calibration::gap::GapResult& result);
 
 }  // namespace agglofit::app

@@ -1,9 +1,6 @@
 #include "protocol_outputs.h"
 
-#include <cstdio>
-#include <fstream>
 #include <sstream>
-#include <stdexcept>
 
 #include "agglofit/calibration/curve_csv.h"
 #include "agglofit/protocol/scenario.h"
@@ -15,16 +12,6 @@ namespace agglofit::app {
 using namespace agglofit::engine;
 using namespace agglofit::protocol;
 
-void WriteFileAtomically(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    out << text;
-    if (!out) throw std::runtime_error("cannot write " + tmp);
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw std::runtime_error("cannot rename " + tmp + " to " + path);
-}
-
 namespace {
 
 std::ostringstream Csv() {
@@ -35,26 +22,26 @@ std::ostringstream Csv() {
 
 }  // namespace
 
-void WriteCompactionCsv(const std::string& path, const ProtocolRecord& rec) {
+std::string CompactionCsv(const ProtocolRecord& rec) {
   std::ostringstream s = Csv();
   s << "stage,step,time_s,piston_z_m,sigma_z_MPa,porosity,contacts_per_particle\n";
   for (const CompactionRow& r : rec.compaction)
     s << StageName(r.stage) << ',' << r.step << ',' << r.time << ',' << r.piston_z << ',' << r.sigma_z / 1e6 << ','
       << r.porosity << ',' << r.coordination << '\n';
-  WriteFileAtomically(path, s.str());
+  return s.str();
 }
 
-void WriteCurveCsv(const std::string& path, const DiametralResult& d) {
+std::string CurveCsv(const DiametralResult& d) {
   std::ostringstream s = Csv();
   calibration::WriteCurveRows(s, d.curve, calibration::SimulatedCurveColumns());
-  WriteFileAtomically(path, s.str());
+  return s.str();
 }
 
-void WriteProfileCsv(const std::string& path, const DiametralResult& d) {
+std::string ProfileCsv(const DiametralResult& d) {
   std::ostringstream s = Csv();
   s << "y_over_D,sigma_x_MPa,sigma_x_over_max\n";
   for (const ProfilePoint& p : d.profile) s << p.y_over_D << ',' << p.sigma_x / 1e6 << ',' << p.normalised << '\n';
-  WriteFileAtomically(path, s.str());
+  return s.str();
 }
 
 nlohmann::json Summary(const ProtocolResult& r) {
@@ -112,7 +99,7 @@ nlohmann::json Summary(const ProtocolResult& r) {
   return j;
 }
 
-std::string WritePlots(const std::string& dir, const ProtocolResult& r) {
+std::string WritePlots(engine::OutputFolder& folder, const ProtocolResult& r) {
   std::string problems;
   auto note = [&](const std::string& why) {
     if (!why.empty()) problems += (problems.empty() ? "" : "; ") + why;
@@ -128,7 +115,7 @@ std::string WritePlots(const std::string& dir, const ProtocolResult& r) {
         << ", " << sf << " offset 1,0.5\n"
         << "plot 'curve.csv' using 1:2 with lines lw 2 title 'agglofit', '+' using (" << at << "):(" << sf
         << ") every ::0::0 with points pt 7 ps 1.5 title 'peak'\n";
-  note(RenderGnuplot(dir, "sigma1", sigma.str()));
+  note(RenderGnuplot(folder, "sigma1", sigma.str()));
   // The three branches of the die curve in their own colours; the log axis in powers of ten.
   const CompactionSpec& spec = ParseScenario(r.scenario).compaction;
   const std::vector<CompactionRow>& rows = r.record.compaction;
@@ -146,7 +133,7 @@ std::string WritePlots(const std::string& dir, const ProtocolResult& r) {
   branch(b.approach_end, b.compaction_end, "#2050a0", "compaction");
   if (b.compaction_end + 1 < rows.size()) branch(b.compaction_end, rows.size() - 1, "#c03020", "unloading");
   comp << "\n";
-  note(RenderGnuplot(dir, "compaction", comp.str()));
+  note(RenderGnuplot(folder, "compaction", comp.str()));
   return problems;
 }
 

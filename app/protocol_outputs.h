@@ -6,18 +6,17 @@
 
 #include <string>
 
+#include "agglofit/engine/output_folder.h"
 #include "agglofit/protocol/protocol.h"
 
 namespace agglofit::app {
 
-void WriteCompactionCsv(const std::string& path, const protocol::ProtocolRecord& record);
-void WriteCurveCsv(const std::string& path, const protocol::DiametralResult& d);
-void WriteProfileCsv(const std::string& path, const protocol::DiametralResult& d);
+std::string CompactionCsv(const protocol::ProtocolRecord& record);
+std::string CurveCsv(const protocol::DiametralResult& d);
+std::string ProfileCsv(const protocol::DiametralResult& d);
 nlohmann::json Summary(const protocol::ProtocolResult& r);
 // sigma1.png (the sigma_1(dL/D) curve with its peak) and compaction.png; returns the reasons of
 // pictures that could not be made (empty when all were).
-std::string WritePlots(const std::string& dir, const protocol::ProtocolResult& r);
-// Writes text to path through a temporary file and a rename, so a reader never sees half a file.
-void WriteFileAtomically(const std::string& path, const std::string& text);
+std::string WritePlots(engine::OutputFolder& folder, const protocol::ProtocolResult& r);
 
 }  // namespace agglofit::app

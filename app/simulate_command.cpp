@@ -2,7 +2,6 @@
 // five-stage tablet protocol (filling, compaction, unloading, relaxation, diametral compression) with
 // a checkpoint after every stage, the measured curves, a summary and pictures.
 #include <omp.h>
-#include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -13,6 +12,8 @@
 #include "agglofit/protocol/scenario_file.h"
 #include "agglofit/engine/vtk_writer.h"
 #include "commands.h"
+#include "outputs.h"
+#include "progress_line.h"
 #include "protocol_outputs.h"
 
 namespace agglofit::app {
@@ -31,18 +32,23 @@ struct SimulateOptions {
   bool quiet = false;
 };
 
-// A progress line on stderr: redrawn in place on a terminal, a plain line every 10 s in a log.
-ProtocolOptions::Progress MakeProgress(bool tty) {
-  return [tty](const ProgressInfo& p) {
+// The progress line of a stage (app/progress_line.h: redrawn in place on a terminal, plain lines in a log).
+ProtocolOptions::Progress MakeProgress() {
+  return [](const ProgressInfo& p) {
     std::string eta;
     if (p.fraction > 0.0 && p.steps_per_second > 0.0) {
       const double elapsed = static_cast<double>(p.stage_steps) / p.steps_per_second;
       eta = "  ETA " + std::to_string(static_cast<long long>(elapsed * (1.0 - p.fraction) / p.fraction)) + " s";
     }
-    std::fprintf(stderr, "%s%-11s step %9lld  %s  %.0f steps/s%s%s", tty ? "\r\033[K" : "", p.stage,
-                 static_cast<long long>(p.stage_steps), p.quantity.c_str(), p.steps_per_second, eta.c_str(),
-                 tty ? "" : "\n");
+    StderrProgress().Status(Printf("%-11s step %9lld  %s  %.0f steps/s%s", p.stage, static_cast<long long>(p.stage_steps),
+                                   p.quantity.c_str(), p.steps_per_second, eta.c_str()));
   };
+}
+
+// Records the two VTK files of a snapshot that were written (the bonds only once bonds exist).
+void RecordVtk(engine::OutputFolder& folder, const std::string& stem) {
+  for (const char* part : {"_particles.vtp", "_bonds.vtp"})
+    if (std::filesystem::exists(folder.Path(stem + part))) folder.Record(stem + part);
 }
 
 // The config file, else the checkpoint's own scenario, else the default one; then the overrides.
@@ -54,32 +60,39 @@ Scenario ResolveScenario(const SimulateOptions& o, const ProtocolCheckpoint* fro
 
 void RunSimulate(const SimulateOptions& o) {
   namespace fs = std::filesystem;
-  fs::create_directories(o.out);
+  // The checkpoints are resumable (--from may name one of this folder's own).
+  engine::OutputFolder folder = OpenOutputs(
+      o.out, "simulate",
+      {"scenario.json", "compaction.csv", "curve.csv", "profile_sigma_x.csv", "summary.json", "sigma1.gp", "sigma1.png",
+       "compaction.gp", "compaction.png", "vtk/"},
+      {"checkpoints/"});
   std::optional<ProtocolCheckpoint> from;
   if (!o.from.empty()) from = ReadProtocolCheckpoint(o.from);
   const Scenario sc = ResolveScenario(o, from ? &*from : nullptr);
-  WriteFileAtomically(o.out + "/scenario.json", sc.resolved.dump(2) + "\n");
+  folder.Write("scenario.json", sc.resolved.dump(2) + "\n");
 
-  const bool tty = isatty(fileno(stderr));
+  ProgressLine& progress = StderrProgress();
   ProtocolOptions opt;
-  opt.checkpoint_dir = o.out + "/checkpoints";
-  opt.progress_seconds = tty ? 0.5 : 10.0;
-  if (!o.quiet) opt.progress = MakeProgress(tty);
-  if (o.vtk) fs::create_directories(o.out + "/vtk");
+  opt.checkpoint_dir = folder.Path("checkpoints");
+  opt.progress_seconds = progress.terminal() ? 0.5 : 10.0;
+  if (!o.quiet) opt.progress = MakeProgress();
   opt.on_stage_end = [&](Stage s, const Simulation& sim, const ProtocolRecord& rec) {
     const StageRecord& done = rec.stages.back();
     if (!o.quiet)
-      std::fprintf(stderr, "%s%-11s done: %lld steps in %.1f s; %s\n", tty ? "\r\033[K" : "", done.name.c_str(),
-                   static_cast<long long>(done.steps), done.wall_seconds, done.stop.c_str());
-    if (o.vtk)
-      WriteVtkSnapshot(o.out + "/vtk/" + std::to_string(static_cast<int>(s) + 1) + "_" + StageName(s), sim.state());
-    if (s == Stage::kCompaction || s == Stage::kUnloading) WriteCompactionCsv(o.out + "/compaction.csv", rec);
+      progress.Line(Printf("%-11s done: %lld steps in %.1f s; %s", done.name.c_str(), static_cast<long long>(done.steps),
+                           done.wall_seconds, done.stop.c_str()));
+    if (o.vtk) {
+      const std::string stem = "vtk/" + std::to_string(static_cast<int>(s) + 1) + "_" + StageName(s);
+      WriteVtkSnapshot(folder.Path(stem), sim.state());
+      RecordVtk(folder, stem);
+    }
+    if (s == Stage::kCompaction || s == Stage::kUnloading) folder.Write("compaction.csv", CompactionCsv(rec));
   };
   if (!o.quiet)
-    std::fprintf(stderr, "agglofit simulate: %zu particles, die diameter %.3f mm, sigma_z %.0f MPa, E_b %.0f MPa, "
-                 "sigma_c %.1f MPa, %d threads%s\n", sc.sample.particles, sc.sample.die_diameter * 1e3,
-                 sc.compaction.sigma_z / 1e6, sc.engine.model.bond.E_b / 1e6, sc.engine.model.bond.sigma_c / 1e6,
-                 omp_get_max_threads(), from ? (", from " + o.from).c_str() : "");
+    progress.Line(Printf("agglofit simulate: %zu particles, die diameter %.3f mm, sigma_z %.0f MPa, E_b %.0f MPa, "
+                         "sigma_c %.1f MPa, %d threads%s", sc.sample.particles, sc.sample.die_diameter * 1e3,
+                         sc.compaction.sigma_z / 1e6, sc.engine.model.bond.E_b / 1e6, sc.engine.model.bond.sigma_c / 1e6,
+                         omp_get_max_threads(), from ? (", from " + o.from).c_str() : ""));
   ProtocolResult r;
   try {
     // From a relaxed tablet, the bonded stage alone (the same runner as fit, synth and table).
@@ -98,13 +111,21 @@ void RunSimulate(const SimulateOptions& o) {
         kept += "\n  " + CheckpointPath(opt.checkpoint_dir, static_cast<Stage>(k));
     throw std::runtime_error(std::string(e.what()) + (kept.empty() ? "" : "\ncheckpoints kept:" + kept));
   }
-  WriteCompactionCsv(o.out + "/compaction.csv", r.record);
-  WriteCurveCsv(o.out + "/curve.csv", r.diametral);
-  WriteProfileCsv(o.out + "/profile_sigma_x.csv", r.diametral);
-  if (o.vtk) WriteVtkSnapshot(o.out + "/vtk/peak", r.diametral.peak_state);
+  folder.Write("compaction.csv", CompactionCsv(r.record));
+  folder.Write("curve.csv", CurveCsv(r.diametral));
+  folder.Write("profile_sigma_x.csv", ProfileCsv(r.diametral));
+  if (o.vtk) {
+    WriteVtkSnapshot(folder.Path("vtk/peak"), r.diametral.peak_state);
+    RecordVtk(folder, "vtk/peak");
+  }
   const nlohmann::json summary = Summary(r);
-  WriteFileAtomically(o.out + "/summary.json", summary.dump(2) + "\n");
-  const std::string plot_problems = WritePlots(o.out, r);
+  folder.Write("summary.json", summary.dump(2) + "\n");
+  const std::string plot_problems = WritePlots(folder, r);
+  for (int k = 0; k < kStageCount; ++k) {
+    const std::string name = fs::path(CheckpointPath("checkpoints", static_cast<Stage>(k))).string();
+    if (fs::exists(folder.Path(name))) folder.Record(name);
+  }
+  folder.Complete();
   std::printf("sigma_f = %.4f MPa at dL/D = %.4f (%s)\n", summary["sigma_f_MPa"].get<double>(),
               summary["dLD_at_peak"].get<double>(), r.diametral.stop.c_str());
   std::printf("in-die porosity %.3f at %.1f MPa; CN relaxed %.2f; BCN %.2f; rb %.2f um; tablet D %.3f mm, t %.3f mm\n",
@@ -116,8 +137,8 @@ void RunSimulate(const SimulateOptions& o) {
               static_cast<long long>(summary["steps_total"].get<std::int64_t>()),
               summary["wall_seconds_total"].get<double>());
   std::printf("outputs in %s: curve.csv, compaction.csv, profile_sigma_x.csv, summary.json, sigma1.png, "
-              "compaction.png, vtk/ (ParaView), checkpoints/\n", o.out.c_str());
-  if (!plot_problems.empty()) std::fprintf(stderr, "agglofit simulate: warning: no PNG: %s\n", plot_problems.c_str());
+              "compaction.png, vtk/ (ParaView), checkpoints/, complete.json\n", o.out.c_str());
+  if (!plot_problems.empty()) progress.Line("agglofit simulate: warning: no PNG: " + plot_problems);
 }
 
 }  // namespace

@@ -13,7 +13,8 @@
 #include "agglofit/protocol/scenario_file.h"
 #include "commands.h"
 #include "fit_report.h"
-#include "protocol_outputs.h"
+#include "outputs.h"
+#include "progress_line.h"
 #include "report_html.h"
 
 namespace agglofit::app {
@@ -124,26 +125,29 @@ void RunTable(const TableOptions& o) {
   PaperTableJob job = ReadPaperTableJob(config, o.config);
   job.scenario = base;
   job.cache = o.cache;
-  std::filesystem::create_directories(o.out);
+  engine::OutputFolder folder = OpenOutputs(o.out, "table",
+                                            {"table.md", "table.csv", "table.json", "grid.csv", "table_scenario.json", "report.html"},
+                                            {kEvaluationLog});
+  ProgressLine& progress = StderrProgress();
   const auto t0 = std::chrono::steady_clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
   job.on_forward = [&](const PaperVariant& v, const TablePoint& p) {
-    std::fprintf(stderr, "forward %-24s E_b %6.1f sigma_c %5.2f -> sigma_f %.3f MPa, %s (%.0f s)\n", v.name.c_str(),
-                 v.E_b(), v.sigma_c(), p.sigma_f, p.mode.c_str(), elapsed());
+    progress.Line(Printf("forward %-24s E_b %6.1f sigma_c %5.2f -> sigma_f %.3f MPa, %s (%.0f s)", v.name.c_str(),
+                         v.E_b(), v.sigma_c(), p.sigma_f, p.mode.c_str(), elapsed()));
   };
   job.on_grid_point = [&](std::size_t done, std::size_t total, const TablePoint& p) {
-    std::fprintf(stderr, "grid %zu/%zu: E_b %6.1f sigma_c %5.2f -> sigma_f %.3f MPa, %s (%.0f s)\n", done, total, p.E_b,
-                 p.sigma_c, p.sigma_f, p.mode.c_str(), elapsed());
+    progress.Line(Printf("grid %zu/%zu: E_b %6.1f sigma_c %5.2f -> sigma_f %.3f MPa, %s (%.0f s)", done, total, p.E_b,
+                         p.sigma_c, p.sigma_f, p.mode.c_str(), elapsed()));
   };
-  job.on_grid_done = [&](const std::vector<TablePoint>& grid) { WriteFileAtomically(o.out + "/grid.csv", GridCsv(grid)); };
+  job.on_grid_done = [&](const std::vector<TablePoint>& grid) { folder.Write("grid.csv", GridCsv(grid)); };
   job.run_fit = [&](std::size_t k, const PaperVariant& v, FitJob fit) {
     // The scenario the fits ran, beside their outputs.
-    if (config.contains("scenario")) WriteFileAtomically(o.out + "/table_scenario.json", base.dump(2) + "\n");
-    std::fprintf(stderr, "fitting %s to %zu curve file(s) (%.0f s)\n", v.name.c_str(), fit.curves.size(), elapsed());
-    return RunAndReportFit(std::move(fit), o.out + "/fit_" + std::to_string(k + 1));
+    if (config.contains("scenario")) folder.Write("table_scenario.json", base.dump(2) + "\n");
+    progress.Line(Printf("fitting %s to %zu curve file(s) (%.0f s)", v.name.c_str(), fit.curves.size(), elapsed()));
+    return RunAndReportFit(std::move(fit), folder, "fit_" + std::to_string(k + 1) + "/");
   };
 
-  std::fprintf(stderr, "preparing the tablet (cached in %s)\n", o.cache.c_str());
+  progress.Line("preparing the tablet (cached in " + o.cache + ")");
   const PaperTable table = RunPaperTable(job);
 
   nlohmann::json rows = nlohmann::json::array();
@@ -154,13 +158,15 @@ void RunTable(const TableOptions& o) {
     csv += CsvRow(r);
   }
   md += MdFootnote(job, table, elapsed());
-  WriteFileAtomically(o.out + "/table.md", md);
-  WriteFileAtomically(o.out + "/table.csv", csv);
+  folder.Write("table.md", md);
+  folder.Write("table.csv", csv);
   const nlohmann::json table_json = {{"rows", rows}, {"grid", {{"E_b_MPa", job.grid_E_b}, {"sigma_c_MPa", job.grid_sigma_c}}},
                                      {"scenario", base}, {"runs", table.runs}, {"wall_seconds", elapsed()}};
-  WriteFileAtomically(o.out + "/table.json", table_json.dump(2) + "\n");
-  WriteFileAtomically(o.out + "/report.html", TableReportHtml(table_json, o.out));
-  std::printf("%s\noutputs in %s: report.html, table.md, table.csv, table.json, grid.csv\n", md.c_str(), o.out.c_str());
+  folder.Write("table.json", table_json.dump(2) + "\n");
+  folder.Write("report.html", TableReportHtml(table_json, o.out));  // after the PNGs it embeds
+  folder.Complete();
+  std::printf("%s\noutputs in %s: report.html, table.md, table.csv, table.json, grid.csv, complete.json\n", md.c_str(),
+              o.out.c_str());
 }
 
 }  // namespace

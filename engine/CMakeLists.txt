@@ -15,6 +15,9 @@ add_library(agglofit_engine
   src/time_step_guard.cpp
   src/observables.cpp
   src/checkpoint.cpp
+  src/file_publish.cpp
+  src/file_lock.cpp
+  src/output_folder.cpp
   src/checkpoint_checks.cpp
   src/vtk_writer.cpp
   src/lammps_data.cpp

@@ -85,6 +85,7 @@ agglofit_add_test_executable(agglofit_unit_tests
   engine/conservation_test.cpp
   engine/determinism_test.cpp
   engine/checkpoint_test.cpp
+  engine/file_publish_test.cpp
   engine/bond_formation_test.cpp
   engine/time_step_guard_test.cpp
   engine/model_config_test.cpp
@@ -103,6 +104,7 @@ agglofit_add_test_executable(agglofit_unit_tests
   app/bad_input_test.cpp
   app/report_html_test.cpp
   app/plot_layout_test.cpp
+  app/output_folder_test.cpp
 )
 add_dependencies(agglofit_unit_tests agglofit)  # the bad-input tests run the command line
 target_link_libraries(agglofit_unit_tests PRIVATE agglofit_app_pieces)  # report.html, plot layout
@@ -125,6 +127,7 @@ agglofit_add_test_executable(agglofit_calibration_tests
   calibration/fit_resume_test.cpp
   calibration/gap_harness_test.cpp
   calibration/degenerate_fit_test.cpp
+  calibration/command_outputs_test.cpp
 )
 add_dependencies(agglofit_calibration_tests agglofit)  # the resume test runs the command line
 agglofit_discover_tests(agglofit_calibration_tests LABEL fast FILTER "-TwinFit.*:FitResume.*:GapCheck.*" FIXTURE loose_tablets)

@@ -12,6 +12,8 @@
 #include <sstream>
 
 #include "agglofit/calibration/curve_csv.h"
+#include "agglofit/engine/file_lock.h"
+#include "agglofit/engine/file_publish.h"
 #include "agglofit/engine/observables.h"
 #include "agglofit/protocol/bonded_stage.h"
 #include "agglofit/protocol/stage_settings.h"
@@ -44,6 +46,17 @@ Tablet PrepareTablet(const nlohmann::json& scenario, std::uint64_t seed, const s
   key["tablet_protocol_revision"] = 3;
   const std::string dir = cache_dir + "/tablet_" + Fingerprint(key.dump());
   const std::string ckpt = CheckpointPath(dir, Stage::kRelaxation);
+  // One preparer per entry: a second process (or thread) waits here, then reuses the tablet.
+  std::filesystem::create_directories(cache_dir);
+  std::optional<FileLock> entry;
+  entry.emplace(dir + ".lock", FileLock::Mode::kTry);
+  if (!entry->held()) {
+    const long pid = FileLock::HolderPid(dir + ".lock");
+    if (progress)
+      progress({"filling", 0, "waiting for " + (pid > 0 ? "pid " + std::to_string(pid) : std::string("another process")) +
+                                  ", which prepares " + dir, -1.0, 0.0});
+    entry.emplace(dir + ".lock", FileLock::Mode::kWait);
+  }
   if (std::filesystem::exists(ckpt)) {
     try {
       return {ckpt, ReadProtocolCheckpoint(ckpt)};
@@ -52,12 +65,13 @@ Tablet PrepareTablet(const nlohmann::json& scenario, std::uint64_t seed, const s
       if (progress) progress({"relaxation", 0, std::string("rebuilding the cached tablet: ") + e.what(), -1.0, 0.0});
     }
   }
+  if (progress) progress({"filling", 0, "preparing " + dir, -1.0, 0.0});
   ProtocolOptions opt;
   opt.checkpoint_dir = dir;
   opt.last_stage = Stage::kRelaxation;
   opt.progress = progress;
   RunProtocol(sc, opt);
-  std::ofstream(dir + "/tablet.json") << key.dump(2) << '\n';
+  PublishFile(dir + "/tablet.json", key.dump(2) + "\n");
   return {ckpt, ReadProtocolCheckpoint(ckpt)};
 }
 

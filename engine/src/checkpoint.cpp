@@ -6,6 +6,7 @@
 #include <sstream>
 #include <type_traits>
 
+#include "agglofit/engine/file_publish.h"
 #include "agglofit/engine/observables.h"
 
 namespace agglofit::engine {
@@ -224,18 +225,18 @@ State Deserialise(Reader& r, std::uint32_t version, std::string& metadata) {
 void SaveCheckpoint(const std::string& path, const State& state, const std::string& metadata) {
   const std::string payload = Serialise(state, metadata);
   const std::uint64_t length = payload.size(), sum = Fnv1a(payload.data(), payload.size());
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw CheckpointError(tmp + ": cannot open for writing");
-    out.write(kMagic, sizeof(kMagic));
-    out.write(reinterpret_cast<const char*>(&kCheckpointVersion), sizeof(kCheckpointVersion));
-    out.write(reinterpret_cast<const char*>(&length), sizeof(length));
-    out.write(payload.data(), static_cast<std::streamsize>(payload.size()));
-    out.write(reinterpret_cast<const char*>(&sum), sizeof(sum));
-    if (!out) throw CheckpointError(tmp + ": write failed (disk full?)");
+  try {
+    // A temporary name of this process and call: two processes saving one checkpoint never share it.
+    PublishFile(path, [&](std::ostream& out) {
+      out.write(kMagic, sizeof(kMagic));
+      out.write(reinterpret_cast<const char*>(&kCheckpointVersion), sizeof(kCheckpointVersion));
+      out.write(reinterpret_cast<const char*>(&length), sizeof(length));
+      out.write(payload.data(), static_cast<std::streamsize>(payload.size()));
+      out.write(reinterpret_cast<const char*>(&sum), sizeof(sum));
+    });
+  } catch (const std::runtime_error& e) {
+    throw CheckpointError(e.what());
   }
-  std::filesystem::rename(tmp, path);
 }
 
 LoadedCheckpoint LoadCheckpoint(const std::string& path) {
