@@ -47,15 +47,16 @@ Tablet PrepareTablet(const nlohmann::json& scenario, std::uint64_t seed, const s
   const std::string dir = cache_dir + "/tablet_" + Fingerprint(key.dump());
   const std::string ckpt = CheckpointPath(dir, Stage::kRelaxation);
   // One preparer per entry: a second process (or thread) waits here, then reuses the tablet.
-  std::filesystem::create_directories(cache_dir);
+  std::filesystem::create_directories(dir);
+  const std::string lock = dir + "/.lock";
   std::optional<FileLock> entry;
-  entry.emplace(dir + ".lock", FileLock::Mode::kTry);
+  entry.emplace(lock, FileLock::Mode::kTry);
   if (!entry->held()) {
-    const long pid = FileLock::HolderPid(dir + ".lock");
+    const long pid = FileLock::HolderPid(lock);
     if (progress)
       progress({"filling", 0, "waiting for " + (pid > 0 ? "pid " + std::to_string(pid) : std::string("another process")) +
                                   ", which prepares " + dir, -1.0, 0.0});
-    entry.emplace(dir + ".lock", FileLock::Mode::kWait);
+    entry.emplace(lock, FileLock::Mode::kWait);
   }
   if (std::filesystem::exists(ckpt)) {
     try {

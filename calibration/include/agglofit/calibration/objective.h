@@ -56,7 +56,7 @@ struct Tablet {
 // Runs the protocol up to relaxation for the scenario and seed, or reuses the checkpoint that an
 // earlier call left in cache_dir (keyed by the settings the first four stages use). An entry is
 // prepared once: a process or thread that asks for it while another prepares it waits for the
-// entry's lock (cache_dir/tablet_<key>.lock), then reuses the tablet. `progress` hears "preparing
+// entry's lock (cache_dir/tablet_<key>/.lock), then reuses the tablet. `progress` hears "preparing
 // <entry>" before a tablet is made and "waiting for pid N ..." while another preparer holds it.
 Tablet PrepareTablet(const nlohmann::json& scenario, std::uint64_t seed, const std::string& cache_dir,
                      const protocol::ProtocolOptions::Progress& progress = {});
