@@ -9,4 +9,5 @@ add_executable(agglofit main.cpp bench_command.cpp simulate_command.cpp protocol
 target_link_libraries(agglofit PRIVATE agglofit::engine agglofit::protocol agglofit::calibration agglofit_app_pieces CLI11::CLI11)
 # complete.json names the version that wrote a folder (app/outputs.h).
 target_compile_definitions(agglofit PRIVATE AGGLOFIT_VERSION="${PROJECT_VERSION}")
-target_sources(agglofit PRIVATE progress_line.cpp)
+# The progress writer of every command (progress_line.h), with the pieces the tests use.
+target_sources(agglofit_app_pieces PRIVATE progress_line.cpp)

@@ -105,6 +105,7 @@ agglofit_add_test_executable(agglofit_unit_tests
   app/report_html_test.cpp
   app/plot_layout_test.cpp
   app/output_folder_test.cpp
+  app/progress_line_test.cpp
 )
 add_dependencies(agglofit_unit_tests agglofit)  # the bad-input tests run the command line
 target_link_libraries(agglofit_unit_tests PRIVATE agglofit_app_pieces)  # report.html, plot layout
