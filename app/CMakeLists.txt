@@ -11,3 +11,11 @@ target_link_libraries(agglofit PRIVATE agglofit::engine agglofit::protocol agglo
 target_compile_definitions(agglofit PRIVATE AGGLOFIT_VERSION="${PROJECT_VERSION}")
 # The progress writer of every command (progress_line.h), with the pieces the tests use.
 target_sources(agglofit_app_pieces PRIVATE progress_line.cpp)
+# agglofit --version: the version and the git revision, refreshed at every build.
+add_custom_target(agglofit_version
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DIN=${PROJECT_SOURCE_DIR}/cmake/version.h.in
+          -DOUT=${CMAKE_CURRENT_BINARY_DIR}/generated/version.h -DPROJECT_VERSION=${PROJECT_VERSION}
+          -P ${PROJECT_SOURCE_DIR}/cmake/GitRevision.cmake
+  BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/generated/version.h)
+add_dependencies(agglofit agglofit_version)
+target_include_directories(agglofit PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)

@@ -6,6 +6,7 @@
 #include <iostream>
 
 #include "commands.h"
+#include "version.h"
 
 namespace agglofit::app {
 
@@ -19,6 +20,8 @@ void AddThreadsOption(CLI::App* cmd) {
 
 int main(int argc, char** argv) {
   CLI::App app{"agglofit: bonded-particle DEM of tablets (Horabik et al. 2020) and its calibration"};
+  app.set_version_flag("--version", std::string("agglofit ") + agglofit::app::kVersion + " (git " +
+                                         agglofit::app::kGitRevision + ")");
   app.require_subcommand(1);
   agglofit::app::RegisterBench(app);
   agglofit::app::RegisterSimulate(app);

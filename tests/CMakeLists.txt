@@ -141,3 +141,15 @@ agglofit_discover_tests(agglofit_calibration_tests LABEL slow FILTER "TwinFit.*O
 agglofit_discover_tests(agglofit_calibration_tests LABEL slow FILTER "FitResume.*" FIXTURE loose_tablets)
 # The small gap-check harness on the shared twin tablets: one thread, beside the other slow tests.
 agglofit_discover_tests(agglofit_calibration_tests LABEL slow FILTER "GapCheck.*" FIXTURE twin_all ENVIRONMENT OMP_NUM_THREADS=1)
+
+# -- install and package (tests/install/): `agglofit --version`, and a project outside the tree built
+# against a fresh install with find_package(agglofit).
+add_test(NAME install.version
+         COMMAND ${CMAKE_COMMAND} -DAGGLOFIT=$<TARGET_FILE:agglofit> -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                 -DVERSION=${PROJECT_VERSION} -P ${CMAKE_CURRENT_SOURCE_DIR}/install/version.cmake)
+add_test(NAME install.consumer
+         COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                 -DWORK=${CMAKE_CURRENT_BINARY_DIR}/install_consumer -DVERSION=${PROJECT_VERSION}
+                 -DCXX=${CMAKE_CXX_COMPILER} -DLAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/install/consumer.cmake)
+set_tests_properties(install.version install.consumer PROPERTIES LABELS fast)

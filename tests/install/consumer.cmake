@@ -1,0 +1,70 @@
+# ctest install.consumer: installs the build tree into a fresh prefix, checks what is there, builds
+# tests/consumer/ against it with find_package(agglofit) and runs it on inputs whose answers are
+# known by construction.
+#   cmake -DBUILD_DIR=... -DSOURCE_DIR=... -DWORK=... -DVERSION=... [-DCXX=...] [-DLAUNCHER=...] -P consumer.cmake
+function(run)
+  execute_process(COMMAND ${ARGN} RESULT_VARIABLE status OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT status EQUAL 0)
+    string(JOIN " " command ${ARGN})
+    message(FATAL_ERROR "${command}: exit ${status}\n${out}\n${err}")
+  endif()
+  set(out "${out}" PARENT_SCOPE)
+endfunction()
+
+file(REMOVE_RECURSE ${WORK})
+set(prefix ${WORK}/prefix)
+run(${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${prefix})
+
+foreach(f bin/agglofit lib/libagglofit_engine.a lib/libagglofit_protocol.a lib/libagglofit_calibration.a
+          include/agglofit/engine/simulation.h include/agglofit/engine/laws/parallel_bond.h
+          include/agglofit/protocol/scenario.h include/agglofit/calibration/curves.h
+          include/agglofit/calibration/gap/diagnosis.h
+          lib/cmake/agglofit/agglofitConfig.cmake lib/cmake/agglofit/agglofitConfigVersion.cmake
+          lib/cmake/agglofit/agglofitTargets.cmake)
+  if(NOT EXISTS ${prefix}/${f})
+    message(FATAL_ERROR "not installed: ${prefix}/${f}")
+  endif()
+endforeach()
+
+run(${prefix}/bin/agglofit --version)
+if(NOT out MATCHES "^agglofit ${VERSION} \\(git ")
+  message(FATAL_ERROR "installed agglofit --version: expected 'agglofit ${VERSION} (git ...)', got '${out}'")
+endif()
+
+# The inputs: 1234 particles; a curve of 25 rows (dL/D = 0.001 k) rising by 0.1 MPa per row to 1.5 MPa at row 16, then
+# falling: its peak is 1.5e6 Pa.
+file(WRITE ${WORK}/scenario.json "{\"sample\": {\"particles\": 1234}}\n")
+set(csv "dLD,sigma1_MPa\n")
+foreach(k RANGE 0 24)
+  if(k LESS_EQUAL 15)
+    math(EXPR tenths "${k}")
+  else()
+    math(EXPR tenths "30 - ${k}")
+  endif()
+  math(EXPR whole "${tenths} / 10")
+  math(EXPR frac "${tenths} % 10")
+  if(k LESS 10)
+    set(dld "0.00${k}")
+  else()
+    set(dld "0.0${k}")
+  endif()
+  string(APPEND csv "${dld},${whole}.${frac}\n")
+endforeach()
+file(WRITE ${WORK}/curve.csv "${csv}")
+
+set(configure ${CMAKE_COMMAND} -S ${SOURCE_DIR}/tests/consumer -B ${WORK}/build -DCMAKE_BUILD_TYPE=Release
+    -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF)
+if(CXX)
+  list(APPEND configure -DCMAKE_CXX_COMPILER=${CXX})
+endif()
+if(LAUNCHER)
+  list(APPEND configure -DCMAKE_CXX_COMPILER_LAUNCHER=${LAUNCHER})
+endif()
+run(${configure})
+run(${CMAKE_COMMAND} --build ${WORK}/build)
+run(${WORK}/build/consumer ${WORK}/scenario.json ${WORK}/curve.csv)
+set(expected "particles 1234\nrows 25\npeak_Pa 1500000.0\n")
+if(NOT out STREQUAL expected)
+  message(FATAL_ERROR "consumer printed\n${out}\nexpected\n${expected}")
+endif()
+message(STATUS "installed to ${prefix}; the consumer built against it printed the expected values")
