@@ -2,6 +2,7 @@
 # Installs the Debian packages agglofit builds with, when any is missing (needs root or sudo).
 set -euo pipefail
 packages=(g++ cmake make libeigen3-dev libnlopt-cxx-dev libceres-dev nlohmann-json3-dev libgtest-dev libcli11-dev gnuplot-nox
+          python3-dev pybind11-dev python3-pybind11 python3-numpy python3-pytest  # the Python module and its tests
           chromium)  # chromium: the report.html test renders the page headless
 missing=()
 for p in "${packages[@]}"; do

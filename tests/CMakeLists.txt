@@ -153,3 +153,11 @@ add_test(NAME install.consumer
                  -DCXX=${CMAKE_CXX_COMPILER} -DLAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/install/consumer.cmake)
 set_tests_properties(install.version install.consumer PROPERTIES LABELS fast)
+
+# -- the Python module (tests/python/, pytest): the build tree's package, Debian's interpreter.
+if(AGGLOFIT_PYTHON)
+  add_test(NAME python.pytest
+           COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(python.pytest PROPERTIES LABELS fast
+                       ENVIRONMENT "PYTHONPATH=${AGGLOFIT_PYTHON_PACKAGE_DIR};AGGLOFIT_SOURCE_DIR=${PROJECT_SOURCE_DIR};OMP_WAIT_POLICY=passive")
+endif()

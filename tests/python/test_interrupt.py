@@ -1,0 +1,72 @@
+# Stopping a long run: an exception raised by the progress callback, and a real Ctrl-C (SIGINT).
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+
+import pytest
+
+import agglofit
+from conftest import tiny_scenario
+
+
+class Stop(Exception):
+    pass
+
+
+def test_an_exception_raised_by_the_callback_ends_the_run():
+    events = []
+
+    def progress(e):
+        events.append(e)
+        if e["event"] == "stage" and e["stage"] == "compaction":
+            raise Stop("enough")
+
+    with pytest.raises(Stop, match="enough"):
+        agglofit.run_scenario(tiny_scenario(), progress=progress, progress_seconds=0.0)
+    # Nothing was reported after the raise: the run stopped there.
+    assert events[-1]["event"] == "stage" and events[-1]["stage"] == "compaction"
+    assert [e["stage"] for e in events if e["event"] == "stage_end"] == ["filling"]
+
+
+def test_keyboard_interrupt_from_the_callback_is_raised_as_is():
+    def progress(e):
+        raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        agglofit.run_scenario(tiny_scenario(), progress=progress, progress_seconds=0.0)
+
+
+def test_ctrl_c_stops_a_run_with_keyboard_interrupt():
+    # A run of the default scenario (5,000 particles: minutes) without a callback, sent SIGINT once
+    # it has run for a second: it must end within seconds with KeyboardInterrupt. No Python code runs
+    # meanwhile, so only the check in the progress path can raise it.
+    child = textwrap.dedent("""
+        import sys, time, agglofit
+        print("started", flush=True)
+        start = time.monotonic()
+        try:
+            agglofit.run_scenario(progress_seconds=0.05)
+        except KeyboardInterrupt:
+            print(f"KeyboardInterrupt after {time.monotonic() - start:.3f} s", flush=True)
+            sys.exit(3)
+        print("finished", flush=True)
+    """)
+    env = dict(os.environ, OMP_NUM_THREADS="1")
+    p = subprocess.Popen([sys.executable, "-c", child], stdout=subprocess.PIPE, text=True, env=env)
+    try:
+        assert p.stdout.readline().strip() == "started"
+        time.sleep(1.0)  # inside the filling stage
+        sent = time.monotonic()
+        p.send_signal(signal.SIGINT)
+        out, _ = p.communicate(timeout=30)
+        stopped = time.monotonic() - sent
+    finally:
+        if p.poll() is None:
+            p.kill()
+    assert p.returncode == 3, out
+    assert out.startswith("KeyboardInterrupt after")
+    assert float(out.split()[2]) >= 1.0  # the signal came during the run, not before it
+    assert stopped < 10.0
