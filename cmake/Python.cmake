@@ -22,9 +22,10 @@ if(AGGLOFIT_PYTHON)
     message(FATAL_ERROR "AGGLOFIT_PYTHON needs Python 3 development files and pybind11 "
                         "(Debian: python3-dev pybind11-dev; scripts/deps.sh)")
   endif()
-  # The static libraries are linked into the module, a shared object. Without semantic
-  # interposition the compiler may still inline and call directly inside a library, as without -fPIC.
-  foreach(layer agglofit_engine agglofit_protocol agglofit_calibration)
+  # The static libraries (and the app's pieces that protocol_outputs.cpp uses) are linked into the
+  # module, a shared object. Without semantic interposition the compiler may still inline and call
+  # directly inside a library, as without -fPIC.
+  foreach(layer agglofit_engine agglofit_protocol agglofit_calibration agglofit_app_pieces)
     set_target_properties(${layer} PROPERTIES POSITION_INDEPENDENT_CODE ON)
     target_compile_options(${layer} PRIVATE -fno-semantic-interposition)
   endforeach()
