@@ -1,7 +1,8 @@
 # ctest install.consumer: installs the build tree into a fresh prefix, checks what is there, builds
 # tests/consumer/ against it with find_package(agglofit) and runs it on inputs whose answers are
 # known by construction.
-#   cmake -DBUILD_DIR=... -DSOURCE_DIR=... -DWORK=... -DVERSION=... [-DCXX=...] [-DLAUNCHER=...] -P consumer.cmake
+#   cmake -DBUILD_DIR=... -DSOURCE_DIR=... -DWORK=... -DVERSION=... [-DCXX=...] [-DLAUNCHER=...]
+#         [-DPYTHON=... -DPYTHON_DIR=...] -P consumer.cmake
 function(run)
   execute_process(COMMAND ${ARGN} RESULT_VARIABLE status OUTPUT_VARIABLE out ERROR_VARIABLE err)
   if(NOT status EQUAL 0)
@@ -66,5 +67,15 @@ run(${WORK}/build/consumer ${WORK}/scenario.json ${WORK}/curve.csv)
 set(expected "particles 1234\nrows 25\npeak_Pa 1500000.0\n")
 if(NOT out STREQUAL expected)
   message(FATAL_ERROR "consumer printed\n${out}\nexpected\n${expected}")
+endif()
+# With the Python module built (PYTHON: its interpreter), the installed package imports from the prefix.
+if(PYTHON)
+  # A file, not -c: the semicolons of a one-liner would split this script's argument lists.
+  file(WRITE ${WORK}/import.py "import agglofit\nprint(agglofit.__file__)\n"
+       "print(agglofit.classify('${WORK}/curve.csv')['curves'][0]['features']['peak_MPa'] > 0)\n")
+  run(${CMAKE_COMMAND} -E env PYTHONPATH=${prefix}/${PYTHON_DIR} ${PYTHON} ${WORK}/import.py)
+  if(NOT out MATCHES "^${prefix}/${PYTHON_DIR}/agglofit/__init__.py\nTrue\n$")
+    message(FATAL_ERROR "the installed Python package: expected it under ${prefix}/${PYTHON_DIR}, got\n${out}")
+  endif()
 endif()
 message(STATUS "installed to ${prefix}; the consumer built against it printed the expected values")

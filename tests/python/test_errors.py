@@ -52,3 +52,20 @@ def test_a_damaged_checkpoint_is_a_checkpoint_error(tmp_path):
 def test_an_unknown_fit_parameter_names_itself(source_dir):
     with pytest.raises(ValueError, match="unknown fit parameter 'not_a_parameter'; known: E_b, sigma_c"):
         agglofit.fit(source_dir / "data/twins/fig11/brittle.csv", tiny_scenario(), parameters=["not_a_parameter"])
+
+
+def test_characterise_needs_both_bond_parameters_and_readable_facts(source_dir, tmp_path):
+    curve = source_dir / "data/twins/fig11/brittle.csv"
+    facts = source_dir / "data/paper_facts.json"
+    with pytest.raises(ValueError, match="must include both"):
+        agglofit.characterise(curve, tiny_scenario(), facts=facts, parameters=["E_b"])
+    with pytest.raises(agglofit.Error, match="no_facts.json"):
+        agglofit.characterise(curve, tiny_scenario(), facts=tmp_path / "no_facts.json")
+
+
+def test_a_bad_conditions_file_of_the_gap_names_the_file_and_the_path(source_dir, tmp_path):
+    curve = source_dir / "data/twins/fig11/brittle.csv"
+    conditions = tmp_path / "conditions.json"
+    conditions.write_text(json.dumps({"conditions": [{"name": "a", "curves": 3}]}))
+    with pytest.raises(ValueError, match=r"conditions\.json: /conditions/0/curves: expected a non-empty array"):
+        agglofit.gap([curve], tiny_scenario(), conditions=conditions)
