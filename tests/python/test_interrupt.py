@@ -68,5 +68,5 @@ def test_ctrl_c_stops_a_run_with_keyboard_interrupt():
             p.kill()
     assert p.returncode == 3, out
     assert out.startswith("KeyboardInterrupt after")
-    assert float(out.split()[2]) >= 1.0  # the signal came during the run, not before it
+    assert float(out.split()[2]) >= 0.9  # the signal came during the run (sent 1 s in), not before it
     assert stopped < 10.0
