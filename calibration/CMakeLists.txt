@@ -16,8 +16,7 @@ add_library(agglofit_calibration
   src/gap/harness.cpp
 )
 add_library(agglofit::calibration ALIAS agglofit_calibration)
-target_include_directories(agglofit_calibration PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_include_directories(agglofit_calibration PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 set_target_properties(agglofit_calibration PROPERTIES EXPORT_NAME calibration)
 if(TARGET NLopt::nlopt_cxx)
   set(AGGLOFIT_NLOPT NLopt::nlopt_cxx)

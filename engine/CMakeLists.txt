@@ -26,7 +26,6 @@ add_library(agglofit_engine
   src/contact_forces.cpp
 )
 add_library(agglofit::engine ALIAS agglofit_engine)
-target_include_directories(agglofit_engine PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_include_directories(agglofit_engine PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 set_target_properties(agglofit_engine PROPERTIES EXPORT_NAME engine)
 target_link_libraries(agglofit_engine PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json)

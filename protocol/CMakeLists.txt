@@ -13,7 +13,6 @@ add_library(agglofit_protocol
   src/protocol.cpp
 )
 add_library(agglofit::protocol ALIAS agglofit_protocol)
-target_include_directories(agglofit_protocol PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_include_directories(agglofit_protocol PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 set_target_properties(agglofit_protocol PROPERTIES EXPORT_NAME protocol)
 target_link_libraries(agglofit_protocol PUBLIC agglofit::engine)
