@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Builds agglofit and its test suite with AddressSanitizer and UndefinedBehaviorSanitizer (the `asan`
 # preset of CMakePresets.json: gcc, -O1 -g, asserts on, any UBSan finding aborts) into build-asan/ and
-# runs the suite under them: the fast label by default (its shared tablets alone take over 10 minutes
-# under ASan, so CI does not run it); LABEL=all runs everything.
+# runs the suite under them: the fast label by default (not in CI: with its own build it does not fit in
+# CI's time beside the fuzz run, README); LABEL=all runs everything.
 #   bash scripts/test_asan.sh            # the fast label
 #   LABEL=all bash scripts/test_asan.sh  # the whole suite
 set -euo pipefail
