@@ -32,6 +32,9 @@ nlohmann::json ParseWithLimit(Input&& in, const std::string& where) {
     return nlohmann::json::parse(std::forward<Input>(in), JsonDepthLimit(where));
   } catch (const nlohmann::json::parse_error& e) {
     throw ConfigError(where + ": not valid JSON: " + ExcerptText(e.what()));
+  } catch (const nlohmann::json::out_of_range& e) {
+    // A number beyond the double range (406), e.g. 1e400.
+    throw ConfigError(where + ": not a readable JSON document: " + ExcerptText(e.what()));
   }
 }
 

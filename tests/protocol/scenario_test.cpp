@@ -90,6 +90,14 @@ TEST(ScenarioFile, NestingUpToTheLimitParses) {
   EXPECT_EQ(0u, error.find("one more: ")) << error;
 }
 
+// A number beyond the double range (1e400) made nlohmann's parser throw out_of_range (406), which
+// escaped the readers' errors (found by fuzz_checkpoint_reader in a checkpoint's metadata).
+TEST(ScenarioFile, ANumberBeyondTheDoubleRangeIsAConfigErrorNamingTheFile) {
+  const std::string error = ConfigErrorOf([] { ParseJson("{\"a\": 1e400}", "big.json"); });
+  EXPECT_EQ(0u, error.find("big.json: ")) << error;
+  EXPECT_NE(std::string::npos, error.find("1e400")) << error;
+}
+
 TEST(Scenario, AnOverrideNestedTooDeepIsRefused) {
   nlohmann::json j = nlohmann::json::object();
   const std::string value = ConfigErrorOf([&] { ApplyOverride(j, "sample.particles=" + NestedArrays(100000)); });
