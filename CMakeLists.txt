@@ -32,6 +32,12 @@ find_package(CLI11 REQUIRED)
 # shows at configure time.
 find_package(NLopt REQUIRED)
 find_package(Ceres REQUIRED)
+# The evaluation farm (calibration/farm.h): on when an MPI is found; without it, one rank.
+find_package(MPI COMPONENTS CXX QUIET)
+option(AGGLOFIT_MPI "Spread independent runs over MPI ranks (mpirun -n K agglofit ...)" ${MPI_CXX_FOUND})
+if(AGGLOFIT_MPI AND NOT MPI_CXX_FOUND)
+  message(FATAL_ERROR "AGGLOFIT_MPI is ON but no MPI was found (Debian: libopenmpi-dev openmpi-bin)")
+endif()
 
 add_subdirectory(engine)
 add_subdirectory(protocol)

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <sstream>
 
+#include "agglofit/calibration/farm.h"
 #include "agglofit/calibration/gap/diagnosis.h"
 #include "agglofit/calibration/gap/harness.h"
 #include "agglofit/protocol/scenario_file.h"
@@ -85,7 +86,7 @@ void RunGapCheckCommand(GapCheckOptions o) {
   h.diagnosis.scenario =
       protocol::LoadScenario(o.config, o.sets, protocol::ScenarioFallback{HarnessScenario(), "the harness scenario"}).given;
   h.progress = [](const std::string& line) { StderrProgress().Line("gap-check: " + line); };
-  h.out = o.out;
+  h.out = calibration::farm::IsRoot() ? o.out : folder.dir();  // another rank: its scratch
   std::string cases = o.cases;
   if (cases.empty()) {
     cases = folder.Path("cases");

@@ -5,6 +5,7 @@
 #include <exception>
 #include <iostream>
 
+#include "agglofit/calibration/farm.h"
 #include "commands.h"
 
 namespace agglofit::app {
@@ -18,6 +19,8 @@ void AddThreadsOption(CLI::App* cmd) {
 }  // namespace agglofit::app
 
 int main(int argc, char** argv) {
+  // Under mpirun: one rank of the evaluation farm (calibration/farm.h); otherwise the only one.
+  agglofit::calibration::farm::Session farm(argc, argv);
   CLI::App app{"agglofit: bonded-particle DEM of tablets (Horabik et al. 2020) and its calibration"};
   app.require_subcommand(1);
   agglofit::app::RegisterBench(app);
@@ -34,7 +37,7 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   } catch (const std::exception& e) {
-    std::cerr << "agglofit: error: " << e.what() << '\n';
+    agglofit::calibration::farm::Fail(e.what());
     return 1;
   }
   return 0;

@@ -4,13 +4,19 @@
 #include <string>
 #include <vector>
 
+#include "agglofit/calibration/farm.h"
 #include "agglofit/engine/output_folder.h"
 
 namespace agglofit::app {
 
+// Over several MPI ranks (calibration/farm.h) rank 0 writes the outputs; another rank's folder is one
+// in its scratch folder, which it writes alike and which goes with the scratch at the end.
 inline engine::OutputFolder OpenOutputs(const std::string& dir, const std::string& command,
                                         std::vector<std::string> outputs, std::vector<std::string> resumable = {}) {
-  return engine::OutputFolder(dir, {command, AGGLOFIT_VERSION, std::move(outputs), std::move(resumable)});
+  static int opened = 0;
+  const std::string at =
+      calibration::farm::IsRoot() ? dir : calibration::farm::ScratchDir() + "/outputs_" + std::to_string(opened++);
+  return engine::OutputFolder(at, {command, AGGLOFIT_VERSION, std::move(outputs), std::move(resumable)});
 }
 
 }  // namespace agglofit::app

@@ -8,6 +8,7 @@
 #include <memory>
 #include <sstream>
 
+#include "agglofit/calibration/farm.h"
 #include "agglofit/calibration/paper_table.h"
 #include "agglofit/engine/json_reader.h"
 #include "agglofit/protocol/scenario_file.h"
@@ -161,7 +162,8 @@ void RunTable(const TableOptions& o) {
   folder.Write("table.md", md);
   folder.Write("table.csv", csv);
   const nlohmann::json table_json = {{"rows", rows}, {"grid", {{"E_b_MPa", job.grid_E_b}, {"sigma_c_MPa", job.grid_sigma_c}}},
-                                     {"scenario", base}, {"runs", table.runs}, {"wall_seconds", elapsed()}};
+                                     {"scenario", base}, {"runs", table.runs}, {"ranks", calibration::farm::Size()},
+                                     {"wall_seconds", elapsed()}};
   folder.Write("table.json", table_json.dump(2) + "\n");
   folder.Write("report.html", TableReportHtml(table_json, o.out));  // after the PNGs it embeds
   folder.Complete();

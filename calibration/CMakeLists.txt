@@ -10,6 +10,7 @@ add_library(agglofit_calibration
   src/mode_map.cpp
   src/paper_table.cpp
   src/twins.cpp
+  src/farm.cpp
   src/gap/regions.cpp
   src/gap/attribution.cpp
   src/gap/diagnosis.cpp
@@ -23,3 +24,8 @@ else()
   set(AGGLOFIT_NLOPT NLopt::nlopt)
 endif()
 target_link_libraries(agglofit_calibration PUBLIC agglofit::protocol PRIVATE ${AGGLOFIT_NLOPT} Ceres::ceres)
+if(AGGLOFIT_MPI)
+  # Private: farm.cpp is the only file that includes mpi.h.
+  target_compile_definitions(agglofit_calibration PRIVATE AGGLOFIT_WITH_MPI)
+  target_link_libraries(agglofit_calibration PRIVATE MPI::MPI_CXX)
+endif()

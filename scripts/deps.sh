@@ -2,6 +2,7 @@
 # Installs the Debian packages agglofit builds with, when any is missing (needs root or sudo).
 set -euo pipefail
 packages=(g++ cmake make libeigen3-dev libnlopt-cxx-dev libceres-dev nlohmann-json3-dev libgtest-dev libcli11-dev gnuplot-nox
+          libopenmpi-dev openmpi-bin  # the evaluation farm over MPI (mpirun)
           chromium)  # chromium: the report.html test renders the page headless
 missing=()
 for p in "${packages[@]}"; do

@@ -101,6 +101,7 @@ agglofit_add_test_executable(agglofit_unit_tests
   calibration/gap_regions_test.cpp
   calibration/gap_attribution_test.cpp
   calibration/gap_diagnosis_test.cpp
+  calibration/farm_test.cpp
   app/bad_input_test.cpp
   app/report_html_test.cpp
   app/plot_layout_test.cpp
@@ -141,3 +142,12 @@ agglofit_discover_tests(agglofit_calibration_tests LABEL slow FILTER "TwinFit.*O
 agglofit_discover_tests(agglofit_calibration_tests LABEL slow FILTER "FitResume.*" FIXTURE loose_tablets)
 # The small gap-check harness on the shared twin tablets: one thread, beside the other slow tests.
 agglofit_discover_tests(agglofit_calibration_tests LABEL slow FILTER "GapCheck.*" FIXTURE twin_all ENVIRONMENT OMP_NUM_THREADS=1)
+
+# The evaluation farm over MPI (AGGLOFIT_MPI): one small fit without mpirun and on 2 and 4 ranks of
+# mpirun --oversubscribe (~1 min on two cores), on the loose tablets' scenario.
+if(AGGLOFIT_MPI)
+  agglofit_add_test_executable(agglofit_mpi_tests mpi/farm_fit_test.cpp)
+  target_compile_definitions(agglofit_mpi_tests PRIVATE AGGLOFIT_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+  add_dependencies(agglofit_mpi_tests agglofit)
+  agglofit_discover_tests(agglofit_mpi_tests LABEL slow FIXTURE loose_tablets ENVIRONMENT OMP_NUM_THREADS=1)
+endif()

@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "agglofit/calibration/curve_csv.h"
+#include "agglofit/calibration/farm.h"
 #include "agglofit/engine/json_reader.h"
 #include "agglofit/protocol/scenario.h"
 
@@ -105,6 +106,7 @@ FitRun RunFitJob(const FitJob& job) {
   run.json["tablet_seeds"] = seeds;
   run.json["scenario"] = job.scenario;
   run.json["warnings"] = warnings;
+  run.json["ranks"] = farm::Size();  // the MPI ranks the runs were spread over (farm.h)
   run.data = objective.data();
   run.weights = objective.weights();
   run.fitted_mean = objective.SimulatedMean(objective.Evaluate(run.result.values));

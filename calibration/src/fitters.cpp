@@ -24,12 +24,31 @@ class Budget {
     std::vector<double> v = objective_.space().Values(Clamp(u));
     if (objective_.evaluations() - start_ >= max_ && !objective_.Cached(v)) return nullptr;
     const Evaluation& e = objective_.Evaluate(v);
-    if (!e.ok) {
-      ++infeasible_;
-      last_failure_ = e.failure;
-    }
-    if (e.ok && (!best_ || e.cost < best_->cost)) best_ = &e;
+    Count(e);
     return &e;
+  }
+  // Independent points at once (their runs side by side), answered as Evaluate would one after the
+  // other: a point past the budget is null.
+  std::vector<const Evaluation*> EvaluateMany(const std::vector<std::vector<double>>& us) {
+    std::vector<std::vector<double>> values, admitted;
+    std::size_t fresh = objective_.evaluations() - start_;
+    for (const std::vector<double>& u : us) {
+      values.push_back(objective_.space().Values(Clamp(u)));
+      const bool known = objective_.Cached(values.back()) ||
+                         std::find(admitted.begin(), admitted.end(), values.back()) != admitted.end();
+      if (known || fresh < max_) {
+        if (!known) ++fresh;
+        admitted.push_back(values.back());
+      }
+    }
+    const std::vector<const Evaluation*> got = objective_.EvaluateMany(admitted);
+    std::vector<const Evaluation*> out;
+    for (const std::vector<double>& v : values) {
+      const auto at = std::find(admitted.begin(), admitted.end(), v);
+      out.push_back(at == admitted.end() ? nullptr : got[static_cast<std::size_t>(at - admitted.begin())]);
+      if (out.back()) Count(*out.back());
+    }
+    return out;
   }
   bool Exhausted() const { return objective_.evaluations() - start_ >= max_; }
   const Evaluation* best() const { return best_; }
@@ -48,6 +67,14 @@ class Budget {
   const Evaluation* best_ = nullptr;
   std::size_t infeasible_ = 0;
   std::string last_failure_;
+
+  void Count(const Evaluation& e) {
+    if (!e.ok) {
+      ++infeasible_;
+      last_failure_ = e.failure;
+    }
+    if (e.ok && (!best_ || e.cost < best_->cost)) best_ = &e;
+  }
 };
 
 [[noreturn]] void AllInfeasible(const Budget& b, const std::string& termination) {
@@ -61,15 +88,21 @@ std::vector<std::vector<double>> ToUnits(const ParameterSpace& s, const std::vec
 
 // Forward-difference Jacobian of the residuals in u at `u` (steps go inwards at an upper bound).
 // Returns why it is unavailable (an infeasible step point, the budget, a non-finite slope), or "".
+// The n step points are independent: they are evaluated at once (over the farm's ranks).
 std::string Jacobian(Budget& b, const std::vector<double>& u, const std::vector<double>& r0, double h,
                      Eigen::MatrixXd& J) {
   const std::size_t n = u.size(), m = r0.size();
   J.resize(static_cast<Eigen::Index>(m), static_cast<Eigen::Index>(n));
+  std::vector<std::vector<double>> points(n, u);
+  std::vector<double> steps(n);
   for (std::size_t k = 0; k < n; ++k) {
-    std::vector<double> up = u;
-    const double step = u[k] + h <= 1.0 ? h : -h;
-    up[k] += step;
-    const Evaluation* e = b.Evaluate(up);
+    steps[k] = u[k] + h <= 1.0 ? h : -h;
+    points[k][k] += steps[k];
+  }
+  const std::vector<const Evaluation*> at = b.EvaluateMany(points);
+  for (std::size_t k = 0; k < n; ++k) {
+    const double step = steps[k];
+    const Evaluation* e = at[k];
     if (!e) return "no evaluation left in the budget for the slope along parameter " + std::to_string(k);
     if (!e->ok) return "the point of the slope along parameter " + std::to_string(k) + " is infeasible: " + e->failure;
     for (std::size_t i = 0; i < m; ++i) J(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(k)) = (e->residuals[i] - r0[i]) / step;

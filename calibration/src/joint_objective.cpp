@@ -77,6 +77,29 @@ const Evaluation& JointObjective::Evaluate(const std::vector<double>& values) {
   return cache_[values] = Compose(values);
 }
 
+std::vector<const Evaluation*> JointObjective::EvaluateMany(const std::vector<std::vector<double>>& points) {
+  std::vector<std::vector<double>> fresh;
+  for (const std::vector<double>& p : points)
+    if (!cache_.count(p)) fresh.push_back(p);
+  // A condition whose point failed makes Compose stop before the later conditions, as Evaluate does:
+  // only the points every earlier condition passed go to a condition.
+  for (const auto& part : parts_) {
+    std::vector<std::vector<double>> ask;
+    for (const std::vector<double>& p : fresh) {
+      bool earlier_ok = true;
+      for (const auto& q : parts_) {
+        if (q == part) break;
+        earlier_ok = earlier_ok && q->Evaluate(p).ok;  // cached by now
+      }
+      if (earlier_ok) ask.push_back(p);
+    }
+    (void)part->EvaluateMany(ask);
+  }
+  std::vector<const Evaluation*> out;
+  for (const std::vector<double>& p : points) out.push_back(&Evaluate(p));
+  return out;
+}
+
 std::optional<Eigen::MatrixXd> JointObjective::PackingScatter(const Evaluation& e) const {
   const auto n = static_cast<Eigen::Index>(residual_count());
   Eigen::MatrixXd S = Eigen::MatrixXd::Zero(n, n);

@@ -8,10 +8,13 @@
 #include <exception>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <optional>
 #include <sstream>
+#include <variant>
 
 #include "agglofit/calibration/curve_csv.h"
+#include "agglofit/calibration/farm.h"
 #include "agglofit/engine/file_lock.h"
 #include "agglofit/engine/file_publish.h"
 #include "agglofit/engine/observables.h"
@@ -35,18 +38,28 @@ std::string Fingerprint(const std::string& text) { return Hex(Fnv1a(text.data(),
 
 }  // namespace
 
-Tablet PrepareTablet(const nlohmann::json& scenario, std::uint64_t seed, const std::string& cache_dir,
-                     const ProtocolOptions::Progress& progress) {
+namespace {
+
+// Where a tablet of the scenario and seed lives in a cache folder, and the key it is filed under.
+struct TabletPlace {
+  std::string dir, checkpoint;
+  nlohmann::json key;
+};
+
+TabletPlace PlaceOf(const nlohmann::json& scenario, std::uint64_t seed, const std::string& cache_dir) {
   nlohmann::json j = scenario;
   ApplyOverride(j, "sample.seed=" + std::to_string(seed));
-  Scenario sc = ParseScenario(j);
+  const Scenario sc = ParseScenario(j);
   // The key: what the first four stages read (stage_settings.h), not the bonds or the platens.
   nlohmann::json key = WithoutBondedStageSettings(sc.resolved);
   // Bumped when the protocol's stages 1-4 change behaviour, so older cached tablets are not reused.
   key["tablet_protocol_revision"] = 3;
   const std::string dir = cache_dir + "/tablet_" + Fingerprint(key.dump());
-  const std::string ckpt = CheckpointPath(dir, Stage::kRelaxation);
-  // One preparer per entry: a second process (or thread) waits here, then reuses the tablet.
+  return {dir, CheckpointPath(dir, Stage::kRelaxation), std::move(key)};
+}
+
+// The lock of a cache entry, waited for while another process prepares the entry.
+std::optional<FileLock> LockEntry(const std::string& dir, const ProtocolOptions::Progress& progress) {
   std::filesystem::create_directories(dir);
   const std::string lock = dir + "/.lock";
   std::optional<FileLock> entry;
@@ -58,22 +71,120 @@ Tablet PrepareTablet(const nlohmann::json& scenario, std::uint64_t seed, const s
                                   ", which prepares " + dir, -1.0, 0.0});
     entry.emplace(lock, FileLock::Mode::kWait);
   }
-  if (std::filesystem::exists(ckpt)) {
+  return entry;
+}
+
+// Prepares the tablet in cache_dir (or finds it there); returns its checkpoint's path.
+std::string PrepareIn(const nlohmann::json& scenario, std::uint64_t seed, const std::string& cache_dir,
+                      const ProtocolOptions::Progress& progress) {
+  const TabletPlace place = PlaceOf(scenario, seed, cache_dir);
+  // One preparer per entry: a second process (or thread) waits here, then reuses the tablet.
+  const std::optional<FileLock> entry = LockEntry(place.dir, progress);
+  if (std::filesystem::exists(place.checkpoint)) {
     try {
-      return {ckpt, ReadProtocolCheckpoint(ckpt)};
+      (void)ReadProtocolCheckpoint(place.checkpoint);
+      return place.checkpoint;
     } catch (const std::exception& e) {
       // A tablet this build cannot read (an older format, a damaged file) is made again.
       if (progress) progress({"relaxation", 0, std::string("rebuilding the cached tablet: ") + e.what(), -1.0, 0.0});
     }
   }
-  if (progress) progress({"filling", 0, "preparing " + dir, -1.0, 0.0});
+  if (progress) progress({"filling", 0, "preparing " + place.dir, -1.0, 0.0});
+  nlohmann::json j = scenario;
+  ApplyOverride(j, "sample.seed=" + std::to_string(seed));
   ProtocolOptions opt;
-  opt.checkpoint_dir = dir;
+  opt.checkpoint_dir = place.dir;
   opt.last_stage = Stage::kRelaxation;
   opt.progress = progress;
-  RunProtocol(sc, opt);
-  PublishFile(dir + "/tablet.json", key.dump(2) + "\n");
-  return {ckpt, ReadProtocolCheckpoint(ckpt)};
+  RunProtocol(ParseScenario(j), opt);
+  PublishFile(place.dir + "/tablet.json", place.key.dump(2) + "\n");
+  return place.checkpoint;
+}
+
+std::vector<std::uint8_t> ReadBytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+
+std::string Cbor(const nlohmann::json& j) {
+  const std::vector<std::uint8_t> v = nlohmann::json::to_cbor(j);
+  return {v.begin(), v.end()};
+}
+
+nlohmann::json FromCbor(const std::string& s) { return nlohmann::json::from_cbor(s.begin(), s.end()); }
+
+// The tablets of `seeds`, one preparation each, spread over the ranks: a seed rank 0 has in its cache
+// stays on rank 0, the others go round the ranks. A seed whose stages 1-4 fail gives its ProtocolError's
+// message instead of a tablet.
+std::vector<std::variant<Tablet, std::string>> PrepareSeeds(const nlohmann::json& scenario,
+                                                            const std::vector<std::uint64_t>& seeds,
+                                                            const std::string& cache_dir,
+                                                            const ProtocolOptions::Progress& progress) {
+  const std::size_t n = seeds.size();
+  std::vector<TabletPlace> places;  // on every rank: a scenario that is refused, is refused on all
+  for (std::uint64_t seed : seeds) places.push_back(PlaceOf(scenario, seed, cache_dir));
+  std::string cached(n, '0');
+  if (farm::IsRoot())
+    for (std::size_t i = 0; i < n; ++i)
+      if (std::filesystem::exists(places[i].checkpoint)) cached[i] = '1';
+  cached = farm::Broadcast(cached);
+  std::vector<int> owner(n);
+  for (std::size_t i = 0, k = 0; i < n; ++i) owner[i] = cached[i] == '1' ? 0 : static_cast<int>(k++ % static_cast<std::size_t>(farm::Size()));
+  // Rank 0 prepares into the cache, the others into their scratch folders.
+  const std::string dir = farm::IsRoot() ? cache_dir : farm::ScratchDir() + "/tablets";
+  const farm::Runner run = [&](const std::vector<std::size_t>& mine) {
+    std::vector<std::string> out(mine.size());
+    std::vector<std::exception_ptr> errors(mine.size());  // anything else: no exception may leave an OpenMP region
+    const bool parallel = WholeTabletsPerThread(mine.size());
+#pragma omp parallel for schedule(dynamic, 1) if (parallel)
+    for (std::size_t j = 0; j < mine.size(); ++j) {
+      try {
+        try {
+          const std::string ckpt = PrepareIn(scenario, seeds[mine[j]], dir, parallel ? ProtocolOptions::Progress{} : progress);
+          out[j] = Cbor({{"checkpoint", nlohmann::json::binary(ReadBytes(ckpt))}});
+        } catch (const ProtocolError& e) {
+          out[j] = Cbor({{"failure", e.what()}});
+        }
+      } catch (...) {
+        errors[j] = std::current_exception();
+      }
+    }
+    for (const std::exception_ptr& e : errors)
+      if (e) std::rethrow_exception(e);
+    return out;
+  };
+  const std::vector<std::string> got = farm::Spread(owner, run, "tablet preparations");
+  std::vector<std::variant<Tablet, std::string>> tablets;
+  for (std::size_t i = 0; i < n; ++i) {
+    const nlohmann::json r = FromCbor(got[i]);
+    if (r.contains("failure")) {
+      tablets.emplace_back(r.at("failure").get<std::string>());
+      continue;
+    }
+    const std::vector<std::uint8_t>& bytes = r.at("checkpoint").get_binary();
+    const TabletPlace& place = places[i];
+    // Rank 0 files what another rank made in the cache; a rank other than 0 reads from its scratch.
+    const TabletPlace here = farm::IsRoot() ? place : PlaceOf(scenario, seeds[i], dir);
+    if (!std::filesystem::exists(here.checkpoint)) {
+      const std::optional<FileLock> entry = LockEntry(here.dir, {});
+      if (!std::filesystem::exists(here.checkpoint)) {  // published whole: a kill never leaves half of it
+        PublishFile(here.checkpoint, std::string(bytes.begin(), bytes.end()));
+        PublishFile(here.dir + "/tablet.json", here.key.dump(2) + "\n");
+      }
+    }
+    tablets.emplace_back(Tablet{place.checkpoint, ReadProtocolCheckpoint(here.checkpoint)});
+  }
+  return tablets;
+}
+
+}  // namespace
+
+Tablet PrepareTablet(const nlohmann::json& scenario, std::uint64_t seed, const std::string& cache_dir,
+                     const ProtocolOptions::Progress& progress) {
+  auto t = PrepareSeeds(scenario, {seed}, cache_dir, progress);
+  if (auto* why = std::get_if<std::string>(&t[0])) throw ProtocolError(*why);
+  return std::move(std::get<Tablet>(t[0]));
 }
 
 std::vector<Tablet> PrepareTablets(const nlohmann::json& scenario, std::uint64_t first_seed, std::size_t count,
@@ -91,27 +202,14 @@ std::vector<Tablet> PrepareTablets(const nlohmann::json& scenario, std::uint64_t
       throw ProtocolError("only " + std::to_string(done.size()) + " of " + std::to_string(count) +
                           " tablets prepared from the first " + std::to_string(next - first_seed) +
                           " packing seeds; the last failure: " + last_failure);
-    std::vector<std::optional<Tablet>> round(n);
-    std::vector<std::string> failures(n);
-    std::vector<std::exception_ptr> errors(n);  // anything else: no exception may leave an OpenMP region
-    const bool parallel = WholeTabletsPerThread(n);
-#pragma omp parallel for schedule(dynamic, 1) if (parallel)
+    std::vector<std::uint64_t> seeds(n);
+    for (std::size_t i = 0; i < n; ++i) seeds[i] = next + i;
+    std::vector<std::variant<Tablet, std::string>> round = PrepareSeeds(scenario, seeds, cache_dir, progress);
     for (std::size_t i = 0; i < n; ++i) {
-      try {
-        round[i] = PrepareTablet(scenario, next + i, cache_dir, parallel ? ProtocolOptions::Progress{} : progress);
-      } catch (const ProtocolError& e) {
-        failures[i] = e.what();
-      } catch (...) {
-        errors[i] = std::current_exception();
-      }
-    }
-    for (const std::exception_ptr& e : errors)
-      if (e) std::rethrow_exception(e);
-    for (std::size_t i = 0; i < n; ++i) {
-      if (round[i]) done.emplace(next + i, std::move(*round[i]));
+      if (auto* t = std::get_if<Tablet>(&round[i])) done.emplace(next + i, std::move(*t));
       else {
-        last_failure = failures[i];
-        if (on_skip) on_skip(next + i, failures[i]);
+        last_failure = std::get<std::string>(round[i]);
+        if (on_skip) on_skip(next + i, last_failure);
       }
     }
     next += n;
@@ -143,15 +241,22 @@ CurveObjective::CurveObjective(nlohmann::json scenario, std::vector<Tablet> tabl
 }
 
 void CurveObjective::LoadLog() {
-  if (options_.log_path.empty() || !std::filesystem::exists(options_.log_path)) return;
-  std::ifstream in(options_.log_path, std::ios::binary);
-  // A kill during a write can leave a last line without its newline: end it, so that the next
-  // evaluation appended goes on a line of its own instead of being glued to the fragment.
-  if (in.seekg(0, std::ios::end); in.tellg() > 0) {
-    in.seekg(-1, std::ios::end);
-    if (in.get() != '\n') std::ofstream(options_.log_path, std::ios::app) << '\n';
+  if (options_.log_path.empty()) return;
+  // Rank 0's file, read there and sent to every rank: the ranks resume from the same evaluations.
+  std::string text;
+  if (farm::IsRoot() && std::filesystem::exists(options_.log_path)) {
+    std::ifstream in(options_.log_path, std::ios::binary);
+    // A kill during a write can leave a last line without its newline: end it, so that the next
+    // evaluation appended goes on a line of its own instead of being glued to the fragment.
+    if (in.seekg(0, std::ios::end); in.tellg() > 0) {
+      in.seekg(-1, std::ios::end);
+      if (in.get() != '\n') std::ofstream(options_.log_path, std::ios::app) << '\n';
+    }
+    in.seekg(0);
+    text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
   }
-  in.seekg(0);
+  text = farm::Broadcast(text);
+  std::istringstream in(text);
   std::string line;
   for (std::size_t number = 1; std::getline(in, line); ++number) {
     if (line.empty()) continue;
@@ -204,7 +309,7 @@ std::optional<Evaluation> CurveObjective::FromLogLine(const nlohmann::json& j, c
 }
 
 void CurveObjective::AppendLog(const Evaluation& e) const {
-  if (options_.log_path.empty()) return;
+  if (options_.log_path.empty() || !farm::IsRoot()) return;
   nlohmann::json j = {{"fingerprint", fingerprint_}, {"values", e.values}, {"parameters", space_.Describe(e.values)},
                       {"ok", e.ok}, {"failure", e.failure}, {"cost", e.cost}, {"seconds", e.seconds},
                       {"residuals", e.residuals}, {"simulated", e.simulated}};
@@ -245,26 +350,76 @@ void CurveObjective::CheckFinite(const Evaluation& e, const std::vector<double>&
   throw ProtocolError("non-finite cost " + std::to_string(e.cost) + " (the squared residuals overflow)");
 }
 
-const Evaluation& CurveObjective::Evaluate(const std::vector<double>& values) {
-  if (const auto it = cache_.find(values); it != cache_.end()) return it->second;
+std::vector<const Evaluation*> Objective::EvaluateMany(const std::vector<std::vector<double>>& points) {
+  std::vector<const Evaluation*> out;
+  for (const std::vector<double>& p : points) out.push_back(&Evaluate(p));
+  return out;
+}
+
+const Evaluation& CurveObjective::Evaluate(const std::vector<double>& values) { return *EvaluateMany({values})[0]; }
+
+std::vector<const Evaluation*> CurveObjective::EvaluateMany(const std::vector<std::vector<double>>& points) {
+  std::vector<std::vector<double>> fresh;  // the points not evaluated yet, each once, in order
+  for (const std::vector<double>& p : points)
+    if (!cache_.count(p) && std::find(fresh.begin(), fresh.end(), p) == fresh.end()) fresh.push_back(p);
+  if (!fresh.empty()) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const std::size_t T = tablets_.size(), runs = fresh.size() * T;
+    // Run i: tablet i mod T at point i / T. Its curve on the grid, or why it failed.
+    const farm::Runner run = [&](const std::vector<std::size_t>& mine) {
+      std::vector<std::string> out(mine.size());
+#pragma omp parallel for schedule(dynamic, 1) if (WholeTabletsPerThread(mine.size()))
+      for (std::size_t j = 0; j < mine.size(); ++j) {
+        try {
+          out[j] = Cbor({{"grid", SimulateOnGrid(fresh[mine[j] / T], mine[j] % T)}});
+        } catch (const std::exception& ex) {
+          out[j] = Cbor({{"failure", ex.what()}});
+        }
+      }
+      return out;
+    };
+    const std::vector<int> owner = farm::RoundRobin(runs);
+    const std::vector<std::string> got = farm::Spread(owner, run, "tablet runs of an evaluation");
+    simulations_ += runs;
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    for (std::size_t p = 0; p < fresh.size(); ++p) {
+      std::vector<std::vector<double>> on_grid(T);
+      std::vector<std::string> failures(T);
+      std::vector<int> ranks(T);
+      for (std::size_t t = 0; t < T; ++t) {
+        const nlohmann::json r = FromCbor(got[p * T + t]);
+        if (r.contains("failure")) failures[t] = r.at("failure").get<std::string>();
+        else on_grid[t] = r.at("grid").get<std::vector<double>>();
+        ranks[t] = owner[p * T + t];
+      }
+      Evaluation e = Assemble(fresh[p], std::move(on_grid), failures, ranks);
+      e.seconds = seconds;
+      AppendLog(e);
+      const Evaluation& stored = cache_[fresh[p]] = std::move(e);
+      if (options_.on_evaluation) options_.on_evaluation(stored, cache_.size());
+    }
+  }
+  std::vector<const Evaluation*> out;
+  for (const std::vector<double>& p : points) out.push_back(&cache_.at(p));
+  return out;
+}
+
+Evaluation CurveObjective::Assemble(const std::vector<double>& values, std::vector<std::vector<double>> on_grid,
+                                    const std::vector<std::string>& failures, const std::vector<int>& ranks) const {
   Evaluation e;
   e.values = values;
-  const auto t0 = std::chrono::steady_clock::now();
   try {
-    const std::size_t T = tablets_.size();
-    std::vector<std::vector<double>> on_grid(T);
-    std::vector<std::string> failures(T);
-#pragma omp parallel for schedule(dynamic, 1) if (WholeTabletsPerThread(T))
-    for (std::size_t t = 0; t < T; ++t) {
-      try {
-        on_grid[t] = SimulateOnGrid(values, t);
-      } catch (const std::exception& ex) {
-        failures[t] = ex.what();
-      }
+    for (std::size_t t = 0; t < failures.size(); ++t) {
+      if (failures[t].empty()) continue;
+      // The tablet and its packing seed in the log; the rank (which depends on the rank count) only
+      // in the report.
+      e.failed_rank = ranks[t];
+      const nlohmann::json& sample = tablets_[t].state.scenario.contains("sample") ? tablets_[t].state.scenario.at("sample")
+                                                                                    : nlohmann::json::object();
+      throw ProtocolError("tablet " + std::to_string(t + 1) + " of " + std::to_string(failures.size()) +
+                          (sample.contains("seed") ? " (packing seed " + sample.at("seed").dump() + ")" : std::string()) +
+                          ": " + failures[t]);
     }
-    simulations_ += T;
-    for (const std::string& f : failures)
-      if (!f.empty()) throw ProtocolError(f);
     for (const std::vector<double>& c : on_grid) e.simulated.insert(e.simulated.end(), c.begin(), c.end());
     const std::vector<double> mean = SimulatedMean(e);
     for (std::size_t k = 0; k < data_.grid.size(); ++k) e.residuals.push_back((mean[k] - data_.mean[k]) / weights_[k]);
@@ -277,11 +432,7 @@ const Evaluation& CurveObjective::Evaluate(const std::vector<double>& values) {
     e.residuals.clear();
     e.simulated.clear();
   }
-  e.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  AppendLog(e);
-  const Evaluation& stored = cache_[values] = e;
-  if (options_.on_evaluation) options_.on_evaluation(stored, cache_.size());
-  return stored;
+  return e;
 }
 
 std::vector<double> CurveObjective::SimulatedMean(const Evaluation& e) const {

@@ -1,3 +1,4 @@
+#include "agglofit/calibration/farm.h"
 #include "agglofit/calibration/gap/diagnosis.h"
 
 #include <algorithm>
@@ -488,6 +489,7 @@ GapResult RunGap(const GapJob& job) {
   if (base_held) beyond += base_held->evaluations();
   j["ranking"] = ranking;
   j["evaluations"] = {{"base_fit", base_evaluations}, {"beyond_base", beyond}};
+  j["ranks"] = farm::Size();
 
   // The curves for the plots: every condition, fitted and held out.
   std::size_t fitted_c = 0, held_c = 0;

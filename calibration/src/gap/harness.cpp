@@ -1,3 +1,4 @@
+#include "agglofit/calibration/farm.h"
 #include "agglofit/calibration/gap/harness.h"
 
 #include <algorithm>
@@ -212,7 +213,7 @@ nlohmann::json ScoreCases(const HarnessJob& job, const std::string& dir,
     if (entry.is_directory() && entry.path().extension() != ".partial") cases.push_back(entry.path());
   std::sort(cases.begin(), cases.end());
   if (cases.empty()) throw std::invalid_argument(dir + ": no case folders");
-  nlohmann::json score = {{"cases", nlohmann::json::array()}};
+  nlohmann::json score = {{"cases", nlohmann::json::array()}, {"ranks", farm::Size()}};
   const auto t0 = std::chrono::steady_clock::now();
   for (const fs::path& c : cases) {
     const std::string name = c.filename().string();

@@ -18,6 +18,8 @@ class JointObjective final : public Objective {
   JointObjective(std::vector<std::string> names, std::vector<std::unique_ptr<CurveObjective>> parts);
 
   const Evaluation& Evaluate(const std::vector<double>& values) override;
+  // Condition after condition, each condition's new points at once (CurveObjective::EvaluateMany).
+  std::vector<const Evaluation*> EvaluateMany(const std::vector<std::vector<double>>& points) override;
   bool Cached(const std::vector<double>& values) const override;
   std::size_t residual_count() const override;
   std::size_t simulations() const override;

@@ -34,8 +34,9 @@ struct Evaluation {
   std::vector<double> residuals;   // weighted, per grid point (ensemble mean of the tablets)
   std::vector<double> simulated;   // sigma_1 [Pa] at the grid, tablet after tablet (concatenated)
   double cost = 0.0;               // sum of squared residuals
-  double seconds = 0.0;
+  double seconds = 0.0;             // wall time of the evaluation (of its batch, in EvaluateMany)
   bool from_log = false;
+  int failed_rank = -1;             // the rank whose run failed (farm.h), for the report; not logged
 };
 
 struct ObjectiveOptions {
@@ -58,12 +59,15 @@ struct Tablet {
 // prepared once: a process or thread that asks for it while another prepares it waits for the
 // entry's lock (cache_dir/tablet_<key>/.lock), then reuses the tablet. `progress` hears "preparing
 // <entry>" before a tablet is made and "waiting for pid N ..." while another preparer holds it.
+// Over several ranks (farm.h) rank 0 alone reads and writes cache_dir: the checkpoint another rank
+// made reaches it, and every rank, as bytes.
 Tablet PrepareTablet(const nlohmann::json& scenario, std::uint64_t seed, const std::string& cache_dir,
                      const protocol::ProtocolOptions::Progress& progress = {});
 
 // The first `count` packings from seed `first_seed` on whose stages 1-4 complete. A seed whose
 // compaction or relaxation fails (a runaway overlap of a small sphere at high pressure) is reported
 // through on_skip and replaced by the next one, up to `count` spare seeds; beyond that, ProtocolError.
+// The seeds of a round are spread over the ranks (those in the cache stay on rank 0).
 std::vector<Tablet> PrepareTablets(const nlohmann::json& scenario, std::uint64_t first_seed, std::size_t count,
                                    const std::string& cache_dir,
                                    const std::function<void(std::uint64_t seed, const std::string& why)>& on_skip = {},
@@ -82,9 +86,12 @@ class Objective {
  public:
   virtual ~Objective() = default;
   virtual const Evaluation& Evaluate(const std::vector<double>& values) = 0;
+  // Independent points at once (a Jacobian's steps): the same evaluations, in the same order, as
+  // Evaluate point after point, but their runs may go side by side (over the farm's ranks).
+  virtual std::vector<const Evaluation*> EvaluateMany(const std::vector<std::vector<double>>& points);
   virtual bool Cached(const std::vector<double>& values) const = 0;
   virtual std::size_t residual_count() const = 0;
-  virtual std::size_t simulations() const = 0;  // DEM runs in this process
+  virtual std::size_t simulations() const = 0;  // DEM runs of this job (all ranks')
   virtual std::size_t evaluations() const = 0;  // distinct points, log included
   virtual const ParameterSpace& space() const = 0;
   // The covariance of the weighted residuals that packing scatter alone causes, at an evaluation
@@ -99,7 +106,10 @@ class CurveObjective final : public Objective {
   CurveObjective(nlohmann::json scenario, std::vector<Tablet> tablets, CurveSet data, ParameterSpace space,
                  ObjectiveOptions options = {});
 
+  // The T tablet runs of an evaluation (of every new point, in EvaluateMany) are spread over the
+  // ranks, tablet t of point p as run p T + t on rank (p T + t) mod K; the log is rank 0's.
   const Evaluation& Evaluate(const std::vector<double>& values) override;
+  std::vector<const Evaluation*> EvaluateMany(const std::vector<std::vector<double>>& points) override;
   bool Cached(const std::vector<double>& values) const override { return cache_.count(values) > 0; }
   std::size_t residual_count() const override { return data_.grid.size(); }
   std::size_t tablet_count() const { return tablets_.size(); }
@@ -127,6 +137,9 @@ class CurveObjective final : public Objective {
   void LoadLog();
   std::optional<Evaluation> FromLogLine(const nlohmann::json& line, const std::string& where) const;
   void CheckFinite(const Evaluation& e, const std::vector<double>& mean) const;
+  // The evaluation at `values` from its tablets' curves on the grid (or their failures, "" if none).
+  Evaluation Assemble(const std::vector<double>& values, std::vector<std::vector<double>> on_grid,
+                      const std::vector<std::string>& failures, const std::vector<int>& ranks) const;
   void AppendLog(const Evaluation& e) const;
 
   nlohmann::json scenario_;

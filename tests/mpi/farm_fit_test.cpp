@@ -1,0 +1,155 @@
+// The evaluation farm over MPI (calibration/farm.h): a small fit run without mpirun and with
+// `mpirun -n 2` and `-n 4` writes the same bytes into every output file, apart from the fields that
+// are timings or the rank count: "wall_seconds" and "ranks" of fit.json, "seconds" of each line of
+// evaluations.jsonl, and the stages' "wall_seconds" in the metadata of a tablet's checkpoint.
+// Three tablets, so that neither 2 nor 4 ranks divide the runs of an evaluation, and 4 ranks leave one
+// idle. The fit's fourth point (sigma_c at the bottom of the box) does not seat tablet 1: the fit goes
+// on with it infeasible, and the report names the tablet, the parameters and the rank.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <set>
+#include <sstream>
+#include <string>
+
+#include <unistd.h>
+
+#include "agglofit/engine/checkpoint.h"
+#include "fixtures/shared_tablets.h"
+#include "test_util.h"
+
+namespace agglofit::testing {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kBinary = AGGLOFIT_BINARY;
+const std::string kMpiexec = AGGLOFIT_MPIEXEC;
+
+std::string Scratch() { return ::testing::TempDir() + "agglofit_farm_" + std::to_string(getpid()); }
+
+// Every file below `root`, relative to it.
+std::set<std::string> Files(const std::string& root) {
+  std::set<std::string> out;
+  for (const auto& f : fs::recursive_directory_iterator(root))
+    if (f.is_regular_file()) out.insert(fs::relative(f.path(), root).string());
+  return out;
+}
+
+std::string Bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+nlohmann::json WithoutTimings(nlohmann::json j) {
+  j.erase("wall_seconds");
+  j.erase("ranks");
+  return j;
+}
+
+std::string LogWithoutTimings(const std::string& path) {
+  std::istringstream in(Bytes(path));
+  std::string line, out;
+  while (std::getline(in, line)) {
+    nlohmann::json j = nlohmann::json::parse(line);
+    j.erase("seconds");
+    out += j.dump() + "\n";
+  }
+  return out;
+}
+
+// A tablet checkpoint: its state re-saved without metadata (bytes), and its metadata without the
+// stages' wall times.
+std::pair<std::string, nlohmann::json> Checkpoint(const std::string& path, const std::string& scratch) {
+  const engine::LoadedCheckpoint c = engine::LoadCheckpoint(path);
+  engine::SaveCheckpoint(scratch, c.state);
+  nlohmann::json meta = nlohmann::json::parse(c.metadata);
+  for (auto& s : meta["record"]["stages"]) s.erase("wall_seconds");
+  return {Bytes(scratch), meta};
+}
+
+struct FitRun {
+  std::string out, cache, log;
+};
+
+// The fit of the three lab curves on three fresh tablets, on `ranks` ranks (0: without mpirun).
+FitRun Fit(const std::string& dir, const std::string& scenario, int ranks) {
+  const std::string name = ranks ? "n" + std::to_string(ranks) : "serial";
+  FitRun r{dir + "/" + name + "/fit", dir + "/" + name + "/tablets", dir + "/" + name + ".log"};
+  fs::create_directories(dir + "/" + name);
+  std::string cmd = kBinary + " fit " + scenario + " --curves " + dir + "/lab/replicate_1.csv " + dir +
+                    "/lab/replicate_2.csv " + dir + "/lab/replicate_3.csv --out " + r.out + " --cache " + r.cache +
+                    " --max-evaluations 4";
+  if (ranks) cmd = kMpiexec + " --oversubscribe --allow-run-as-root -n " + std::to_string(ranks) + " " + cmd;
+  EXPECT_EQ(std::system((cmd + " >" + r.log + ".out 2>" + r.log).c_str()), 0) << cmd << "\n" << ReadTextFile(r.log);
+  return r;
+}
+
+TEST(MpiFarm, AFitWritesTheSameBytesOnOneTwoAndFourRanks) {
+  const std::string dir = Scratch();
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string scenario = dir + "/small.json";
+  std::ofstream(scenario) << shared::LooseScenario().dump();
+  fs::copy(shared::LooseCache(), dir + "/lab_tablets", fs::copy_options::recursive);
+  ASSERT_EQ(std::system((kBinary + " synth --Eb 220 --sigma-c 12 --replicates 3 --out " + dir + "/lab --cache " + dir +
+                         "/lab_tablets --config " + scenario + " 2>" + dir + "/synth.log").c_str()),
+            0)
+      << ReadTextFile(dir + "/synth.log");
+
+  const FitRun serial = Fit(dir, scenario, 0), two = Fit(dir, scenario, 2), four = Fit(dir, scenario, 4);
+  ASSERT_FALSE(HasFailure());
+
+  const std::set<std::string> outputs = Files(serial.out);
+  EXPECT_EQ(outputs, (std::set<std::string>{"evaluations.jsonl", "fit.json", "fit_curve.csv", "fit.gp", "fit.png"}))
+      << "gnuplot draws fit.png (scripts/deps.sh installs it)";
+  const nlohmann::json fit0 = nlohmann::json::parse(Bytes(serial.out + "/fit.json"));
+  EXPECT_EQ(fit0.at("ranks"), 1);
+  EXPECT_GE(fit0.at("infeasible").get<int>(), 1) << "the fit should meet the infeasible point and go on";
+  for (const FitRun* r : {&two, &four}) {
+    SCOPED_TRACE(r->out);
+    EXPECT_EQ(Files(r->out), outputs) << "rank 0 writes the outputs, and no other rank writes beside it";
+    const nlohmann::json fit = nlohmann::json::parse(Bytes(r->out + "/fit.json"));
+    EXPECT_EQ(fit.at("ranks"), r == &two ? 2 : 4);
+    EXPECT_EQ(WithoutTimings(fit).dump(2), WithoutTimings(fit0).dump(2));
+    EXPECT_EQ(LogWithoutTimings(r->out + "/evaluations.jsonl"), LogWithoutTimings(serial.out + "/evaluations.jsonl"));
+    for (const std::string f : {"fit_curve.csv", "fit.gp", "fit.png"})
+      EXPECT_TRUE(Bytes(r->out + "/" + f) == Bytes(serial.out + "/" + f)) << f << " differs";
+    // The tablets another rank prepared reach rank 0's cache: the same tablets as the serial run's.
+    const std::set<std::string> cached = Files(r->cache);
+    for (const std::string& f : Files(serial.cache)) {
+      if (f.find("4_relaxation.ckpt") == std::string::npos) continue;
+      ASSERT_TRUE(cached.count(f)) << f << " is not in " << r->cache;
+      const auto a = Checkpoint(serial.cache + "/" + f, dir + "/a.ckpt"), b = Checkpoint(r->cache + "/" + f, dir + "/b.ckpt");
+      EXPECT_TRUE(a.first == b.first) << f << ": another state";
+      EXPECT_EQ(a.second, b.second) << f;
+    }
+  }
+
+  // The infeasible point is reported with the tablet and the parameters (in the log too), and over
+  // several ranks with the rank that ran it: tablet t of an evaluation of one point runs on rank
+  // (t - 1) mod K.
+  const std::regex failed(R"(evaluation +\d+: E_b [0-9.]+ MPa, sigma_c [0-9.]+ MPa -> infeasible \(the run failed on rank (\d)\): tablet (\d) of 3 \(packing seed \d\): )");
+  for (const FitRun* r : {&two, &four}) {
+    const std::string log = ReadTextFile(r->log);
+    std::smatch m;
+    ASSERT_TRUE(std::regex_search(log, m, failed)) << log;
+    const int K = r == &two ? 2 : 4;
+    EXPECT_EQ(std::stoi(m[1]), (std::stoi(m[2]) - 1) % K) << m[0];
+  }
+  EXPECT_NE(LogWithoutTimings(serial.out + "/evaluations.jsonl").find("\"failure\":\"tablet 1 of 3 (packing seed 1): "),
+            std::string::npos);
+  // Four ranks for three tablets: one idle, and the job says so; two ranks are all busy.
+  EXPECT_NE(ReadTextFile(four.log).find("3 tablet runs of an evaluation on 4 ranks: rank(s) 3 idle"), std::string::npos)
+      << ReadTextFile(four.log);
+  EXPECT_EQ(ReadTextFile(two.log).find("idle"), std::string::npos) << ReadTextFile(two.log);
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace agglofit::testing
