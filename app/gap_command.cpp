@@ -89,6 +89,7 @@ void RunGapCheckCommand(GapCheckOptions o) {
   h.out = calibration::farm::IsRoot() ? o.out : folder.dir();  // another rank: its scratch
   std::string cases = o.cases;
   if (cases.empty()) {
+    // Rank 0 makes them in its folder; another rank keeps its copy in its scratch (OpenOutputs).
     cases = folder.Path("cases");
     MakeCases(h, cases);
     folder.Record("cases/");

@@ -8,6 +8,7 @@
 
 #include "agglofit/calibration/breakage_mode.h"
 #include "agglofit/calibration/curve_csv.h"
+#include "agglofit/calibration/farm.h"
 #include "agglofit/engine/input_file.h"
 #include "agglofit/engine/model_config.h"
 #include "agglofit/protocol/bonded_stage.h"
@@ -168,18 +169,39 @@ class TabletSimulator {
  public:
   TabletSimulator(const nlohmann::json& scenario, std::uint64_t seed, const std::string& cache)
       : scenario_(scenario), tablet_(PrepareTablet(scenario, seed, cache)) {}
-  TablePoint Run(double E_b, double sigma_c) {
-    nlohmann::json j = scenario_;
-    ParameterSpace::Default().Apply({E_b, sigma_c}, j);
-    const protocol::ProtocolResult r = protocol::RunBondedStage(tablet_.state, j);
-    const SimulatedCurve c = FromCurveRows(r.diametral.curve, "simulated");
-    ++runs_;
-    return {E_b, sigma_c, r.diametral.curve[r.diametral.peak_row].sigma1 / 1e6,
-            std::string(ToString(ClassifyBreakage(c.curve, c.extras).mode))};
+  // Independent points, one run each, spread over the farm's ranks (each run on all of a rank's threads).
+  std::vector<TablePoint> Run(const std::vector<std::pair<double, double>>& points) {
+    const farm::Runner run = [&](const std::vector<std::size_t>& mine) {
+      std::vector<std::string> out;
+      for (std::size_t i : mine) {
+        const TablePoint p = RunOne(points[i].first, points[i].second);
+        const std::vector<std::uint8_t> b =
+            nlohmann::json::to_cbor({{"sigma_f", p.sigma_f}, {"mode", p.mode}});
+        out.emplace_back(b.begin(), b.end());
+      }
+      return out;
+    };
+    const std::vector<std::string> got = farm::Spread(farm::RoundRobin(points.size()), run, "points of the table's sweep");
+    std::vector<TablePoint> out;
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      const nlohmann::json r = nlohmann::json::from_cbor(got[i].begin(), got[i].end());
+      out.push_back({points[i].first, points[i].second, r.at("sigma_f").get<double>(), r.at("mode").get<std::string>()});
+    }
+    runs_ += points.size();
+    return out;
   }
   std::size_t runs() const { return runs_; }
 
  private:
+  TablePoint RunOne(double E_b, double sigma_c) const {
+    nlohmann::json j = scenario_;
+    ParameterSpace::Default().Apply({E_b, sigma_c}, j);
+    const protocol::ProtocolResult r = protocol::RunBondedStage(tablet_.state, j);
+    const SimulatedCurve c = FromCurveRows(r.diametral.curve, "simulated");
+    return {E_b, sigma_c, r.diametral.curve[r.diametral.peak_row].sigma1 / 1e6,
+            std::string(ToString(ClassifyBreakage(c.curve, c.extras).mode))};
+  }
+
   nlohmann::json scenario_;
   Tablet tablet_;
   std::size_t runs_ = 0;
@@ -214,17 +236,29 @@ PaperTable RunPaperTable(const PaperTableJob& job) {
   CheckFitCurves(job);
   PaperTable table;
   TabletSimulator sim(job.scenario, job.tablet_seed, job.cache);
-  std::vector<TablePoint> forward;
-  for (const PaperVariant& v : job.variants) {
-    forward.push_back(sim.Run(v.E_b(), v.sigma_c()));
-    if (job.on_forward) job.on_forward(v, forward.back());
-  }
-  const std::size_t cells = job.grid_E_b.size() * job.grid_sigma_c.size();
+  // The sweep: the forward points and the grid's, in rounds of one point per rank (progress after
+  // each round; one rank: point after point, as ever).
+  std::vector<std::pair<double, double>> points;
+  for (const PaperVariant& v : job.variants) points.emplace_back(v.E_b(), v.sigma_c());
   for (double e : job.grid_E_b)
-    for (double s : job.grid_sigma_c) {
-      table.grid.push_back(sim.Run(e, s));
-      if (job.on_grid_point) job.on_grid_point(table.grid.size(), cells, table.grid.back());
+    for (double s : job.grid_sigma_c) points.emplace_back(e, s);
+  const std::size_t cells = job.grid_E_b.size() * job.grid_sigma_c.size(), K = static_cast<std::size_t>(farm::Size());
+  std::vector<TablePoint> forward;
+  for (std::size_t first = 0; first < points.size(); first += K) {
+    const std::size_t last = std::min(points.size(), first + K);
+    const std::vector<TablePoint> round = sim.Run({points.begin() + static_cast<std::ptrdiff_t>(first),
+                                                   points.begin() + static_cast<std::ptrdiff_t>(last)});
+    for (std::size_t i = first; i < last; ++i) {
+      const TablePoint& p = round[i - first];
+      if (i < job.variants.size()) {
+        forward.push_back(p);
+        if (job.on_forward) job.on_forward(job.variants[i], p);
+      } else {
+        table.grid.push_back(p);
+        if (job.on_grid_point) job.on_grid_point(table.grid.size(), cells, p);
+      }
     }
+  }
   if (job.on_grid_done) job.on_grid_done(table.grid);
   for (std::size_t k = 0; k < job.variants.size(); ++k) {
     const PaperVariant& v = job.variants[k];

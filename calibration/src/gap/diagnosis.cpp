@@ -1,4 +1,3 @@
-#include "agglofit/calibration/farm.h"
 #include "agglofit/calibration/gap/diagnosis.h"
 
 #include <algorithm>
@@ -9,6 +8,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "agglofit/calibration/farm.h"
 #include "agglofit/calibration/fit_run.h"
 #include "agglofit/calibration/fitters.h"
 #include "agglofit/calibration/gap/attribution.h"

@@ -1,4 +1,3 @@
-#include "agglofit/calibration/farm.h"
 #include "agglofit/calibration/gap/harness.h"
 
 #include <algorithm>
@@ -6,11 +5,13 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <random>
 #include <sstream>
 #include <stdexcept>
 
 #include "agglofit/calibration/curve_csv.h"
+#include "agglofit/calibration/farm.h"
 #include "agglofit/calibration/objective.h"
 #include "agglofit/protocol/bonded_stage.h"
 #include "agglofit/protocol/effects/effect.h"
@@ -135,6 +136,29 @@ void MakeCase(const HarnessJob& job, const std::string& dir, const std::string& 
   fs::rename(tmp, dir);
 }
 
+// Over several ranks: rank 0's case folder, file by file, copied into this rank's (a scratch folder),
+// so that every rank diagnoses the same cases whether rank 0 made them now or found them made.
+void ShareCase(const std::string& dir) {
+  if (farm::Size() == 1) return;
+  nlohmann::json files = nlohmann::json::object();
+  if (farm::IsRoot())
+    for (const auto& f : fs::directory_iterator(dir))
+      if (f.is_regular_file()) {
+        std::ifstream in(f.path(), std::ios::binary);
+        files[f.path().filename().string()] =
+            nlohmann::json::binary(std::vector<std::uint8_t>(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()));
+      }
+  const std::vector<std::uint8_t> sent = farm::IsRoot() ? nlohmann::json::to_cbor(files) : std::vector<std::uint8_t>{};
+  const std::string got = farm::Broadcast(std::string(sent.begin(), sent.end()));
+  if (farm::IsRoot()) return;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  for (const auto& [name, bytes] : nlohmann::json::from_cbor(got.begin(), got.end()).items()) {
+    std::ofstream out(dir + "/" + name, std::ios::binary);
+    out.write(reinterpret_cast<const char*>(bytes.get_binary().data()), static_cast<std::streamsize>(bytes.get_binary().size()));
+  }
+}
+
 }  // namespace
 
 void MakeCases(const HarnessJob& job, const std::string& dir) {
@@ -145,7 +169,8 @@ void MakeCases(const HarnessJob& job, const std::string& dir) {
   auto make = [&](const std::string& name, const std::string& effect, std::size_t strength) {
     const std::string case_dir = dir + "/" + name;
     const std::uint64_t first = job.lab_first_seed + job.seeds_per_case * index++;  // packings of its own
-    if (CaseDone(case_dir)) return;
+    // Rank 0's folder decides, for every rank: the ranks make a case together (its runs spread).
+    if (farm::Broadcast(CaseDone(case_dir) ? "1" : "0") == "1") return ShareCase(case_dir);
     Say(job, "making case " + name);
     const std::vector<LabPacking> lab = LabPackings(job, scenario, first, job.replicates);
     nlohmann::json values = nlohmann::json::object();
@@ -176,6 +201,7 @@ void MakeCases(const HarnessJob& job, const std::string& dir) {
       }
     }
     MakeCase(job, case_dir, effect, values, lab, scenario);
+    ShareCase(case_dir);
   };
   for (const std::string& e : effects)
     for (std::size_t s = 0; s < job.strengths; ++s) make(e + "_" + std::to_string(s + 1), e, s);
@@ -233,7 +259,7 @@ nlohmann::json ScoreCases(const HarnessJob& job, const std::string& dir,
       g.conditions = {Condition{"all", nlohmann::json::object(), curves}};
     }
     const std::string out = job.out + "/" + name;
-    fs::create_directories(out);
+    if (farm::IsRoot()) fs::create_directories(out);  // the other ranks write nothing there
     g.log_path = out + "/evaluations.jsonl";
     g.progress = [&](const std::string& line) { Say(job, name + ": " + line); };
     const auto c0 = std::chrono::steady_clock::now();
