@@ -4,7 +4,8 @@
 // evaluations.jsonl, and the stages' "wall_seconds" in the metadata of a tablet's checkpoint.
 // Three tablets, so that neither 2 nor 4 ranks divide the runs of an evaluation, and 4 ranks leave one
 // idle. The fit's fourth point (sigma_c at the bottom of the box) does not seat tablet 1: the fit goes
-// on with it infeasible, and the report names the tablet, the parameters and the rank.
+// on with it infeasible, and the report names the tablet, the parameters and the rank. The table's
+// sweep likewise on three ranks.
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
@@ -148,6 +149,39 @@ TEST(MpiFarm, AFitWritesTheSameBytesOnOneTwoAndFourRanks) {
   EXPECT_NE(ReadTextFile(four.log).find("3 tablet runs of an evaluation on 4 ranks: rank(s) 3 idle"), std::string::npos)
       << ReadTextFile(four.log);
   EXPECT_EQ(ReadTextFile(two.log).find("idle"), std::string::npos) << ReadTextFile(two.log);
+  fs::remove_all(dir);
+}
+
+// The table's sweep (the paper's six variants and a 2 x 2 grid: ten runs, which three ranks do not
+// divide) on three ranks gives the table of the serial run. Timings stripped: "wall_seconds" of
+// table.json, and the seconds at the end of table.md's footnote.
+TEST(MpiFarm, TheTablesSweepOnThreeRanksGivesTheSerialTable) {
+  const std::string dir = Scratch() + "_table";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  fs::copy(shared::LooseCache(), dir + "/tablets", fs::copy_options::recursive);
+  const std::string config = dir + "/table.json";
+  std::ofstream(config) << nlohmann::json{{"scenario", shared::LooseScenario()},
+                                          {"facts", std::string(AGGLOFIT_SOURCE_DIR) + "/data/paper_facts.json"},
+                                          {"grid", {{"E_b_MPa", {100, 400}}, {"sigma_c_MPa", {5, 20}}}}}
+                               .dump();
+  for (const std::string& ranks : {"", "3"}) {
+    std::string cmd = kBinary + " table " + config + " --out " + dir + "/out" + ranks + " --cache " + dir + "/tablets";
+    if (!ranks.empty()) cmd = kMpiexec + " --oversubscribe --allow-run-as-root -n " + ranks + " " + cmd;
+    ASSERT_EQ(std::system((cmd + " >/dev/null 2>" + dir + "/table" + ranks + ".log").c_str()), 0)
+        << cmd << "\n" << ReadTextFile(dir + "/table" + ranks + ".log");
+  }
+  for (const std::string f : {"table.csv", "grid.csv"})
+    EXPECT_TRUE(Bytes(dir + "/out/" + f) == Bytes(dir + "/out3/" + f)) << f << " differs";
+  const nlohmann::json serial = nlohmann::json::parse(Bytes(dir + "/out/table.json")),
+                       three = nlohmann::json::parse(Bytes(dir + "/out3/table.json"));
+  EXPECT_EQ(serial.at("runs"), 10);
+  EXPECT_EQ(serial.at("ranks"), 1);
+  EXPECT_EQ(three.at("ranks"), 3);
+  EXPECT_EQ(WithoutTimings(serial).dump(), WithoutTimings(three).dump());
+  const std::regex seconds(R"(in \d+ s\.)");
+  EXPECT_EQ(std::regex_replace(Bytes(dir + "/out/table.md"), seconds, "in - s."),
+            std::regex_replace(Bytes(dir + "/out3/table.md"), seconds, "in - s."));
   fs::remove_all(dir);
 }
 
