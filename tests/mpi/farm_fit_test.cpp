@@ -30,7 +30,10 @@ namespace {
 namespace fs = std::filesystem;
 
 const std::string kBinary = AGGLOFIT_BINARY;
-const std::string kMpiexec = AGGLOFIT_MPIEXEC;
+// More ranks than cores, as root (CI), and without the shared-memory single copy that a container
+// without ptrace rights refuses.
+const std::string kMpiexec =
+    std::string(AGGLOFIT_MPIEXEC) + " --oversubscribe --allow-run-as-root --mca btl_vader_single_copy_mechanism none";
 
 std::string Scratch() { return ::testing::TempDir() + "agglofit_farm_" + std::to_string(getpid()); }
 
@@ -86,7 +89,7 @@ FitRun Fit(const std::string& dir, const std::string& scenario, int ranks) {
   std::string cmd = kBinary + " fit " + scenario + " --curves " + dir + "/lab/replicate_1.csv " + dir +
                     "/lab/replicate_2.csv " + dir + "/lab/replicate_3.csv --out " + r.out + " --cache " + r.cache +
                     " --max-evaluations 4";
-  if (ranks) cmd = kMpiexec + " --oversubscribe --allow-run-as-root -n " + std::to_string(ranks) + " " + cmd;
+  if (ranks) cmd = kMpiexec + " -n " + std::to_string(ranks) + " " + cmd;
   EXPECT_EQ(std::system((cmd + " >" + r.log + ".out 2>" + r.log).c_str()), 0) << cmd << "\n" << ReadTextFile(r.log);
   return r;
 }
@@ -167,7 +170,7 @@ TEST(MpiFarm, TheTablesSweepOnThreeRanksGivesTheSerialTable) {
                                .dump();
   for (const std::string& ranks : {"", "3"}) {
     std::string cmd = kBinary + " table " + config + " --out " + dir + "/out" + ranks + " --cache " + dir + "/tablets";
-    if (!ranks.empty()) cmd = kMpiexec + " --oversubscribe --allow-run-as-root -n " + ranks + " " + cmd;
+    if (!ranks.empty()) cmd = kMpiexec + " -n " + ranks + " " + cmd;
     ASSERT_EQ(std::system((cmd + " >/dev/null 2>" + dir + "/table" + ranks + ".log").c_str()), 0)
         << cmd << "\n" << ReadTextFile(dir + "/table" + ranks + ".log");
   }
