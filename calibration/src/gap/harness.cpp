@@ -153,7 +153,8 @@ void ShareCase(const std::string& dir) {
   if (farm::IsRoot()) return;
   fs::remove_all(dir);
   fs::create_directories(dir);
-  for (const auto& [name, bytes] : nlohmann::json::from_cbor(got.begin(), got.end()).items()) {
+  const nlohmann::json received = nlohmann::json::from_cbor(got.begin(), got.end());  // outlives the loop's items()
+  for (const auto& [name, bytes] : received.items()) {
     std::ofstream out(dir + "/" + name, std::ios::binary);
     out.write(reinterpret_cast<const char*>(bytes.get_binary().data()), static_cast<std::streamsize>(bytes.get_binary().size()));
   }
