@@ -143,8 +143,9 @@ agglofit_discover_tests(agglofit_calibration_tests LABEL slow FILTER "FitResume.
 # The small gap-check harness on the shared twin tablets: one thread, beside the other slow tests.
 agglofit_discover_tests(agglofit_calibration_tests LABEL slow FILTER "GapCheck.*" FIXTURE twin_all ENVIRONMENT OMP_NUM_THREADS=1)
 
-# The evaluation farm over MPI (AGGLOFIT_MPI): one small fit without mpirun and on 2 and 4 ranks of
-# mpirun --oversubscribe (~1 min on two cores), on the loose tablets' scenario.
+# The evaluation farm over MPI (AGGLOFIT_MPI): a small fit without mpirun and on 2 and 4 ranks of
+# mpirun --oversubscribe, the table's sweep on 3, a one-case gap-check on 2 (~2 min of CPU in all), on
+# the loose tablets' scenario.
 if(AGGLOFIT_MPI)
   agglofit_add_test_executable(agglofit_mpi_tests mpi/farm_fit_test.cpp)
   target_compile_definitions(agglofit_mpi_tests PRIVATE AGGLOFIT_MPIEXEC="${MPIEXEC_EXECUTABLE}")

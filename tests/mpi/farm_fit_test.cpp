@@ -5,7 +5,7 @@
 // Three tablets, so that neither 2 nor 4 ranks divide the runs of an evaluation, and 4 ranks leave one
 // idle. The fit's fourth point (sigma_c at the bottom of the box) does not seat tablet 1: the fit goes
 // on with it infeasible, and the report names the tablet, the parameters and the rank. The table's
-// sweep likewise on three ranks.
+// sweep likewise on three ranks, and a gap-check case on two.
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
@@ -185,6 +185,52 @@ TEST(MpiFarm, TheTablesSweepOnThreeRanksGivesTheSerialTable) {
   const std::regex seconds(R"(in \d+ s\.)");
   EXPECT_EQ(std::regex_replace(Bytes(dir + "/out/table.md"), seconds, "in - s."),
             std::regex_replace(Bytes(dir + "/out3/table.md"), seconds, "in - s."));
+  fs::remove_all(dir);
+}
+
+// Without a key named "ranks", "seconds" or "wall_seconds" at any depth.
+nlohmann::json WithoutTimingsDeep(nlohmann::json j) {
+  if (j.is_object()) {
+    for (const char* k : {"ranks", "seconds", "wall_seconds"}) j.erase(k);
+    for (auto& [key, value] : j.items()) value = WithoutTimingsDeep(value);
+  } else if (j.is_array()) {
+    for (auto& value : j) value = WithoutTimingsDeep(value);
+  }
+  return j;
+}
+
+// A one-case gap-check (machine compliance withheld, two lab replicates, a 3-evaluation base fit and
+// the screening of that one effect) on two ranks: the case is made by rank 0 and shared with rank 1,
+// and every file of the serial run comes out the same, apart from "ranks", "seconds" and
+// "wall_seconds" in the JSON files and evaluations.jsonl, and gap_check.md, whose table has a seconds
+// column. Each run works in a folder of its own, so that the paths written into the outputs agree.
+TEST(MpiFarm, AGapCheckCaseOnTwoRanksGivesTheSerialFiles) {
+  const std::string dir = Scratch() + "_gap";
+  fs::remove_all(dir);
+  const std::string scenario = dir + "/small.json";
+  const std::string args = " gap-check " + scenario + " --out gc --cache tablets --case-effects machine_compliance "
+                           "--strengths 1 --null-cases 0 --replicates 2 --base-evaluations 3 --refit-candidates 0 "
+                           "--effects machine_compliance --grid-points 20";
+  for (const std::string run : {"serial", "n2"}) {
+    fs::create_directories(dir + "/" + run);
+    std::ofstream(scenario) << shared::LooseScenario().dump();
+    const std::string cmd = "cd " + dir + "/" + run + " && " + (run == "n2" ? kMpiexec + " -n 2 " : "") + kBinary + args;
+    ASSERT_EQ(std::system((cmd + " >/dev/null 2>../" + run + ".log").c_str()), 0) << cmd << "\n" << ReadTextFile(dir + "/" + run + ".log");
+  }
+  const std::set<std::string> files = Files(dir + "/serial/gc");
+  EXPECT_EQ(Files(dir + "/n2/gc"), files);
+  EXPECT_TRUE(files.count("machine_compliance_1/gap.json"));
+  for (const std::string& f : files) {
+    if (f == "gap_check.md") continue;
+    const std::string a = Bytes(dir + "/serial/gc/" + f), b = Bytes(dir + "/n2/gc/" + f);
+    if (f.size() > 5 && f.substr(f.size() - 5) == ".json")
+      EXPECT_EQ(WithoutTimingsDeep(nlohmann::json::parse(a)).dump(1), WithoutTimingsDeep(nlohmann::json::parse(b)).dump(1)) << f;
+    else if (f.find("evaluations.jsonl") != std::string::npos)
+      EXPECT_EQ(LogWithoutTimings(dir + "/serial/gc/" + f), LogWithoutTimings(dir + "/n2/gc/" + f)) << f;
+    else
+      EXPECT_TRUE(a == b) << f << " differs";
+  }
+  EXPECT_EQ(nlohmann::json::parse(Bytes(dir + "/n2/gc/gap_check.json")).at("ranks"), 2);
   fs::remove_all(dir);
 }
 
