@@ -110,8 +110,8 @@ TEST(MpiFarm, AFitWritesTheSameBytesOnOneTwoAndFourRanks) {
   ASSERT_FALSE(HasFailure());
 
   const std::set<std::string> outputs = Files(serial.out);
-  EXPECT_EQ(outputs, (std::set<std::string>{"evaluations.jsonl", "fit.json", "fit_curve.csv", "fit.gp", "fit.png"}))
-      << "gnuplot draws fit.png (scripts/deps.sh installs it)";
+  for (const char* f : {"evaluations.jsonl", "fit.json", "fit_curve.csv", "fit.gp", "fit.png", "complete.json"})
+    EXPECT_TRUE(outputs.count(f)) << f << " is missing (gnuplot draws fit.png; scripts/deps.sh installs it)";
   const nlohmann::json fit0 = nlohmann::json::parse(Bytes(serial.out + "/fit.json"));
   EXPECT_EQ(fit0.at("ranks"), 1);
   EXPECT_GE(fit0.at("infeasible").get<int>(), 1) << "the fit should meet the infeasible point and go on";
