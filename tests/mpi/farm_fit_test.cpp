@@ -202,8 +202,8 @@ nlohmann::json WithoutTimingsDeep(nlohmann::json j) {
 // A one-case gap-check (machine compliance withheld, two lab replicates, a 3-evaluation base fit and
 // the screening of that one effect) on two ranks: the case is made by rank 0 and shared with rank 1,
 // and every file of the serial run comes out the same, apart from "ranks", "seconds" and
-// "wall_seconds" in the JSON files and evaluations.jsonl, and gap_check.md, whose table has a seconds
-// column. Each run works in a folder of its own, so that the paths written into the outputs agree.
+// "wall_seconds" in the JSON files and evaluations.jsonl, gap_check.md, whose table has a seconds
+// column, the folder's lock file and gnuplot's error logs. Each run works in a folder of its own, so that the paths written into the outputs agree.
 TEST(MpiFarm, AGapCheckCaseOnTwoRanksGivesTheSerialFiles) {
   const std::string dir = Scratch() + "_gap";
   fs::remove_all(dir);
@@ -221,7 +221,9 @@ TEST(MpiFarm, AGapCheckCaseOnTwoRanksGivesTheSerialFiles) {
   EXPECT_EQ(Files(dir + "/n2/gc"), files);
   EXPECT_TRUE(files.count("machine_compliance_1/gap.json"));
   for (const std::string& f : files) {
-    if (f == "gap_check.md") continue;
+    // Not results: a lock file holds its holder's pid, and gnuplot's error log of a plot it could
+    // not draw (the toy curves) differs from run to run.
+    if (f == "gap_check.md" || f.find(".lock") != std::string::npos || f.find(".gnuplot.log") != std::string::npos) continue;
     const std::string a = Bytes(dir + "/serial/gc/" + f), b = Bytes(dir + "/n2/gc/" + f);
     if (f.size() > 5 && f.substr(f.size() - 5) == ".json")
       EXPECT_EQ(WithoutTimingsDeep(nlohmann::json::parse(a)).dump(1), WithoutTimingsDeep(nlohmann::json::parse(b)).dump(1)) << f;
