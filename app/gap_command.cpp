@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <sstream>
 
+#include "agglofit/calibration/farm.h"
 #include "agglofit/calibration/gap/diagnosis.h"
 #include "agglofit/calibration/gap/harness.h"
 #include "agglofit/protocol/scenario_file.h"
@@ -85,9 +86,10 @@ void RunGapCheckCommand(GapCheckOptions o) {
   h.diagnosis.scenario =
       protocol::LoadScenario(o.config, o.sets, protocol::ScenarioFallback{HarnessScenario(), "the harness scenario"}).given;
   h.progress = [](const std::string& line) { StderrProgress().Line("gap-check: " + line); };
-  h.out = o.out;
+  h.out = calibration::farm::IsRoot() ? o.out : folder.dir();  // another rank: its scratch
   std::string cases = o.cases;
   if (cases.empty()) {
+    // Rank 0 makes them in its folder; another rank keeps its copy in its scratch (OpenOutputs).
     cases = folder.Path("cases");
     MakeCases(h, cases);
     folder.Record("cases/");

@@ -101,6 +101,7 @@ agglofit_add_test_executable(agglofit_unit_tests
   calibration/gap_regions_test.cpp
   calibration/gap_attribution_test.cpp
   calibration/gap_diagnosis_test.cpp
+  calibration/farm_test.cpp
   app/bad_input_test.cpp
   app/report_html_test.cpp
   app/plot_layout_test.cpp
@@ -162,4 +163,14 @@ if(AGGLOFIT_PYTHON)
            COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
   set_tests_properties(python.pytest PROPERTIES LABELS fast
                        ENVIRONMENT "PYTHONPATH=${AGGLOFIT_PYTHON_PACKAGE_DIR};AGGLOFIT_SOURCE_DIR=${PROJECT_SOURCE_DIR};OMP_WAIT_POLICY=passive")
+endif()
+
+# The evaluation farm over MPI (AGGLOFIT_MPI): a small fit without mpirun and on 2 and 4 ranks of
+# mpirun --oversubscribe, the table's sweep on 3, a one-case gap-check on 2 (~2 min of CPU in all), on
+# the loose tablets' scenario.
+if(AGGLOFIT_MPI)
+  agglofit_add_test_executable(agglofit_mpi_tests mpi/farm_fit_test.cpp)
+  target_compile_definitions(agglofit_mpi_tests PRIVATE AGGLOFIT_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+  add_dependencies(agglofit_mpi_tests agglofit)
+  agglofit_discover_tests(agglofit_mpi_tests LABEL slow FIXTURE loose_tablets ENVIRONMENT OMP_NUM_THREADS=1)
 endif()

@@ -8,6 +8,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "agglofit/calibration/farm.h"
 #include "agglofit/calibration/fit_run.h"
 #include "agglofit/calibration/fitters.h"
 #include "agglofit/calibration/gap/attribution.h"
@@ -488,6 +489,7 @@ GapResult RunGap(const GapJob& job) {
   if (base_held) beyond += base_held->evaluations();
   j["ranking"] = ranking;
   j["evaluations"] = {{"base_fit", base_evaluations}, {"beyond_base", beyond}};
+  j["ranks"] = farm::Size();
 
   // The curves for the plots: every condition, fitted and held out.
   std::size_t fitted_c = 0, held_c = 0;
