@@ -11,7 +11,7 @@ cd "$(dirname "$0")/.."
 seconds="${1:-60}"
 jobs="${JOBS:-1}"
 if [ ! -f build-fuzz/CMakeCache.txt ]; then
-  cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER=clang++ -DAGGLOFIT_FUZZ=ON -DBUILD_TESTING=OFF
+  cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER=clang++ -DAGGLOFIT_FUZZ=ON -DAGGLOFIT_PYTHON=OFF -DAGGLOFIT_MPI=OFF
 fi
 targets=(curve_reader scenario_reader checkpoint_reader)
 nice -n 19 cmake --build build-fuzz -j"$jobs" --target "${targets[@]/#/fuzz_}"
