@@ -7,11 +7,10 @@ target_link_libraries(agglofit_app_pieces PUBLIC agglofit::calibration)
 
 add_executable(agglofit main.cpp bench_command.cpp simulate_command.cpp protocol_outputs.cpp plot.cpp calibration_commands.cpp fit_report.cpp table_command.cpp classify_command.cpp gap_command.cpp gap_report.cpp)
 target_link_libraries(agglofit PRIVATE agglofit::engine agglofit::protocol agglofit::calibration agglofit_app_pieces CLI11::CLI11)
-# complete.json names the version that wrote a folder (app/outputs.h).
-target_compile_definitions(agglofit PRIVATE AGGLOFIT_VERSION="${PROJECT_VERSION}")
 # The progress writer of every command (progress_line.h), with the pieces the tests use.
 target_sources(agglofit_app_pieces PRIVATE progress_line.cpp)
-# agglofit --version: the version and the git revision, refreshed at every build.
+# agglofit --version and complete.json (app/outputs.h): the version and the git revision, refreshed at
+# every build.
 add_custom_target(agglofit_version
   COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DIN=${PROJECT_SOURCE_DIR}/cmake/version.h.in
           -DOUT=${CMAKE_CURRENT_BINARY_DIR}/generated/version.h -DPROJECT_VERSION=${PROJECT_VERSION}

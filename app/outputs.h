@@ -6,6 +6,7 @@
 
 #include "agglofit/calibration/farm.h"
 #include "agglofit/engine/output_folder.h"
+#include "version.h"
 
 namespace agglofit::app {
 
@@ -16,7 +17,7 @@ inline engine::OutputFolder OpenOutputs(const std::string& dir, const std::strin
   static int opened = 0;
   const std::string at =
       calibration::farm::IsRoot() ? dir : calibration::farm::ScratchDir() + "/outputs_" + std::to_string(opened++);
-  return engine::OutputFolder(at, {command, AGGLOFIT_VERSION, std::move(outputs), std::move(resumable)});
+  return engine::OutputFolder(at, {command, kVersion, std::move(outputs), std::move(resumable)});
 }
 
 }  // namespace agglofit::app

@@ -8,27 +8,11 @@
 #include <sys/stat.h>
 #include <sys/wait.h>
 
+#include "run_agglofit.h"
 #include "test_util.h"
 
 namespace agglofit::testing {
 namespace {
-
-struct CommandResult {
-  int status = -1;     // exit status
-  std::string output;  // stdout and stderr
-};
-
-CommandResult RunAgglofit(const std::string& args) {
-  CommandResult r;
-  const std::string cmd = "timeout 60 " + std::string(AGGLOFIT_BINARY) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  char buf[4096];
-  for (std::size_t n; (n = fread(buf, 1, sizeof buf, p)) > 0;) r.output.append(buf, n);
-  const int w = pclose(p);
-  r.status = WIFEXITED(w) ? WEXITSTATUS(w) : -1;
-  return r;
-}
 
 std::string Write(const std::string& name, const std::string& text) {
   const std::string path = ScratchPath(name);

@@ -11,15 +11,11 @@
 #include <unistd.h>
 
 #include "agglofit/engine/output_folder.h"
+#include "run_agglofit.h"
 #include "test_util.h"
 
 namespace agglofit::testing {
 namespace {
-
-struct CommandRun {
-  int status = -1;
-  std::string output;
-};
 
 std::string Curve(const std::string& name) {
   const std::string path = ScratchPath(name);
@@ -27,18 +23,6 @@ std::string Curve(const std::string& name) {
   c << "dLD,sigma1_MPa\n";
   for (int k = 1; k <= 40; ++k) c << 0.0005 * k << ',' << (k <= 20 ? 0.05 * k : 0.05 * (40 - k) + 0.1) << '\n';
   return path;
-}
-
-CommandRun Agglofit(const std::string& args) {
-  CommandRun r;
-  const std::string cmd = "timeout 60 " + std::string(AGGLOFIT_BINARY) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  char buf[4096];
-  for (std::size_t n; (n = fread(buf, 1, sizeof buf, p)) > 0;) r.output.append(buf, n);
-  const int w = pclose(p);
-  r.status = WIFEXITED(w) ? WEXITSTATUS(w) : -1;
-  return r;
 }
 
 TEST(OutputLock, EveryCommandRefusesAFolderAnotherProcessHolds) {
@@ -55,7 +39,7 @@ TEST(OutputLock, EveryCommandRefusesAFolderAnotherProcessHolds) {
        {"synth --Eb 220 --sigma-c 12" + places, "fit --curves " + curve + places,
         "characterise " + curve + " --facts " + facts + places, "table " + table + places, "gap --curves " + curve + places,
         "gap-check" + places, "simulate --quiet --out " + out}) {
-    const CommandRun r = Agglofit(args);
+    const CommandResult r = RunAgglofit(args);
     EXPECT_NE(r.status, 0) << args << ": " << r.output;
     EXPECT_NE(r.output.find(out), std::string::npos) << args << ": " << r.output;
     EXPECT_NE(r.output.find("pid " + std::to_string(getpid())), std::string::npos) << args << ": " << r.output;
@@ -83,7 +67,7 @@ TEST(OutputFolder, AFailedRerunLeavesNoMarkerAndNoStaleResultsButKeepsTheEvaluat
     // The rerun fails on its scenario, after it has taken the folder.
     const std::string args = command == "fit" ? "fit --curves " + curve
                                               : "characterise " + curve + " --facts " + AGGLOFIT_SOURCE_DIR + "/data/paper_facts.json";
-    const CommandRun r = Agglofit(args + " --set sample.particles=-1 --out " + out + " --cache " + ScratchPath("rerun_cache"));
+    const CommandResult r = RunAgglofit(args + " --set sample.particles=-1 --out " + out + " --cache " + ScratchPath("rerun_cache"));
     ASSERT_NE(r.status, 0) << r.output;
     ASSERT_NE(r.output.find("sample.particles"), std::string::npos) << r.output;
     EXPECT_FALSE(std::filesystem::exists(out + "/complete.json")) << command << ": the failed rerun's folder looks finished";
@@ -103,7 +87,7 @@ TEST(OutputFolder, AFailedSynthRerunRemovesThePreviousReplicates) {
   std::ofstream(out + "/complete.json")
       << nlohmann::json{{"command", "synth"},
                         {"files", {"replicate_1.csv", "replicate_2.csv", "replicate_3.csv", "replicate_4.csv", "synth.json"}}};
-  const CommandRun r = Agglofit("synth --Eb 220 --sigma-c 12 --replicates 3 --set sample.particles=-1 --out " + out + " --cache " +
+  const CommandResult r = RunAgglofit("synth --Eb 220 --sigma-c 12 --replicates 3 --set sample.particles=-1 --out " + out + " --cache " +
                          ScratchPath("rerun_cache"));
   ASSERT_NE(r.status, 0) << r.output;
   std::size_t left = 0;
