@@ -35,11 +35,14 @@ function(agglofit_add_test_executable name)
 endfunction()
 
 # agglofit_discover_tests(TARGET LABEL fast|slow [FILTER gtest-filter] [FIXTURE fixture]
-#                         [ENVIRONMENT var=value]): the target's tests that match FILTER (all by default)
-# as ctest tests with that label, requiring that fixture. gtest_discover_tests passes a property's
-# list on as separate words, so each of these takes one value.
+#                         [ENVIRONMENT var=value] [COST seconds]): the target's tests that match FILTER
+# (all by default) as ctest tests with that label, requiring that fixture. gtest_discover_tests passes
+# a property's list on as separate words, so each of these takes one value.
+# COST: about how long each of these tests runs. ctest -j starts the costliest ready test first; on a
+# fresh machine (CI: no CTestCostData.txt yet) the long chains (a twin fixture, then the fits on its
+# tablets) would otherwise start only after every fast test, in the order of this file.
 function(agglofit_discover_tests target)
-  cmake_parse_arguments(ARG "" "LABEL;FILTER;FIXTURE;ENVIRONMENT" "" ${ARGN})
+  cmake_parse_arguments(ARG "" "LABEL;FILTER;FIXTURE;ENVIRONMENT;COST" "" ${ARGN})
   if(NOT ARG_FILTER)
     set(ARG_FILTER "*")
   endif()
@@ -48,6 +51,9 @@ function(agglofit_discover_tests target)
     set(ARG_ENVIRONMENT OMP_WAIT_POLICY=passive)
   endif()
   set(properties LABELS ${ARG_LABEL} ENVIRONMENT ${ARG_ENVIRONMENT})
+  if(ARG_COST)
+    list(APPEND properties COST ${ARG_COST})
+  endif()
   if(ARG_FIXTURE)
     list(APPEND properties FIXTURES_REQUIRED ${ARG_FIXTURE})
   endif()
@@ -58,18 +64,19 @@ endfunction()
 add_executable(agglofit_test_tablets fixtures/prepare_tablets.cpp)
 agglofit_test_target(agglofit_test_tablets)
 
-# agglofit_add_fixture(NAME "FIXTURES" LABEL ARGS...): a setup test that runs agglofit_test_tablets
+# agglofit_add_fixture(NAME "FIXTURES" LABEL COST ARGS...): a setup test that runs agglofit_test_tablets
 # ARGS and sets up those fixtures. One thread per setup process: two of them run side by side.
-function(agglofit_add_fixture name fixtures label)
+# COST as for agglofit_discover_tests; a fixture's cost includes the tests waiting for it.
+function(agglofit_add_fixture name fixtures label cost)
   add_test(NAME fixture.${name} COMMAND agglofit_test_tablets ${ARGN})
   set_tests_properties(fixture.${name} PROPERTIES FIXTURES_SETUP "${fixtures}" LABELS ${label}
-                       ENVIRONMENT OMP_NUM_THREADS=1)
+                       ENVIRONMENT OMP_NUM_THREADS=1 COST ${cost})
 endfunction()
-agglofit_add_fixture(protocol_run protocol_run fast protocol)
-agglofit_add_fixture(loose_tablets loose_tablets fast loose)
+agglofit_add_fixture(protocol_run protocol_run fast 100 protocol)
+agglofit_add_fixture(loose_tablets loose_tablets fast 300 loose)
 # twin_all: both twin groups (the across-packing fits need the tablets of one and the curves of the other).
-agglofit_add_fixture(twin_packings "twin_packings;twin_all" slow twin 1)
-agglofit_add_fixture(twin_lab twin_all slow twin 17)
+agglofit_add_fixture(twin_packings "twin_packings;twin_all" slow 1000 twin 1)
+agglofit_add_fixture(twin_lab twin_all slow 1000 twin 17)
 
 # -- the tests
 agglofit_add_test_executable(agglofit_unit_tests
@@ -137,11 +144,12 @@ agglofit_discover_tests(agglofit_calibration_tests LABEL fast FILTER "-TwinFit.*
 # The across-packing fits run their 16 tablets one per thread on all threads: the one that ends last
 # has the machine to itself.
 agglofit_discover_tests(agglofit_calibration_tests LABEL slow FILTER "TwinFit.*:-TwinFit.*OtherPackings*"
-                        FIXTURE twin_packings ENVIRONMENT OMP_NUM_THREADS=1)
-agglofit_discover_tests(agglofit_calibration_tests LABEL slow FILTER "TwinFit.*OtherPackings*" FIXTURE twin_all)
-agglofit_discover_tests(agglofit_calibration_tests LABEL slow FILTER "FitResume.*" FIXTURE loose_tablets)
+                        FIXTURE twin_packings ENVIRONMENT OMP_NUM_THREADS=1 COST 100)
+agglofit_discover_tests(agglofit_calibration_tests LABEL slow FILTER "TwinFit.*OtherPackings*" FIXTURE twin_all COST 350)
+agglofit_discover_tests(agglofit_calibration_tests LABEL slow FILTER "FitResume.*" FIXTURE loose_tablets COST 60)
 # The small gap-check harness on the shared twin tablets: one thread, beside the other slow tests.
-agglofit_discover_tests(agglofit_calibration_tests LABEL slow FILTER "GapCheck.*" FIXTURE twin_all ENVIRONMENT OMP_NUM_THREADS=1)
+agglofit_discover_tests(agglofit_calibration_tests LABEL slow FILTER "GapCheck.*" FIXTURE twin_all ENVIRONMENT OMP_NUM_THREADS=1
+                        COST 400)
 
 # -- install and package (tests/install/): `agglofit --version`, and a project outside the tree built
 # against a fresh install with find_package(agglofit).
@@ -172,5 +180,5 @@ if(AGGLOFIT_MPI)
   agglofit_add_test_executable(agglofit_mpi_tests mpi/farm_fit_test.cpp)
   target_compile_definitions(agglofit_mpi_tests PRIVATE AGGLOFIT_MPIEXEC="${MPIEXEC_EXECUTABLE}")
   add_dependencies(agglofit_mpi_tests agglofit)
-  agglofit_discover_tests(agglofit_mpi_tests LABEL slow FIXTURE loose_tablets ENVIRONMENT OMP_NUM_THREADS=1)
+  agglofit_discover_tests(agglofit_mpi_tests LABEL slow FIXTURE loose_tablets ENVIRONMENT OMP_NUM_THREADS=1 COST 50)
 endif()
