@@ -96,8 +96,9 @@ DiametralSpec ParseDiametral(JsonReader r) {
   // The bonded stage may step faster than the die stages: without the die's 153 MPa the stability
   // bound of the bonded tablet is ~3.5x engine.time_step_s. On three 5,000-particle packings a factor
   // of 2 kept sigma_f within 0.25 % and the curve up to the peak within 0.6 % rms (3 moved them by
-  // 1.4 % and 5.7 %), but a 300-particle tablet's platen forces then drift 25 % apart before the peak
-  // (10 % allowed), so the default stays 1 (README "Protocol speed"). The time-step guard checks it.
+  // 1.4 % and 5.7 %), but a 300-particle tablet's platen forces then drift 13 % apart before the peak
+  // (10 % allowed; 25 % while the seating, too, ran at the factor), so the default stays 1 (README
+  // "Protocol speed"). The factor applies to the loading only. The time-step guard checks it.
   d.time_step_factor = r.Number("time_step_factor", "-", {0.0, 100.0, true, false}, 1.0);
   r.Finish();
   return d;

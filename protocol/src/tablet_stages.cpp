@@ -194,7 +194,8 @@ class Diametral final : public StageRunner {
       // and keeps the wall law of stages 1-4 for the platens; effects may change both (effects/effect.h).
       Model bonded = sim.model();
       bonded.particle_contact = WithoutAdhesion(sim.model().particle_contact);
-      bonded.dt = spec.time_step_factor * sim.model().dt;
+      // Seating runs at the die stages' step (the platens settle on a few surface spheres); the loading
+      // at time_step_factor times it (set once seated, below).
       for (const ActiveEffect& e : c.scenario.effects) {
         e.effect->BondedContactLaw(sim.model().particle_contact, bonded.particle_contact);
         e.effect->BondedWallLaw(sim.model().wall_contact, bonded.wall_contact);
@@ -220,6 +221,11 @@ class Diametral final : public StageRunner {
     const double gap_placed = gap() - 2.0 * spec.initial_gap;  // the tablet's extent
     std::string seated;
     if (spec.seating_sigma1 > 0.0) seated = Seat(c, bottom, top, spec.seating_sigma1 * area, gap_placed - spec.seating_max_travel * D);
+    if (spec.time_step_factor != 1.0) {
+      Model loading = sim.model();
+      loading.dt *= spec.time_step_factor;
+      NamingTimeStep(kBondedTimeStepSetting, [&] { sim.SetModel(std::move(loading)); });
+    }
     out.seating_travel_over_D = (gap_placed - gap()) / D;
     out.seating_bonds_broken = sim.state().bonds.size() - sim.state().bonds.CountIntact();
     // dL/D counts from the seated gap; without seating, from the tablet's extent.

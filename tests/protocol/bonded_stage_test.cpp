@@ -113,6 +113,29 @@ TEST(BondedStage, SynthOnATabletCachedByAnotherRunUsesItsOwnBondRadius) {
   std::filesystem::remove_all(dir);
 }
 
+// diametral.time_step_factor speeds up the loading only: the platens seat the tablet at the die
+// stages' step, so the seating (its steps, its travel, the first row's load) is the same at any
+// factor, and the loading then closes the platens at the run's speed with the longer step.
+TEST(BondedStage, TheLoadingStepFactorLeavesTheSeatingAlone) {
+  const ProtocolCheckpoint relaxed = ReadProtocolCheckpoint(CheckpointPath(shared::ProtocolRunDir(), Stage::kRelaxation));
+  nlohmann::json run = shared::ProtocolScenario();
+  run["diametral"]["max_dLD"] = 0.004;
+  const ProtocolResult one = RunBondedStage(relaxed, run);
+  run["diametral"]["time_step_factor"] = 2.0;
+  const ProtocolResult two = RunBondedStage(relaxed, run);
+  EXPECT_EQ(one.diametral.seating_steps, two.diametral.seating_steps);
+  EXPECT_EQ(one.diametral.seating_travel_over_D, two.diametral.seating_travel_over_D);
+  // A row spans output_every_dLD of travel: half as many steps of twice the length.
+  ASSERT_GE(one.diametral.curve.size(), 2u);
+  ASSERT_GE(two.diametral.curve.size(), 2u);
+  const std::int64_t steps_one = one.diametral.curve[1].step - one.diametral.curve[0].step;
+  const std::int64_t steps_two = two.diametral.curve[1].step - two.diametral.curve[0].step;
+  EXPECT_LE(std::abs(2 * steps_two - steps_one), 1) << steps_one << " and " << steps_two << " steps per row";
+  const double D = 2.0 * two.record.tablet_radius;
+  for (const CurveRow& row : two.diametral.curve)
+    ExpectRelNear(4e-3 * row.time / D, row.dLD, 1e-9, "dL/D of a row at factor 2");
+}
+
 TEST(BondedStage, RunsOnlyOnARelaxedTablet) {
   ProtocolCheckpoint compacted = ReadProtocolCheckpoint(CheckpointPath(shared::ProtocolRunDir(), Stage::kCompaction));
   try {

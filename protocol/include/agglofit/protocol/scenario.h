@@ -118,7 +118,7 @@ struct DiametralSpec {
   std::int64_t seating_max_steps = 300000;
   double seating_max_travel = 0.1;     // the platens may close by this x D while seating [-]
   double platen_balance_gain = 10.0;   // common platen motion per relative force difference [-]
-  double time_step_factor = 1.0;       // the bonded stage's time step over engine.time_step_s [-]
+  double time_step_factor = 1.0;       // the loading step over engine.time_step_s (seating runs at 1) [-]
 };
 
 struct Scenario {
