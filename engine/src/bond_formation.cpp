@@ -1,7 +1,10 @@
-// Bond formation (SPEC "Parallel bonds"): a bond between every overlapping pair, once.
+// Bond formation (SPEC "Parallel bonds"): a bond between every overlapping pair, once; with a contact
+// radius factor above 1 also between pairs a small gap apart (EDEM's contact radius).
+#include <algorithm>
 #include <cmath>
 #include <numeric>
 #include <stdexcept>
+#include <string>
 
 #include "agglofit/engine/simulation.h"
 
@@ -26,24 +29,38 @@ BondFormation Simulation::FormBonds() {
   if (b.formed) throw std::logic_error("bonds are formed once; this sample already has bonds");
   if (!state_.forces_valid) EvaluateForces();
   const Particles& p = state_.particles;
-  const PairList& list = state_.pairs;
+  const BondModel& m = model_.bond;
+  const double factor = m.contact_radius_factor;
+  // The Verlet list holds every touching pair; pairs a gap apart need a list whose cutoff reaches the
+  // largest gap that bonds, (factor - 1) (ri + rj) for the two largest spheres.
+  PairList wider;
+  if (factor > 1.0) {
+    double r_max = 0.0;
+    for (std::size_t i = 0; i < p.size(); ++i) r_max = std::max(r_max, p.r(i));
+    wider = BuildPairList(p, state_.domain, std::max((factor - 1.0) * 2.0 * r_max, 1e-12 * r_max), {});
+  }
+  const PairList& list = factor > 1.0 ? wider : state_.pairs;
   Vec3 shifts[27];
   ImageShifts(state_.domain, shifts);
-  std::vector<double> overlap;
+  std::vector<double> overlap;  // of each bonded pair, 0 across a gap [m]
   for (std::size_t k = 0; k < list.size(); ++k) {
     const std::uint32_t i = list.first[k], j = list.second[k];
-    const double delta = p.r(i) + p.r(j) - (p.x(j) + shifts[list.image[k]] - p.x(i)).norm();
-    if (delta <= 0.0) continue;
+    const double rs = p.r(i) + p.r(j);
+    const double d = (p.x(j) + shifts[list.image[k]] - p.x(i)).norm();
+    if (factor > 1.0 ? d >= factor * rs : d >= rs) continue;
     b.first.push_back(i);
     b.second.push_back(j);
     b.image.push_back(list.image[k]);
-    overlap.push_back(delta);
+    overlap.push_back(std::max(rs - d, 0.0));
   }
   BondFormation out;
   out.bonds = b.first.size();
   out.mean_overlap = out.bonds ? std::accumulate(overlap.begin(), overlap.end(), 0.0) / out.bonds : 0.0;
   const double r_mean = p.size() ? std::accumulate(p.place.begin(), p.place.end(), 0.0, [](double s, const Placement& q) { return s + q.r; }) / p.size() : 0.0;
-  const BondModel& m = model_.bond;
+  if (m.radius_rule == BondRadiusRule::kMeanOverlap && out.bonds > 0 && !(out.mean_overlap > 0.0))
+    throw std::invalid_argument("bond formation: none of the " + std::to_string(out.bonds) +
+                                " pairs within the contact radius overlaps, so the mean-overlap rule (Eq. 13) gives "
+                                "the bonds no area; use the fixed radius rule or a smaller contact_radius_factor");
   out.radius = CommonRadius(m, r_mean, out.mean_overlap);
   b.state.resize(out.bonds);
   for (std::size_t k = 0; k < out.bonds; ++k) {

@@ -141,6 +141,13 @@ BondModel ParseBond(JsonReader r) {
   if (b.radius_rule == BondRadiusRule::kFixed) b.fixed_radius = r.Number("radius_m", "m", Range::Positive(), std::nullopt);
   else if (r.Has("radius_m")) r.Fail("radius_m", "only used with \"radius_rule\": \"fixed\"");
   b.seed = static_cast<std::uint64_t>(r.Integer("seed", 0, std::numeric_limits<std::int64_t>::max(), 1));
+  b.contact_radius_factor = r.Number("contact_radius_factor", "-", {1.0, 1.5, false, false}, 1.0);
+  if (b.contact_radius_factor > 1.0 && b.radius_rule == BondRadiusRule::kLocal) {
+    std::ostringstream s;
+    s << "got " << b.contact_radius_factor << " with \"radius_rule\": \"local\"; expected 1 with the local rule "
+      << "(rb^2 = r* delta gives a bond across a gap no area), or the mean_overlap or fixed rule";
+    r.Fail("contact_radius_factor", s.str());
+  }
   r.Finish();
   return b;
 }

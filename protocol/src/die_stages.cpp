@@ -1,4 +1,5 @@
 // Filling, compaction and unloading: the sample in the die (Sec. 3, Fig. 3a-c).
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -36,6 +37,46 @@ void RecordRow(StageContext& c, Stage stage) {
                                  InDiePorosity(c), ContactsPerParticle(s)});
 }
 
+// The powder settles onto the floor under sample.settle_gravity until its kinetic energy has fallen
+// to a fraction of its peak; then the engine's gravity is restored and the piston placed on the bed.
+std::string Settle(StageContext& c) {
+  const SampleSpec& spec = c.scenario.sample;
+  Simulation& sim = c.Sim();
+  const Model engine_model = sim.model();
+  Model settling = engine_model;
+  settling.gravity = Vec3(0.0, 0.0, -spec.settle_gravity);
+  sim.SetModel(settling);
+  double peak = 0.0, ke = 0.0;
+  constexpr std::int64_t kCheckEvery = 50;
+  while (true) {
+    c.Step("filling (settling)");
+    if (c.stage_steps % kCheckEvery != 0) continue;
+    ke = ComputeKineticEnergy(sim.state().particles).total();
+    peak = std::max(peak, ke);
+    // Falling, the energy grows; it has settled once the landings have taken nearly all of it.
+    if (ke < peak && ke <= spec.settle_kinetic_energy_ratio * peak) break;
+    if (c.stage_steps >= spec.settle_max_steps) {
+      std::ostringstream m;
+      m << "filling: the powder did not settle: E_k / E_k,peak = " << (peak > 0 ? ke / peak : 0.0)
+        << " after sample.settle.max_steps = " << spec.settle_max_steps << " steps (threshold sample.settle.kinetic_energy_ratio = "
+        << spec.settle_kinetic_energy_ratio << ")";
+      throw ProtocolError(m.str());
+    }
+    c.Progress("filling", [&](ProgressInfo& p) {
+      p.quantity = "settling, E_k/E_k,peak " + std::to_string(peak > 0 ? ke / peak : 0.0).substr(0, 6);
+    });
+  }
+  sim.SetModel(engine_model);
+  const Particles& p = sim.state().particles;
+  double top = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) top = std::max(top, p.x(i).z() + p.r(i));
+  sim.mutable_state().walls[c.record.piston_wall].point.z() = top;
+  std::ostringstream why;
+  why << "; settled under " << spec.settle_gravity << " m/s^2 in " << c.stage_steps << " steps (E_k fell to "
+      << ke / peak << " of its peak), bed top at " << top << " m";
+  return why.str();
+}
+
 // Random non-overlapping insertion in the die at the fill solid fraction; die wall, floor and piston.
 class Filling final : public StageRunner {
  public:
@@ -65,6 +106,7 @@ class Filling final : public StageRunner {
     std::ostringstream why;
     why << radii.size() << " particles inserted at random in a die of diameter " << sc.sample.die_diameter
         << " m, up to " << rec.fill_height << " m (solid fraction " << sc.sample.fill_solid_fraction << ")";
+    if (sc.sample.settle_gravity > 0.0) why << Settle(c);
     return why.str();
   }
 };
@@ -77,7 +119,8 @@ class Compaction final : public StageRunner {
   std::string Run(StageContext& c) override {
     const CompactionSpec& spec = c.scenario.compaction;
     Wall& piston = c.sim->mutable_state().walls[c.record.piston_wall];
-    bool approaching = spec.approach_until > 0.0;
+    // A settled bed is compacted at the piston speed from its top (the paper's procedure).
+    bool approaching = spec.approach_until > 0.0 && !(c.scenario.sample.settle_gravity > 0.0);
     std::int64_t above = 0;  // consecutive steps with sigma_z >= approach_until
     piston.velocity = Vec3(0, 0, -(approaching ? spec.approach_speed : spec.piston_speed));
     RecordRow(c, Stage::kCompaction);

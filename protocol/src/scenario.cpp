@@ -30,6 +30,13 @@ SampleSpec ParseSample(JsonReader r) {
   const double scaled = kPaperDieDiameter * std::cbrt(static_cast<double>(s.particles) / kPaperParticles);
   s.die_diameter = r.Number("die_diameter_m", "m", Range::Positive(), scaled);
   s.fill_solid_fraction = r.Number("fill_solid_fraction", "-", {0.0, 0.45, true, false}, 0.30);
+  if (r.Has("settle")) {
+    JsonReader st = r.Object("settle");
+    s.settle_gravity = st.Number("gravity_m_s2", "m/s^2", Range::Positive(), 9.81e-3);
+    s.settle_kinetic_energy_ratio = st.Number("kinetic_energy_ratio", "-", {0.0, 1.0, true, true}, 0.01);
+    s.settle_max_steps = st.Integer("max_steps", 1, std::numeric_limits<std::int64_t>::max(), 2000000);
+    st.Finish();
+  }
   r.Finish();
   return s;
 }

@@ -85,5 +85,44 @@ TEST(FormBonds, FixedRuleGivesEveryBondTheGivenRadius) {
   EXPECT_EQ(BondOf(sim, 11, 12)->rb, 3e-6);
 }
 
+TEST(FormBonds, AContactRadiusAboveOneBondsNeighboursAGapApart) {
+  // 2 and 3 (15 + 12 um) are 1 um apart. A contact radius factor lambda bonds a pair closer than
+  // lambda (ri + rj): 1.04 reaches 27 x 0.04 = 1.08 um, 1.03 only 0.81 um; 0 and 2 (62 um apart
+  // against 25 um) stay unbonded at either.
+  Simulation near = Chain({{"contact_radius_factor", 1.03}});
+  EXPECT_EQ(near.FormBonds().bonds, 2u) << "a 1 um gap is beyond 0.81 um";
+  Simulation wide = Chain({{"contact_radius_factor", 1.04}});
+  const BondFormation f = wide.FormBonds();
+  ASSERT_EQ(f.bonds, 3u) << "a 1 um gap is within 1.08 um";
+  ASSERT_TRUE(BondOf(wide, 12, 13));
+  // The pair across the gap has no overlap: the mean is (1 + 2 + 0) / 3 = 1 um, and Eq. 13 gives
+  // rb = sqrt(14.25 um x 1 um) to every bond.
+  ExpectRelNear(1e-6, f.mean_overlap, 1e-9, "mean overlap with the gap pair counted as 0");
+  ExpectRelNear(std::sqrt(14.25e-6 * 1e-6), BondOf(wide, 12, 13)->rb, 1e-9, "rb of the bond across the gap");
+  ExpectRelNear(220e6 / 27e-6, BondOf(wide, 12, 13)->kn_b, 1e-12, "Eq. 10 with the default E_b");
+}
+
+TEST(FormBonds, ABondAcrossAGapCarriesTheTensionOfEq9AsThePairSeparates) {
+  // A 15 and a 12 um sphere 1 um apart, bonded at lambda = 1.04 with a fixed rb = 3 um, separate at
+  // v. The bond (Eq. 9) is a spring k = kn_b A from zero load, kn_b = E_b / (ri + rj) (Eq. 10):
+  // 220 MPa / 27 um x pi (3 um)^2 = 230 N/m; the pair oscillates on it at omega = sqrt(k / m*), so
+  // after t its tension is k v sin(omega t) / omega (omega t = 0.34 after 20 steps of 3 us).
+  const double v = 2e-5, dt = 3e-6, rb = 3e-6;
+  Simulation sim(ModelFrom({{"gravity_m_s2", 0.0}, {"time_step_s", dt},
+                            {"bond", {{"contact_radius_factor", 1.04}, {"radius_rule", "fixed"}, {"radius_m", rb}}}}),
+                 TwoSpheres(15e-6, 12e-6, 28e-6, Vec3(-0.5 * v, 0, 0), Vec3(0.5 * v, 0, 0)));
+  ASSERT_EQ(sim.FormBonds().bonds, 1u) << "the pair 1 um apart bonds";
+  ASSERT_TRUE(sim.Run(20).ok());
+  const double k = 220e6 / 27e-6 * kPi * rb * rb;
+  const double m1 = SphereMass(15e-6), m2 = SphereMass(12e-6);
+  const double omega = std::sqrt(k * (m1 + m2) / (m1 * m2)), t = 20 * dt;
+  ExpectRelNear(k * v * std::sin(omega * t) / omega, -sim.state().bonds.state[0].fn, 1e-3, "bond tension after 20 steps");
+}
+
+TEST(FormBonds, TheLocalRuleRefusesAContactRadiusAboveOne) {
+  // rb^2 = r* delta would give the bond across a gap no cross-section.
+  EXPECT_THROW(Chain({{"radius_rule", "local"}, {"contact_radius_factor", 1.02}}), ConfigError);
+}
+
 }  // namespace
 }  // namespace agglofit::testing

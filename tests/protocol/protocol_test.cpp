@@ -1,6 +1,8 @@
 // The five-stage protocol on a small, coarse tablet: stop conditions, conservation, bond formation,
 // restarts, and the failures that must end a run with a message instead of a hang. Most tests read
 // one shared run (fixture protocol_run).
+#include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <functional>
@@ -376,6 +378,45 @@ TEST(ProtocolCheckpoint, TheUnalteredCheckpointReads) {
   const ProtocolCheckpoint c = ReadProtocolCheckpoint(path);
   EXPECT_EQ(4, c.record.completed);
   EXPECT_EQ(300u, c.state.particles.size() + c.record.removed_particles);
+}
+
+TEST(TabletProtocol, SettlingLeavesABedAtRestOnTheFloorUnderThePistonAndTheEnginesGravity) {
+  // sample.settle (the paper's filling): the powder inserted at solid fraction 0.3 falls onto the
+  // floor and comes to rest. At rest the floor and the die wall's friction carry the bed's weight
+  // m g (Newton), the piston is placed on the bed, touching nothing yet, and the compaction runs
+  // under the engine's gravity again (9.81 / 1e6 m/s^2).
+  const double g = 0.1;  // [m/s^2]
+  nlohmann::json c = SmallTablet();
+  c["sample"]["settle"] = {{"gravity_m_s2", g}};
+  ProtocolOptions opt;
+  opt.last_stage = Stage::kFilling;
+  double gravity = 0.0, top = 0.0, piston = 0.0, fill = 0.0, weight = 0.0, carried = 0.0, piston_force = 1.0, speed2 = 0.0;
+  opt.on_stage_end = [&](Stage, const Simulation& sim, const ProtocolRecord& rec) {
+    gravity = sim.model().gravity.z();
+    const State& s = sim.state();
+    const Particles& p = s.particles;
+    double mass = 0.0;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      top = std::max(top, p.x(i).z() + p.r(i));
+      speed2 += p.m(i) * p.v(i).squaredNorm();
+      mass += p.m(i);
+    }
+    speed2 /= mass;
+    weight = mass * g;
+    // The particles' forces on the floor and the die in the last settling step (along -z: down).
+    carried = -(s.walls[rec.floor_wall].force.z() + s.walls[rec.die_wall].force.z());
+    piston_force = s.walls[rec.piston_wall].force.norm();
+    piston = s.walls[rec.piston_wall].point.z();
+    fill = rec.fill_height;
+  };
+  RunProtocol(ParseScenario(c), opt);
+  ExpectRelNear(-9.81e-6, gravity, 1e-12, "the engine's gravity after settling");
+  ExpectRelNear(weight, carried, 0.05, "floor and die wall carry the settled bed's weight");
+  EXPECT_DOUBLE_EQ(top, piston) << "the piston rests on the top of the bed";
+  EXPECT_EQ(piston_force, 0.0) << "the piston touched the bed while it settled";
+  EXPECT_LT(top, fill) << "the bed lies below the top of the insertion";
+  // At rest: the rms speed is far below the speed of the fall, sqrt(2 g h) over the ~0.2 mm drop.
+  EXPECT_LT(std::sqrt(speed2), 0.1 * std::sqrt(2.0 * g * 2e-4));
 }
 
 // Expects RunProtocol to fail with a message containing `text`, keeping the checkpoints before.

@@ -29,6 +29,10 @@ struct BondModel {
   double shear_ratio = 0.4;    // kt_b / kn_b = 1/(2(1+nu)) with nu = 0.25
   BondRadiusRule radius_rule = BondRadiusRule::kMeanOverlap;
   double fixed_radius = 0.0;   // [m], for BondRadiusRule::kFixed
+  // Pairs bond when their centre distance is below this x (ri + rj): EDEM's contact radius over the
+  // physical radius, which its bond models want above 1 so that neighbours a small gap apart bond too.
+  // 1: only overlapping pairs. A pair bonded across a gap counts as overlap 0 in the mean-overlap rule.
+  double contact_radius_factor = 1.0;
   // Seed of anything random about the bonds (per-bond draws of the effects): a bond's draw depends
   // on this seed and its two particle ids only, so it is the same whatever the order or the threads.
   std::uint64_t seed = 1;

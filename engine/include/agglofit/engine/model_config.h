@@ -14,7 +14,8 @@
 //            | {"law": "linear", "kn_N_m", "kt_N_m", "gamma_n_per_s", "gamma_t_per_s", "friction", "wall_friction"},
 //   "bond": {"E_b_Pa": 220e6, "sigma_c_Pa": 12e6, "tau_c_Pa": sigma_c, "poisson_ratio": 0.25 | "shear_ratio",
 //            "radius_rule": "mean_overlap" | "fixed" | "local", "radius_m": (fixed only),
-//            "seed": 1 (of the per-bond draws of effects)},
+//            "seed": 1 (of the per-bond draws of effects),
+//            "contact_radius_factor": 1 (pairs closer than this x (ri + rj) bond; EDEM's contact radius)},
 //   "time_step_s": 3e-6, "gravity_m_s2": 9.81 (along -z, divided by density_scale),
 //   "viscous_drag_kg_s": 0, "neighbour": {"skin_m": 4e-6, "rebuild_every": 0, "reorder_every_builds": 20},
 //   "checks": {"max_overlap_fraction": 2.0}

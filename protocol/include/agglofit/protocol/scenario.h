@@ -6,7 +6,9 @@
 //   "engine": { ... model_config.h ... },
 //   "sample": {"particles": 5000, "seed": 1,
 //              "die_diameter_m": 2.5e-3 (N/120000)^(1/3)   (SPEC "Particles": the die scales with N),
-//              "fill_solid_fraction": 0.30},                 random insertion at this solid fraction
+//              "fill_solid_fraction": 0.30,                  random insertion at this solid fraction
+//              "settle": {"gravity_m_s2": 9.81e-3, "kinetic_energy_ratio": 0.01, "max_steps": 2000000}},
+//                                                            absent: no settling (the piston approach below)
 //   "compaction": {"sigma_z_Pa": 153e6, "piston_speed_m_s": 1e-3,
 //                  "approach_speed_m_s": 1e-2, "approach_until_sigma_z_Pa": 0.2e6,
 //                  "approach_confirm_steps": 100,
@@ -29,7 +31,13 @@
 // Filling: the paper lets the inserted particles settle under gravity. With the density scaled by
 // 1e6 and gravity divided by it, settling would take ~1e7 steps, so the piston instead approaches
 // at approach_speed until sigma_z has stayed above approach_until_sigma_z for approach_confirm_steps
-// (SPEC.md allows this); from there it moves at piston_speed. The paper does not say how the die is
+// (SPEC.md allows this); from there it moves at piston_speed.
+// sample.settle lets the powder settle instead, as the paper does, under gravity_m_s2 along -z (the
+// paper's scaled 9.81e-6 m/s^2 would take ~1e7 steps; 9.81e-3 lands the particles at a few mm/s in
+// ~1e5 steps), until the kinetic energy has fallen to kinetic_energy_ratio of its peak; then gravity
+// is the engine's again, the piston is placed on the top of the bed and compacts at piston_speed from
+// there, without the fast approach. Only a scenario that gives "settle" has it in its resolved form,
+// so tablets prepared without it stay resumable. The paper does not say how the die is
 // removed; here it widens at the unloading speed until the tablet is free (relaxation stage).
 // platen_speed is the closing speed of the gap between the two platens (each moves at half of it),
 // so dL/D grows at platen_speed / D.
@@ -68,6 +76,9 @@ struct SampleSpec {
   std::uint64_t seed = 1;
   double die_diameter = 0.0;         // [m]
   double fill_solid_fraction = 0.30;  // [-]
+  double settle_gravity = 0.0;               // [m/s^2] acceleration of the settling; 0: no settling (absent)
+  double settle_kinetic_energy_ratio = 0.01;  // the bed has settled when E_k <= this x its peak
+  std::int64_t settle_max_steps = 2000000;
 };
 
 struct CompactionSpec {
