@@ -2,6 +2,8 @@
 after relaxation, the BCN and r_b of each candidate, and the Eq. 14-15 exponents (mean +- sd over seeds)."""
 import csv, json, math, os, re, statistics as st, sys
 
+from fig14_exponent import exponent
+
 out = sys.argv[1]
 P = [1, 21, 38, 76, 114, 153]
 paper_bcn = {1: 4.9, 21: 5.3, 38: 5.6, 76: 6.1, 114: 6.5, 153: 6.8}  # 114: Fig. 14's 116 MPa point
@@ -27,15 +29,6 @@ def ms(v, f="%.2f"):
     if not v:
         return "-"
     return f % st.mean(v) + (" +- " + f % st.stdev(v) if len(v) > 1 else "")
-
-
-def exponent(xs, ys):
-    """Slope of log(y - y0) against log(x - x0) over the points after the first (Eq. 14-15's Delta)."""
-    pts = [(math.log(x - xs[0]), math.log(y - ys[0])) for x, y in zip(xs[1:], ys[1:]) if y > ys[0]]
-    if len(pts) < 2:
-        return float("nan")
-    mx = sum(p[0] for p in pts) / len(pts); my = sum(p[1] for p in pts) / len(pts)
-    return sum((p[0] - mx) * (p[1] - my) for p in pts) / sum((p[0] - mx) ** 2 for p in pts)
 
 
 head = ("| {} | seeds | CN in die at the peak | CN after unloading | CN after relaxation (particles removed of 2,000) "

@@ -1,19 +1,12 @@
 """Collects the runs of protocol_validation.sh into validation.md and validation.json."""
 import csv, json, math, sys
 
+from fig14_exponent import exponent
+
 out, pressures = sys.argv[1], [float(p) for p in sys.argv[2:]]
 paper_bcn = {1: 4.9, 21: 5.3, 38: 5.6, 57: 5.8, 76: 6.1, 95: 6.3, 116: 6.5, 134: 6.7, 153: 6.8}
 paper_rb = {1: 1, 21: 3.8, 38: 4.8, 57: 5.7, 76: 6.4, 95: 6.9, 116: 7.4, 134: 7.8, 153: 8.2}
 load = lambda d: json.load(open(f"{out}/{d}/summary.json"))
-
-
-def exponent(xs, ys):
-    """Slope of log(y - y0) against log(x - x0) over the points after the first (Eq. 14-15's Delta)."""
-    pts = [(math.log(x - xs[0]), math.log(y - ys[0])) for x, y in zip(xs[1:], ys[1:]) if y > ys[0]]
-    if len(pts) < 2:
-        return float("nan")
-    mx = sum(p[0] for p in pts) / len(pts); my = sum(p[1] for p in pts) / len(pts)
-    return sum((p[0] - mx) * (p[1] - my) for p in pts) / sum((p[0] - mx) ** 2 for p in pts)
 
 
 def curve(d):
