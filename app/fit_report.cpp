@@ -43,7 +43,7 @@ FitProgress StderrFitProgress(const std::string& cache) {
     for (std::size_t k = 0; k < e.values.size(); ++k)
       values += (k ? ", " : "") + space[k].name + " " + std::to_string(e.values[k]).substr(0, 7) + " " + space[k].unit;
     if (e.ok) StderrProgress().Line(Printf("evaluation %2zu: %s -> cost %.4g (%.1f s)", count, values.c_str(), e.cost, e.seconds));
-    else if (e.failed_rank >= 0 && farm::Size() > 1)
+    else if (e.failed_rank >= 0 && farm::WorldSize() > 1)
       StderrProgress().Line(Printf("evaluation %2zu: %s -> infeasible (the run failed on rank %d): %s", count, values.c_str(),
                                    e.failed_rank, e.failure.c_str()));
     else StderrProgress().Line(Printf("evaluation %2zu: %s -> infeasible: %s", count, values.c_str(), e.failure.c_str()));

@@ -86,17 +86,10 @@ void RunGapCheckCommand(GapCheckOptions o) {
   h.diagnosis.scenario =
       protocol::LoadScenario(o.config, o.sets, protocol::ScenarioFallback{HarnessScenario(), "the harness scenario"}).given;
   h.progress = [](const std::string& line) { StderrProgress().Line("gap-check: " + line); };
-  h.out = calibration::farm::IsRoot() ? o.out : folder.dir();  // another rank: its scratch
-  std::string cases = o.cases;
-  if (cases.empty()) {
-    // Rank 0 makes them in its folder; another rank keeps its copy in its scratch (OpenOutputs).
-    cases = folder.Path("cases");
-    MakeCases(h, cases);
-    folder.Record("cases/");
-  }
-  const nlohmann::json score = ScoreCases(h, cases, [&](const std::string& name, const GapResult& r) {
-    folder.Record(name + "/" + kEvaluationLog);
-    WriteGapOutputs(folder, name + "/", r);
+  // Over several ranks the cases go round them; a rank other than 0 works in its scratch (its folder
+  // is one there: OpenOutputs), and rank 0 files what it sends (calibration/gap/harness.h).
+  const nlohmann::json score = RunHarness(h, folder, o.cases, [](engine::OutputFolder& f, const std::string& sub, const GapResult& r) {
+    WriteGapOutputs(f, sub, r);
   });
   folder.Write("gap_check.json", score.dump(2) + "\n");
   const std::string md = HarnessMarkdown(score);

@@ -19,7 +19,8 @@ namespace agglofit::calibration::farm {
 
 namespace {
 
-int rank = 0, size = 1;
+int rank = 0, size = 1;  // in the job (MPI_COMM_WORLD)
+int local_scopes = 0;     // Local scopes alive: the farm is this rank alone
 bool started = false;
 int error_fd = 2;  // the standard error as it was before the session silenced it
 std::string scratch;
@@ -66,14 +67,19 @@ std::vector<std::string> Unpack(const char* p, std::size_t size_bytes) {
 // "2-3" or "1, 3": the ranks that own no run.
 std::string IdleRanks(const std::set<int>& busy) {
   std::string out;
-  for (int r = 0; r < size;) {
+  for (int r = 0; r < Size();) {
     if (busy.count(r)) {
       ++r;
       continue;
     }
     int last = r;
-    while (last + 1 < size && !busy.count(last + 1)) ++last;
-    out += (out.empty() ? "" : ", ") + std::to_string(r) + (last > r ? "-" + std::to_string(last) : "");
+    while (last + 1 < Size() && !busy.count(last + 1)) ++last;
+    if (!out.empty()) out += ", ";
+    out += std::to_string(r);
+    if (last > r) {
+      out += '-';
+      out += std::to_string(last);
+    }
     r = last + 1;
   }
   return out;
@@ -81,9 +87,15 @@ std::string IdleRanks(const std::set<int>& busy) {
 
 }  // namespace
 
-int Rank() { return rank; }
-int Size() { return size; }
-bool IsRoot() { return rank == 0; }
+int Rank() { return local_scopes ? 0 : rank; }
+int Size() { return local_scopes ? 1 : size; }
+bool IsRoot() { return Rank() == 0; }
+int WorldRank() { return rank; }
+int WorldSize() { return size; }
+int WorldRankOf(int r) { return local_scopes ? rank : r; }
+
+Local::Local() { ++local_scopes; }
+Local::~Local() { --local_scopes; }
 bool Built() {
 #ifdef AGGLOFIT_WITH_MPI
   return true;
@@ -148,7 +160,7 @@ std::string ScratchDir() {
 
 std::vector<std::vector<std::string>> AllGather(const std::vector<std::string>& mine) {
   const std::string packed = Pack(mine);
-  if (size == 1) return {Unpack(packed.data(), packed.size())};
+  if (Size() == 1) return {Unpack(packed.data(), packed.size())};
 #ifdef AGGLOFIT_WITH_MPI
   if (packed.size() > INT_MAX) throw std::runtime_error("farm: a rank's results exceed 2 GB");
   const int n = static_cast<int>(packed.size());
@@ -173,7 +185,7 @@ std::vector<std::vector<std::string>> AllGather(const std::vector<std::string>& 
 }
 
 std::string Broadcast(const std::string& bytes, int root) {
-  if (size == 1) return bytes;
+  if (Size() == 1) return bytes;
 #ifdef AGGLOFIT_WITH_MPI
   unsigned long long n = bytes.size();
   MPI_Bcast(&n, 1, MPI_UNSIGNED_LONG_LONG, root, MPI_COMM_WORLD);
@@ -188,14 +200,14 @@ std::string Broadcast(const std::string& bytes, int root) {
 
 std::vector<int> RoundRobin(std::size_t runs) {
   std::vector<int> owner(runs);
-  for (std::size_t i = 0; i < runs; ++i) owner[i] = static_cast<int>(i % static_cast<std::size_t>(size));
+  for (std::size_t i = 0; i < runs; ++i) owner[i] = static_cast<int>(i % static_cast<std::size_t>(Size()));
   return owner;
 }
 
 std::vector<std::string> Spread(const std::vector<int>& owner, const Runner& run, const std::string& what) {
   std::vector<std::size_t> mine;
   for (std::size_t i = 0; i < owner.size(); ++i)
-    if (owner[i] == rank) mine.push_back(i);
+    if (owner[i] == Rank()) mine.push_back(i);
   // Leading flag: '1' the results follow, '0' this rank's runner failed and its message follows.
   std::vector<std::string> sent;
   try {
@@ -210,15 +222,15 @@ std::vector<std::string> Spread(const std::vector<int>& owner, const Runner& run
   std::vector<std::size_t> next(all.size(), 1);
   for (std::size_t r = 0; r < all.size(); ++r)
     if (all[r].empty() || all[r][0] != "1")
-      throw std::runtime_error((size > 1 ? "rank " + std::to_string(r) + ": " : std::string()) +
+      throw std::runtime_error((Size() > 1 ? "rank " + std::to_string(r) + ": " : std::string()) +
                                (all[r].size() > 1 ? all[r][1] : "no result"));
   for (std::size_t i = 0; i < owner.size(); ++i) out[i] = all[static_cast<std::size_t>(owner[i])][next[static_cast<std::size_t>(owner[i])]++];
   static std::set<std::string> told;
-  if (rank == 0 && size > 1 && !owner.empty()) {
+  if (Rank() == 0 && Size() > 1 && !owner.empty()) {
     const std::set<int> busy(owner.begin(), owner.end());
-    if (busy.size() < static_cast<std::size_t>(size) && told.insert(what).second)
+    if (busy.size() < static_cast<std::size_t>(Size()) && told.insert(what).second)
       std::fprintf(stderr, "farm: %zu %s on %d ranks: rank(s) %s idle (fewer independent runs than ranks)\n",
-                   owner.size(), what.c_str(), size, IdleRanks(busy).c_str());
+                   owner.size(), what.c_str(), Size(), IdleRanks(busy).c_str());
   }
   return out;
 }

@@ -11,6 +11,7 @@
 #include <iterator>
 #include <optional>
 #include <sstream>
+#include <stdexcept>
 #include <variant>
 
 #include "agglofit/calibration/curve_csv.h"
@@ -219,6 +220,35 @@ std::vector<Tablet> PrepareTablets(const nlohmann::json& scenario, std::uint64_t
   return tablets;
 }
 
+std::vector<std::string> CachedTabletEntries(const std::string& cache_dir) {
+  std::vector<std::string> entries;
+  if (!std::filesystem::is_directory(cache_dir)) return entries;
+  for (const auto& e : std::filesystem::directory_iterator(cache_dir))
+    // The key is published after the checkpoint: an entry with both is whole.
+    if (e.is_directory() && std::filesystem::exists(CheckpointPath(e.path().string(), Stage::kRelaxation)) &&
+        std::filesystem::exists(e.path() / "tablet.json"))
+      entries.push_back(e.path().filename().string());
+  std::sort(entries.begin(), entries.end());
+  return entries;
+}
+
+CachedTablet ReadCachedTablet(const std::string& cache_dir, const std::string& entry) {
+  const std::string dir = cache_dir + "/" + entry;
+  const std::vector<std::uint8_t> ckpt = ReadBytes(CheckpointPath(dir, Stage::kRelaxation)), key = ReadBytes(dir + "/tablet.json");
+  return {entry, {ckpt.begin(), ckpt.end()}, {key.begin(), key.end()}};
+}
+
+void FileTablet(const std::string& cache_dir, const CachedTablet& tablet) {
+  if (tablet.entry.empty() || tablet.entry.find('/') != std::string::npos || tablet.entry.rfind("tablet_", 0) != 0)
+    throw std::invalid_argument("a cached tablet's entry must be a folder name tablet_<key>; got '" + tablet.entry + "'");
+  const std::string dir = cache_dir + "/" + tablet.entry, checkpoint = CheckpointPath(dir, Stage::kRelaxation);
+  if (std::filesystem::exists(checkpoint)) return;
+  const std::optional<FileLock> entry = LockEntry(dir, {});
+  if (std::filesystem::exists(checkpoint)) return;  // filed while this waited for the lock
+  PublishFile(checkpoint, tablet.checkpoint);
+  PublishFile(dir + "/tablet.json", tablet.key);
+}
+
 bool WholeTabletsPerThread(std::size_t tablets) {
   const auto threads = static_cast<std::size_t>(std::max(1, omp_get_max_threads()));
   return tablets > 1 && (tablets % threads == 0 || tablets >= 2 * threads);
@@ -390,7 +420,7 @@ std::vector<const Evaluation*> CurveObjective::EvaluateMany(const std::vector<st
         const nlohmann::json r = FromCbor(got[p * T + t]);
         if (r.contains("failure")) failures[t] = r.at("failure").get<std::string>();
         else on_grid[t] = r.at("grid").get<std::vector<double>>();
-        ranks[t] = owner[p * T + t];
+        ranks[t] = farm::WorldRankOf(owner[p * T + t]);  // the job's rank, under a farm::Local too
       }
       Evaluation e = Assemble(fresh[p], std::move(on_grid), failures, ranks);
       e.seconds = seconds;

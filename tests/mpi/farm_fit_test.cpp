@@ -199,40 +199,113 @@ nlohmann::json WithoutTimingsDeep(nlohmann::json j) {
   return j;
 }
 
-// A one-case gap-check (machine compliance withheld, two lab replicates, a 3-evaluation base fit and
-// the screening of that one effect) on two ranks: the case is made by rank 0 and shared with rank 1,
-// and every file of the serial run comes out the same, apart from "ranks", "seconds" and
+// Every file below `a` is below `b` too with the same content, apart from "ranks", "seconds" and
 // "wall_seconds" in the JSON files and evaluations.jsonl, gap_check.md, whose table has a seconds
-// column, the folder's lock file and gnuplot's error logs. Each run works in a folder of its own, so that the paths written into the outputs agree.
-TEST(MpiFarm, AGapCheckCaseOnTwoRanksGivesTheSerialFiles) {
+// column, the folder's lock file and gnuplot's error logs (a plot it could not draw, the toy curves:
+// the log's text differs from run to run); and `b` holds no other file.
+void ExpectSameGapCheckFiles(const std::string& a, const std::string& b) {
+  SCOPED_TRACE(a + " against " + b);
+  const std::set<std::string> files = Files(a);
+  EXPECT_EQ(Files(b), files) << "rank 0 writes every output, and no other rank writes beside it";
+  for (const std::string& f : files) {
+    if (f == "gap_check.md" || f.find(".lock") != std::string::npos || f.find(".gnuplot.log") != std::string::npos) continue;
+    const std::string x = Bytes(a + "/" + f), y = Bytes(b + "/" + f);
+    if (f.size() > 5 && f.substr(f.size() - 5) == ".json")
+      EXPECT_EQ(WithoutTimingsDeep(nlohmann::json::parse(x)).dump(1), WithoutTimingsDeep(nlohmann::json::parse(y)).dump(1)) << f;
+    else if (f.find("evaluations.jsonl") != std::string::npos)
+      EXPECT_EQ(LogWithoutTimings(a + "/" + f), LogWithoutTimings(b + "/" + f)) << f;
+    else
+      EXPECT_TRUE(x == y) << f << " differs";
+  }
+}
+
+// A two-case gap-check (machine compliance withheld, and no effect: two lab replicates each, a
+// 3-evaluation base fit and the screening of machine compliance and of pressure-dependent strength,
+// whose probe does not seat the small tablet) without mpirun, on two ranks (one case per rank: case
+// k of the name order on rank k) and on three (fewer cases than ranks: one case after the other,
+// their runs spread, the idle ranks named). Every file of the serial run comes out the same
+// (ExpectSameGapCheckFiles), and rank 1's lab packings reach rank 0's tablet cache. The infeasible
+// screening point is reported with the rank that ran it, the tablet and the parameters, and the
+// diagnosis goes on. Then a kill is mimicked (rank 1's case never reached rank 0): the rerun scores
+// the finished case again without running it and makes and diagnoses the other, to the same files.
+// Each run works in a folder of its own, so that the paths written into the outputs agree.
+TEST(MpiFarm, GapCheckCasesGoRoundTheRanksAndGiveTheSerialFiles) {
   const std::string dir = Scratch() + "_gap";
   fs::remove_all(dir);
   const std::string scenario = dir + "/small.json";
   const std::string args = " gap-check " + scenario + " --out gc --cache tablets --case-effects machine_compliance "
-                           "--strengths 1 --null-cases 0 --replicates 2 --base-evaluations 3 --refit-candidates 0 "
-                           "--effects machine_compliance --grid-points 20";
-  for (const std::string run : {"serial", "n2"}) {
-    fs::create_directories(dir + "/" + run);
-    std::ofstream(scenario) << shared::LooseScenario().dump();
-    const std::string cmd = "cd " + dir + "/" + run + " && " + (run == "n2" ? kMpiexec + " -n 2 " : "") + kBinary + args;
-    ASSERT_EQ(std::system((cmd + " >/dev/null 2>../" + run + ".log").c_str()), 0) << cmd << "\n" << ReadTextFile(dir + "/" + run + ".log");
-  }
+                           "--strengths 1 --null-cases 1 --replicates 2 --base-evaluations 3 --refit-candidates 0 "
+                           "--effects machine_compliance,pressure_dependent_strength --grid-points 20";
+  auto run = [&](const std::string& name, int ranks) {
+    const std::string cmd = "cd " + dir + "/" + name + " && " + (ranks ? kMpiexec + " -n " + std::to_string(ranks) + " " : "") +
+                            kBinary + args;
+    EXPECT_EQ(std::system((cmd + " >/dev/null 2>../" + name + ".log").c_str()), 0) << cmd << "\n" << ReadTextFile(dir + "/" + name + ".log");
+    return ReadTextFile(dir + "/" + name + ".log");
+  };
+  fs::create_directories(dir + "/serial");
+  fs::create_directories(dir + "/n2");
+  std::ofstream(scenario) << shared::LooseScenario().dump();
+  const std::string serial_log = run("serial", 0), two = run("n2", 2);
+  // Three ranks start from the serial run's tablets: what they test is the order of the work.
+  fs::create_directories(dir + "/n3");
+  fs::copy(dir + "/serial/tablets", dir + "/n3/tablets", fs::copy_options::recursive);
+  const std::string three = run("n3", 3);
+  ASSERT_FALSE(HasFailure());
+
   const std::set<std::string> files = Files(dir + "/serial/gc");
-  EXPECT_EQ(Files(dir + "/n2/gc"), files);
-  EXPECT_TRUE(files.count("machine_compliance_1/gap.json"));
-  for (const std::string& f : files) {
-    // Not results: a lock file holds its holder's pid, and gnuplot's error log of a plot it could
-    // not draw (the toy curves) differs from run to run.
-    if (f == "gap_check.md" || f.find(".lock") != std::string::npos || f.find(".gnuplot.log") != std::string::npos) continue;
-    const std::string a = Bytes(dir + "/serial/gc/" + f), b = Bytes(dir + "/n2/gc/" + f);
-    if (f.size() > 5 && f.substr(f.size() - 5) == ".json")
-      EXPECT_EQ(WithoutTimingsDeep(nlohmann::json::parse(a)).dump(1), WithoutTimingsDeep(nlohmann::json::parse(b)).dump(1)) << f;
-    else if (f.find("evaluations.jsonl") != std::string::npos)
-      EXPECT_EQ(LogWithoutTimings(dir + "/serial/gc/" + f), LogWithoutTimings(dir + "/n2/gc/" + f)) << f;
-    else
-      EXPECT_TRUE(a == b) << f << " differs";
-  }
+  for (const char* f : {"machine_compliance_1/gap.json", "none_1/gap.json", "cases/none_1/truth.json", "gap_check.json"})
+    EXPECT_TRUE(files.count(f)) << f;
+  ExpectSameGapCheckFiles(dir + "/serial/gc", dir + "/n2/gc");
+  ExpectSameGapCheckFiles(dir + "/serial/gc", dir + "/n3/gc");
   EXPECT_EQ(nlohmann::json::parse(Bytes(dir + "/n2/gc/gap_check.json")).at("ranks"), 2);
+  EXPECT_EQ(nlohmann::json::parse(Bytes(dir + "/n3/gc/gap_check.json")).at("ranks"), 3);
+  // The tablets rank 1 prepared in its scratch (none_1's lab packings) reach rank 0's cache.
+  const std::set<std::string> cached = Files(dir + "/n2/tablets");
+  std::size_t relaxed = 0;
+  for (const std::string& f : Files(dir + "/serial/tablets")) {
+    if (f.find("4_relaxation.ckpt") == std::string::npos) continue;
+    ++relaxed;
+    ASSERT_TRUE(cached.count(f)) << f << " is not in rank 0's cache";
+    const auto a = Checkpoint(dir + "/serial/tablets/" + f, dir + "/a.ckpt"), b = Checkpoint(dir + "/n2/tablets/" + f, dir + "/b.ckpt");
+    EXPECT_TRUE(a.first == b.first) << f << ": another state";
+    EXPECT_EQ(a.second, b.second) << f;
+  }
+  EXPECT_GE(relaxed, 5u) << "two cases' lab packings and the diagnosis's tablet";
+
+  // The screening's probe of pressure-dependent strength fails, and the diagnosis goes on without it.
+  for (const std::string c : {"machine_compliance_1", "none_1"}) {
+    EXPECT_NE(Bytes(dir + "/serial/gc/" + c + "/gap.json").find("infeasible at its probe"), std::string::npos) << c;
+    EXPECT_NE(Bytes(dir + "/serial/gc/" + c + "/evaluations.jsonl").find("\"failure\":\"tablet 1 of 1 (packing seed 1): diametral: "),
+              std::string::npos)
+        << c;
+  }
+  // Reported with its rank (on two ranks the case's: rank 1's lines reach the job's standard error
+  // through rank 0; on three the run's, rank 0 for the first run of an evaluation), the tablet and
+  // the parameters; without mpirun, with no rank.
+  const std::string params = R"(E_b [0-9.]+ MPa, sigma_c [0-9.]+ MPa, pressure_dependent_strength.exponent [0-9.]+ - -> infeasible)";
+  const std::string failed = R"( \(the run failed on rank 0\): tablet 1 of 1 \(packing seed 1\): diametral: the platens did not seat)";
+  EXPECT_TRUE(std::regex_search(two, std::regex("gap-check: machine_compliance_1: all: evaluation \\d+: " + params + failed)))
+      << two;
+  EXPECT_TRUE(std::regex_search(two, std::regex("gap-check: rank 1: none_1: all: evaluation \\d+: " + params +
+                                                R"( \(the run failed on rank 1\): tablet 1 of 1 \(packing seed 1\): diametral: )")))
+      << two;
+  EXPECT_TRUE(std::regex_search(serial_log, std::regex("none_1: all: evaluation \\d+: " + params + ": tablet 1 of 1 \\(packing seed 1\\)")))
+      << serial_log;
+  EXPECT_TRUE(std::regex_search(three, std::regex("none_1: all: evaluation \\d+: " + params + failed))) << three;
+  EXPECT_NE(two.find("2 cases to diagnose on 2 ranks: one case per rank, in 1 round(s) of 2"), std::string::npos) << two;
+  EXPECT_EQ(two.find("idle"), std::string::npos) << two;
+  EXPECT_NE(three.find("2 cases to diagnose on 3 ranks: fewer cases than ranks"), std::string::npos) << three;
+  EXPECT_NE(three.find("farm: 1 tablet runs of an evaluation on 3 ranks: rank(s) 1-2 idle"), std::string::npos) << three;
+
+  // Killed before rank 0 filed rank 1's case: no none_1 outputs, no made none_1 case, no summary.
+  const std::string log_before = Bytes(dir + "/n2/gc/machine_compliance_1/evaluations.jsonl");
+  for (const char* f : {"none_1", "cases/none_1", "gap_check.json", "gap_check.md", "complete.json"}) fs::remove_all(dir + "/n2/gc/" + f);
+  const std::string resumed = run("n2", 2);
+  EXPECT_NE(resumed.find("1 case diagnosed before (their gap.json is there): scored again from their logs"), std::string::npos) << resumed;
+  EXPECT_EQ(resumed.find("making case machine_compliance_1"), std::string::npos) << resumed;
+  EXPECT_NE(resumed.find("making case none_1"), std::string::npos) << resumed;
+  EXPECT_TRUE(Bytes(dir + "/n2/gc/machine_compliance_1/evaluations.jsonl") == log_before) << "the finished case ran again";
+  ExpectSameGapCheckFiles(dir + "/serial/gc", dir + "/n2/gc");
   fs::remove_all(dir);
 }
 

@@ -128,8 +128,13 @@ std::vector<Prepared> PrepareConditions(const GapJob& job, const std::string& he
     for (const auto& [key, value] : c.set.items()) protocol::ApplyOverride(p.scenario, key + "=" + value.dump());
     std::vector<Curve> curves;
     std::vector<std::string> warnings;
-    for (const std::string& f : c.curves)
-      for (Curve& curve : ReadCurves(f, TabletSize{}, warnings)) curves.push_back(std::move(curve));
+    for (const std::string& f : c.curves) {
+      const auto named = job.curve_names.find(f);
+      for (Curve& curve : ReadCurves(f, TabletSize{}, warnings)) {
+        if (named != job.curve_names.end()) curve.source = named->second + curve.source.substr(f.size());
+        curves.push_back(std::move(curve));
+      }
+    }
     for (const std::string& w : warnings) Progress(job, "warning: " + w);
     const CurveSet all = Resample(std::move(curves), job.grid_points);
     p.held_out_condition = c.name == held_condition;
@@ -169,6 +174,18 @@ nlohmann::json WithEffect(nlohmann::json scenario, const EffectSpec* spec) {
   return scenario;
 }
 
+// "all: evaluation 4: E_b 173.205 MPa, sigma_c 2.15443 MPa -> infeasible (the run failed on rank 1):
+// tablet 1 of 3 (packing seed 1): ..." (the failure names the tablet and its seed); the rank only
+// when the job has several.
+std::string InfeasibleLine(const std::string& condition, const Evaluation& e, std::size_t count, const ParameterSpace& space) {
+  std::string values;
+  for (std::size_t k = 0; k < e.values.size(); ++k)
+    values += (k ? ", " : "") + space[k].name + " " + std::to_string(e.values[k]).substr(0, 7) + " " + space[k].unit;
+  const std::string where =
+      e.failed_rank >= 0 && farm::WorldSize() > 1 ? " (the run failed on rank " + std::to_string(e.failed_rank) + ")" : "";
+  return condition + ": evaluation " + std::to_string(count) + ": " + values + " -> infeasible" + where + ": " + e.failure;
+}
+
 // One objective over the prepared conditions that `fitted` selects, in the space of `items`.
 std::unique_ptr<JointObjective> MakeObjective(const std::vector<Prepared>& conds, bool fitted, const EffectSpec* effect,
                                               const std::vector<std::string>& items, const GapJob& job) {
@@ -179,6 +196,9 @@ std::unique_ptr<JointObjective> MakeObjective(const std::vector<Prepared>& conds
     if (p.held_out_condition == fitted) continue;
     ObjectiveOptions o;
     o.log_path = job.log_path;
+    o.on_evaluation = [&job, space, name = p.name](const Evaluation& e, std::size_t count) {
+      if (!e.ok) Progress(job, InfeasibleLine(name, e, count, space));
+    };
     names.push_back(p.name);
     parts.push_back(std::make_unique<CurveObjective>(WithEffect(p.scenario, effect), p.tablets, p.fitted, space, o));
   }

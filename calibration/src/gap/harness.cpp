@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <map>
 #include <random>
 #include <sstream>
 #include <stdexcept>
@@ -13,6 +14,7 @@
 #include "agglofit/calibration/curve_csv.h"
 #include "agglofit/calibration/farm.h"
 #include "agglofit/calibration/objective.h"
+#include "agglofit/engine/file_publish.h"
 #include "agglofit/protocol/bonded_stage.h"
 #include "agglofit/protocol/effects/effect.h"
 
@@ -115,6 +117,8 @@ void WriteCurve(const std::string& path, const protocol::ProtocolResult& r, cons
 
 bool CaseDone(const std::string& dir) { return fs::exists(dir + "/truth.json"); }
 
+constexpr const char* kCaseLog = "evaluations.jsonl";
+
 void MakeCase(const HarnessJob& job, const std::string& dir, const std::string& effect, const nlohmann::json& values,
               const std::vector<LabPacking>& lab, const nlohmann::json& scenario) {
   const std::string tmp = dir + ".partial";
@@ -136,77 +140,108 @@ void MakeCase(const HarnessJob& job, const std::string& dir, const std::string& 
   fs::rename(tmp, dir);
 }
 
+std::string ReadBytes(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+nlohmann::json Binary(const std::string& bytes) { return nlohmann::json::binary(std::vector<std::uint8_t>(bytes.begin(), bytes.end())); }
+
+std::string FromBinary(const nlohmann::json& j) {
+  const std::vector<std::uint8_t>& b = j.get_binary();
+  return {b.begin(), b.end()};
+}
+
+// A case folder's files (it has no subfolders), name -> bytes, and back.
+nlohmann::json FolderBytes(const std::string& dir) {
+  nlohmann::json files = nlohmann::json::object();
+  for (const auto& f : fs::directory_iterator(dir))
+    if (f.is_regular_file()) files[f.path().filename().string()] = Binary(ReadBytes(f.path()));
+  return files;
+}
+
+void WriteFolderBytes(const std::string& dir, const nlohmann::json& files) {
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  for (const auto& [name, bytes] : files.items()) {
+    const std::string b = FromBinary(bytes);
+    std::ofstream(dir + "/" + name, std::ios::binary).write(b.data(), static_cast<std::streamsize>(b.size()));
+  }
+}
+
 // Over several ranks: rank 0's case folder, file by file, copied into this rank's (a scratch folder),
 // so that every rank diagnoses the same cases whether rank 0 made them now or found them made.
 void ShareCase(const std::string& dir) {
   if (farm::Size() == 1) return;
-  nlohmann::json files = nlohmann::json::object();
-  if (farm::IsRoot())
-    for (const auto& f : fs::directory_iterator(dir))
-      if (f.is_regular_file()) {
-        std::ifstream in(f.path(), std::ios::binary);
-        files[f.path().filename().string()] =
-            nlohmann::json::binary(std::vector<std::uint8_t>(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()));
-      }
-  const std::vector<std::uint8_t> sent = farm::IsRoot() ? nlohmann::json::to_cbor(files) : std::vector<std::uint8_t>{};
+  const std::vector<std::uint8_t> sent = farm::IsRoot() ? nlohmann::json::to_cbor(FolderBytes(dir)) : std::vector<std::uint8_t>{};
   const std::string got = farm::Broadcast(std::string(sent.begin(), sent.end()));
-  if (farm::IsRoot()) return;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  const nlohmann::json received = nlohmann::json::from_cbor(got.begin(), got.end());  // outlives the loop's items()
-  for (const auto& [name, bytes] : received.items()) {
-    std::ofstream out(dir + "/" + name, std::ios::binary);
-    out.write(reinterpret_cast<const char*>(bytes.get_binary().data()), static_cast<std::streamsize>(bytes.get_binary().size()));
+  if (!farm::IsRoot()) WriteFolderBytes(dir, nlohmann::json::from_cbor(got.begin(), got.end()));
+}
+
+// A case of the harness: its folder's name and, for a case the harness makes, what it withholds.
+struct CaseSpec {
+  std::string name;
+  std::string effect;  // an effect, "none", or empty: a case folder found, not one the harness makes
+  std::size_t strength = 0;
+  std::size_t index = 0;  // its lab packings are drawn from lab_first_seed + seeds_per_case x index on
+};
+
+std::vector<CaseSpec> MadeSpecs(const HarnessJob& job) {
+  const std::vector<std::string> effects = job.effects.empty() ? DefaultHarnessEffects() : job.effects;
+  std::vector<CaseSpec> out;
+  for (const std::string& e : effects)
+    for (std::size_t s = 0; s < job.strengths; ++s) out.push_back({e + "_" + std::to_string(s + 1), e, s, out.size()});
+  for (std::size_t n = 0; n < job.null_cases; ++n) out.push_back({"none_" + std::to_string(n + 1), "none", 0, out.size()});
+  return out;
+}
+
+// The lab data of a case at its hidden strength, in `case_dir` (see the header).
+void MakeCaseFolder(const HarnessJob& job, const std::string& case_dir, const CaseSpec& c) {
+  const nlohmann::json& scenario = job.diagnosis.scenario;
+  Say(job, "making case " + c.name);
+  const std::vector<LabPacking> lab = LabPackings(job, scenario, job.lab_first_seed + job.seeds_per_case * c.index, job.replicates);
+  nlohmann::json values = nlohmann::json::object();
+  if (c.effect != "none") {
+    const protocol::EffectSpec* spec = protocol::FindEffect(c.effect);
+    if (!spec) throw std::invalid_argument("gap-check: unknown effect '" + c.effect + "'");
+    // The probe of the baseline data, for ranges relative to it.
+    protocol::ProbeContext ctx;
+    double peak = 0.0, at = 0.0;
+    for (const LabPacking& p : lab) {
+      const protocol::CurveRow& row = p.baseline.diametral.curve[p.baseline.diametral.peak_row];
+      peak += row.sigma1 / static_cast<double>(lab.size());
+      at += row.dLD / static_cast<double>(lab.size());
+    }
+    ctx.peak_sigma1_Pa = peak;
+    ctx.peak_dLD = at;
+    ctx.diameter_m = 2.0 * lab.front().baseline.record.tablet_radius;
+    ctx.thickness_m = lab.front().baseline.record.tablet_thickness;
+    const protocol::EffectValues probe = protocol::ProbeValues(*spec, ctx);
+    std::mt19937_64 rng(job.seed * 1000003ULL + c.index + 1);
+    std::uniform_real_distribution<double> u01;
+    for (const HiddenRange& h : HiddenRanges(c.effect)) {
+      // Strength k of n in the k-th slice of the range.
+      const double u = (static_cast<double>(c.strength) + u01(rng)) / static_cast<double>(job.strengths);
+      double v = h.log ? h.lo * std::pow(h.hi / h.lo, u) : h.lo + (h.hi - h.lo) * u;
+      if (h.relative) v *= probe.at(h.key);
+      values[h.key] = v;
+    }
   }
+  MakeCase(job, case_dir, c.effect, values, lab, scenario);
+}
+
+// On every rank together: rank 0's folder decides, the ranks make a case together (its runs spread),
+// and rank 0's folder is copied to the others.
+void MakeTogether(const HarnessJob& job, const std::string& case_dir, const CaseSpec& c) {
+  if (farm::Broadcast(CaseDone(case_dir) ? "1" : "0") == "0") MakeCaseFolder(job, case_dir, c);
+  ShareCase(case_dir);
 }
 
 }  // namespace
 
 void MakeCases(const HarnessJob& job, const std::string& dir) {
   fs::create_directories(dir);
-  const std::vector<std::string> effects = job.effects.empty() ? DefaultHarnessEffects() : job.effects;
-  const nlohmann::json& scenario = job.diagnosis.scenario;
-  std::size_t index = 0;
-  auto make = [&](const std::string& name, const std::string& effect, std::size_t strength) {
-    const std::string case_dir = dir + "/" + name;
-    const std::uint64_t first = job.lab_first_seed + job.seeds_per_case * index++;  // packings of its own
-    // Rank 0's folder decides, for every rank: the ranks make a case together (its runs spread).
-    if (farm::Broadcast(CaseDone(case_dir) ? "1" : "0") == "1") return ShareCase(case_dir);
-    Say(job, "making case " + name);
-    const std::vector<LabPacking> lab = LabPackings(job, scenario, first, job.replicates);
-    nlohmann::json values = nlohmann::json::object();
-    if (effect != "none") {
-      const protocol::EffectSpec* spec = protocol::FindEffect(effect);
-      if (!spec) throw std::invalid_argument("gap-check: unknown effect '" + effect + "'");
-      // The probe of the baseline data, for ranges relative to it.
-      protocol::ProbeContext ctx;
-      double peak = 0.0, at = 0.0;
-      for (const LabPacking& p : lab) {
-        const protocol::CurveRow& row = p.baseline.diametral.curve[p.baseline.diametral.peak_row];
-        peak += row.sigma1 / static_cast<double>(lab.size());
-        at += row.dLD / static_cast<double>(lab.size());
-      }
-      ctx.peak_sigma1_Pa = peak;
-      ctx.peak_dLD = at;
-      ctx.diameter_m = 2.0 * lab.front().baseline.record.tablet_radius;
-      ctx.thickness_m = lab.front().baseline.record.tablet_thickness;
-      const protocol::EffectValues probe = protocol::ProbeValues(*spec, ctx);
-      std::mt19937_64 rng(job.seed * 1000003ULL + index);
-      std::uniform_real_distribution<double> u01;
-      for (const HiddenRange& h : HiddenRanges(effect)) {
-        // Strength k of n in the k-th slice of the range.
-        const double u = (static_cast<double>(strength) + u01(rng)) / static_cast<double>(job.strengths);
-        double v = h.log ? h.lo * std::pow(h.hi / h.lo, u) : h.lo + (h.hi - h.lo) * u;
-        if (h.relative) v *= probe.at(h.key);
-        values[h.key] = v;
-      }
-    }
-    MakeCase(job, case_dir, effect, values, lab, scenario);
-    ShareCase(case_dir);
-  };
-  for (const std::string& e : effects)
-    for (std::size_t s = 0; s < job.strengths; ++s) make(e + "_" + std::to_string(s + 1), e, s);
-  for (std::size_t n = 0; n < job.null_cases; ++n) make("none_" + std::to_string(n + 1), "none", 0);
+  for (const CaseSpec& c : MadeSpecs(job)) MakeTogether(job, dir + "/" + c.name, c);
 }
 
 namespace {
@@ -231,74 +266,73 @@ const nlohmann::json* RefitOf(const nlohmann::json& gap, const std::string& effe
   return nullptr;
 }
 
-}  // namespace
+struct Scored {
+  nlohmann::json row;  // of gap_check.json
+  GapResult result;
+};
 
-nlohmann::json ScoreCases(const HarnessJob& job, const std::string& dir,
-                          const std::function<void(const std::string&, const GapResult&)>& on_case) {
-  std::vector<fs::path> cases;
-  for (const auto& entry : fs::directory_iterator(dir))
-    if (entry.is_directory() && entry.path().extension() != ".partial") cases.push_back(entry.path());
-  std::sort(cases.begin(), cases.end());
-  if (cases.empty()) throw std::invalid_argument(dir + ": no case folders");
-  nlohmann::json score = {{"cases", nlohmann::json::array()}, {"ranks", farm::Size()}};
-  const auto t0 = std::chrono::steady_clock::now();
-  for (const fs::path& c : cases) {
-    const std::string name = c.filename().string();
-    const nlohmann::json truth = ReadTruth((c / "truth.json").string());
-    std::vector<std::string> curves;
-    for (const auto& f : fs::directory_iterator(c))
-      if (f.path().extension() == ".csv") curves.push_back(f.path().string());
-    std::sort(curves.begin(), curves.end());
-    if (curves.empty()) throw std::invalid_argument(c.string() + ": a case folder needs its curves (*.csv)");
-    GapJob g = job.diagnosis;
-    if (fs::exists(c / "scenario.json")) g.scenario = ReadGapJson((c / "scenario.json").string());
-    if (fs::exists(c / "conditions.json")) {
-      const ConditionsFile f = ReadConditions((c / "conditions.json").string(), curves);
-      g.conditions = f.conditions;
-      g.held_out = f.held_out;
-    } else {
-      g.conditions = {Condition{"all", nlohmann::json::object(), curves}};
-    }
-    const std::string out = job.out + "/" + name;
-    if (farm::IsRoot()) fs::create_directories(out);  // the other ranks write nothing there
-    g.log_path = out + "/evaluations.jsonl";
-    g.progress = [&](const std::string& line) { Say(job, name + ": " + line); };
-    const auto c0 = std::chrono::steady_clock::now();
-    const GapResult r = RunGap(g);
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - c0).count();
-    if (on_case) on_case(name, r);
-    const std::string effect = truth["effect"];
-    const std::string verdict = r.json.at("verdict").at("effect");
-    nlohmann::json row = {{"case", name}, {"truth", effect}, {"verdict", verdict}, {"seconds", seconds},
-                          {"evaluations_base", r.json.at("evaluations").at("base_fit")},
-                          {"evaluations_beyond_base", r.json.at("evaluations").at("beyond_base")}};
-    if (effect != "unknown") row["correct"] = verdict == effect;
-    if (effect != "none" && effect != "unknown") {
-      if (const nlohmann::json* refit = RefitOf(r.json, effect)) {
-        row["shrink_fitted"] = refit->at("shrink_fitted");
-        row["shrink_held_out"] = refit->at("shrink_held_out");
-        nlohmann::json rec = nlohmann::json::array();
-        bool within = true;
-        for (const auto& p : refit->at("parameters")) {
-          const std::string pname = p.at("name");
-          const std::string prefix = effect + ".";
-          if (pname.rfind(prefix, 0) != 0) continue;
-          const std::string key = pname.substr(prefix.size());
-          if (!truth.contains("parameters") || !truth["parameters"].contains(key)) continue;
-          const double tv = truth["parameters"][key], v = p.at("value"), s = p.value("sigma", 0.0);
-          const bool ok = std::abs(v - tv) <= 2.0 * s;
-          within = within && ok;
-          rec.push_back({{"parameter", key}, {"truth", tv}, {"value", v}, {"sigma", s}, {"within_2_sigma", ok}});
-        }
-        row["recovered"] = rec;
-        row["recovered_within_2_sigma"] = within;
-      } else {
-        row["note"] = "the true effect was not refitted (screened out)";
-      }
-    }
-    score["cases"].push_back(row);
+// Diagnoses the case folder `c` blind, its log at `log_path`, and scores it. `named` is the folder the
+// outputs name its curves by: `c` itself, or the folder of rank 0 that `c` is a copy of.
+Scored DiagnoseCase(const HarnessJob& job, const fs::path& c, const std::string& log_path, const std::string& named) {
+  const std::string name = c.filename().string();
+  const nlohmann::json truth = ReadTruth((c / "truth.json").string());
+  std::vector<std::string> curves;
+  for (const auto& f : fs::directory_iterator(c))
+    if (f.path().extension() == ".csv") curves.push_back(f.path().string());
+  std::sort(curves.begin(), curves.end());
+  if (curves.empty()) throw std::invalid_argument(c.string() + ": a case folder needs its curves (*.csv)");
+  GapJob g = job.diagnosis;
+  if (fs::exists(c / "scenario.json")) g.scenario = ReadGapJson((c / "scenario.json").string());
+  if (fs::exists(c / "conditions.json")) {
+    const ConditionsFile f = ReadConditions((c / "conditions.json").string(), curves);
+    g.conditions = f.conditions;
+    g.held_out = f.held_out;
+  } else {
+    g.conditions = {Condition{"all", nlohmann::json::object(), curves}};
   }
-  // Totals against the targets of the issue.
+  if (named != c.string())
+    for (const std::string& f : curves) g.curve_names[f] = (fs::path(named) / fs::path(f).filename()).string();
+  g.log_path = log_path;
+  g.progress = [&](const std::string& line) { Say(job, name + ": " + line); };
+  const auto c0 = std::chrono::steady_clock::now();
+  Scored s{{}, RunGap(g)};
+  const GapResult& r = s.result;
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - c0).count();
+  const std::string effect = truth["effect"];
+  const std::string verdict = r.json.at("verdict").at("effect");
+  nlohmann::json row = {{"case", name}, {"truth", effect}, {"verdict", verdict}, {"seconds", seconds},
+                        {"evaluations_base", r.json.at("evaluations").at("base_fit")},
+                        {"evaluations_beyond_base", r.json.at("evaluations").at("beyond_base")}};
+  if (effect != "unknown") row["correct"] = verdict == effect;
+  if (effect != "none" && effect != "unknown") {
+    if (const nlohmann::json* refit = RefitOf(r.json, effect)) {
+      row["shrink_fitted"] = refit->at("shrink_fitted");
+      row["shrink_held_out"] = refit->at("shrink_held_out");
+      nlohmann::json rec = nlohmann::json::array();
+      bool within = true;
+      for (const auto& p : refit->at("parameters")) {
+        const std::string pname = p.at("name");
+        const std::string prefix = effect + ".";
+        if (pname.rfind(prefix, 0) != 0) continue;
+        const std::string key = pname.substr(prefix.size());
+        if (!truth.contains("parameters") || !truth["parameters"].contains(key)) continue;
+        const double tv = truth["parameters"][key], v = p.at("value"), sd = p.value("sigma", 0.0);
+        const bool ok = std::abs(v - tv) <= 2.0 * sd;
+        within = within && ok;
+        rec.push_back({{"parameter", key}, {"truth", tv}, {"value", v}, {"sigma", sd}, {"within_2_sigma", ok}});
+      }
+      row["recovered"] = rec;
+      row["recovered_within_2_sigma"] = within;
+    } else {
+      row["note"] = "the true effect was not refitted (screened out)";
+    }
+  }
+  s.row = std::move(row);
+  return s;
+}
+
+// Totals against the targets of the issue.
+void AddTotals(nlohmann::json& score, std::chrono::steady_clock::time_point t0) {
   std::size_t effect_cases = 0, correct = 0, null_cases = 0, null_correct = 0, shrink70 = 0, held50 = 0, recovered = 0, refitted = 0;
   std::size_t most_beyond = 0;
   for (const auto& row : score["cases"]) {
@@ -323,6 +357,227 @@ nlohmann::json ScoreCases(const HarnessJob& job, const std::string& dir,
                      {"shrink_fitted_at_least_70pc", shrink70}, {"shrink_held_out_at_least_50pc", held50},
                      {"recovered_within_2_sigma", recovered}, {"most_evaluations_beyond_base", most_beyond},
                      {"wall_seconds", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()}};
+}
+
+}  // namespace
+
+nlohmann::json ScoreCases(const HarnessJob& job, const std::string& dir,
+                          const std::function<void(const std::string&, const GapResult&)>& on_case) {
+  std::vector<fs::path> cases;
+  for (const auto& entry : fs::directory_iterator(dir))
+    if (entry.is_directory() && entry.path().extension() != ".partial") cases.push_back(entry.path());
+  std::sort(cases.begin(), cases.end());
+  if (cases.empty()) throw std::invalid_argument(dir + ": no case folders");
+  nlohmann::json score = {{"cases", nlohmann::json::array()}, {"ranks", farm::Size()}};
+  const auto t0 = std::chrono::steady_clock::now();
+  for (const fs::path& c : cases) {
+    const std::string name = c.filename().string(), out = job.out + "/" + name;
+    if (farm::IsRoot()) fs::create_directories(out);  // the other ranks write nothing there
+    const Scored s = DiagnoseCase(job, c, out + "/" + kCaseLog, c.string());
+    if (on_case) on_case(name, s.result);
+    score["cases"].push_back(s.row);
+  }
+  AddTotals(score, t0);
+  return score;
+}
+
+namespace {
+
+// Where RunHarness works on this rank: rank 0's output folder, or another rank's in its scratch.
+struct Workspace {
+  const HarnessJob& job;
+  engine::OutputFolder& folder;
+  std::string cases_dir;  // this rank's
+  std::string named_dir;  // rank 0's: what the outputs call it
+  bool make;              // cases_dir is the folder's cases/, made by the harness
+  const CaseWriter& write;
+};
+
+// The case list, by name: the cases to make and the case folders rank 0 has; rank 0's, on every rank.
+// "done": rank 0 has the case's gap.json (its diagnosis finished before a kill).
+std::vector<std::pair<CaseSpec, bool>> CaseList(const Workspace& ws) {
+  nlohmann::json list = nlohmann::json::array();
+  if (farm::IsRoot()) {
+    std::map<std::string, CaseSpec> by_name;
+    if (ws.make)
+      for (const CaseSpec& c : MadeSpecs(ws.job)) by_name[c.name] = c;
+    for (const auto& entry : fs::directory_iterator(ws.cases_dir))
+      if (entry.is_directory() && entry.path().extension() != ".partial")
+        by_name.emplace(entry.path().filename().string(), CaseSpec{entry.path().filename().string(), "", 0, 0});
+    for (const auto& [name, c] : by_name) {
+      const bool ready = c.effect.empty() || CaseDone((fs::path(ws.cases_dir) / name).string());
+      list.push_back({{"name", name}, {"effect", c.effect}, {"strength", c.strength}, {"index", c.index},
+                      {"done", ready && fs::exists(fs::path(ws.folder.dir()) / name / "gap.json")}});
+    }
+  }
+  list = nlohmann::json::parse(farm::Broadcast(list.dump()));
+  std::vector<std::pair<CaseSpec, bool>> out;
+  for (const auto& j : list)
+    out.push_back({{j.at("name").get<std::string>(), j.at("effect").get<std::string>(), j.at("strength").get<std::size_t>(),
+                    j.at("index").get<std::size_t>()},
+                   j.at("done").get<bool>()});
+  if (out.empty()) throw std::invalid_argument(ws.named_dir + ": no case folders");
+  return out;
+}
+
+// Case `c` on this rank alone (farm::Local), as a one-rank run makes and diagnoses it. On a rank other
+// than 0 it works on `from_root` (rank 0's copy of the case folder and of its log, if it has them),
+// with its tablets in its scratch, and returns with the row what rank 0 files: the case folder if made
+// here, every output file, the tablets prepared here and the progress lines.
+std::string RunHere(const Workspace& ws, const CaseSpec& c, const nlohmann::json& from_root) {
+  const bool root = farm::IsRoot();
+  HarnessJob job = ws.job;
+  std::vector<std::string> lines;
+  std::vector<std::string> tablets_before;
+  const fs::path case_dir = fs::path(ws.cases_dir) / c.name;
+  const std::string sub = c.name + "/", log = ws.folder.Path(sub + kCaseLog);
+  if (!root) {
+    job.diagnosis.cache = farm::ScratchDir() + "/tablets";
+    tablets_before = CachedTabletEntries(job.diagnosis.cache);
+    job.progress = [&lines](const std::string& line) { lines.push_back(line); };
+    if (from_root.contains("case")) WriteFolderBytes(case_dir.string(), from_root.at("case"));
+    else if (ws.make) fs::remove_all(case_dir);
+    fs::remove(log);
+    if (from_root.contains("log")) engine::PublishFile(log, FromBinary(from_root.at("log")));
+  }
+  const farm::Local alone;
+  const bool made_here = ws.make && !c.effect.empty() && !CaseDone(case_dir.string());
+  if (made_here) MakeCaseFolder(job, case_dir.string(), c);
+  const Scored s = DiagnoseCase(job, case_dir, log, (fs::path(ws.named_dir) / c.name).string());
+  ws.folder.Record(sub + kCaseLog);
+  ws.write(ws.folder, sub, s.result);
+  nlohmann::json out = {{"row", s.row}};
+  if (!root) {
+    out["lines"] = lines;
+    if (made_here) out["case"] = FolderBytes(case_dir.string());
+    nlohmann::json outputs = nlohmann::json::array();
+    const fs::path dir = fs::path(ws.folder.dir()) / c.name;
+    for (const auto& f : fs::recursive_directory_iterator(dir))
+      if (f.is_regular_file()) {
+        const std::string rel = fs::relative(f.path(), dir).string();
+        outputs.push_back({{"name", rel}, {"bytes", Binary(ReadBytes(f.path()))}, {"recorded", ws.folder.Recorded(sub + rel)}});
+      }
+    out["outputs"] = outputs;
+    nlohmann::json tablets = nlohmann::json::array();
+    for (const std::string& e : CachedTabletEntries(job.diagnosis.cache))
+      if (!std::binary_search(tablets_before.begin(), tablets_before.end(), e)) {
+        const CachedTablet t = ReadCachedTablet(job.diagnosis.cache, e);
+        tablets.push_back({{"entry", t.entry}, {"checkpoint", Binary(t.checkpoint)}, {"key", Binary(t.key)}});
+      }
+    out["tablets"] = tablets;
+  }
+  const std::vector<std::uint8_t> cbor = nlohmann::json::to_cbor(out);
+  return {cbor.begin(), cbor.end()};
+}
+
+// On rank 0: what rank `rank` sent of case `c`, filed as a one-rank run writes it: its progress, the
+// tablets into the cache, the case folder (whole, as MakeCase publishes it), the outputs, gap.json
+// last (the mark of a finished case).
+void FileCase(const Workspace& ws, const CaseSpec& c, const nlohmann::json& got, int rank) {
+  for (const auto& line : got.at("lines")) Say(ws.job, "rank " + std::to_string(rank) + ": " + line.get<std::string>());
+  for (const auto& t : got.at("tablets"))
+    FileTablet(ws.job.diagnosis.cache, {t.at("entry"), FromBinary(t.at("checkpoint")), FromBinary(t.at("key"))});
+  if (got.contains("case")) {
+    const std::string dir = (fs::path(ws.cases_dir) / c.name).string(), tmp = dir + ".partial";
+    WriteFolderBytes(tmp, got.at("case"));
+    fs::remove_all(dir);
+    fs::rename(tmp, dir);
+  }
+  std::vector<const nlohmann::json*> outputs;
+  for (const auto& o : got.at("outputs")) outputs.push_back(&o);
+  std::stable_partition(outputs.begin(), outputs.end(), [](const nlohmann::json* o) { return o->at("name") != "gap.json"; });
+  for (const nlohmann::json* o : outputs) {
+    const std::string name = c.name + "/" + o->at("name").get<std::string>();
+    engine::PublishFile(ws.folder.Path(name), FromBinary(o->at("bytes")));
+    if (o->at("recorded").get<bool>()) ws.folder.Record(name);
+  }
+}
+
+// The cases `which` (indices of `cases`), case which[i] on rank owner[i] alone; their rows into `rows`.
+void RunRound(const Workspace& ws, const std::vector<std::pair<CaseSpec, bool>>& cases, const std::vector<std::size_t>& which,
+              const std::vector<int>& owner, std::vector<nlohmann::json>& rows, const std::string& what) {
+  nlohmann::json from_root = nlohmann::json::object();
+  if (farm::IsRoot())
+    for (std::size_t i = 0; i < which.size(); ++i) {
+      if (owner[i] == 0) continue;
+      const std::string& name = cases[which[i]].first.name;
+      const fs::path case_dir = fs::path(ws.cases_dir) / name, log = fs::path(ws.folder.dir()) / name / kCaseLog;
+      nlohmann::json& f = from_root[name] = nlohmann::json::object();
+      if (ws.make && CaseDone(case_dir.string())) f["case"] = FolderBytes(case_dir.string());
+      if (fs::exists(log)) f["log"] = Binary(ReadBytes(log));
+    }
+  const std::vector<std::uint8_t> sent = farm::IsRoot() ? nlohmann::json::to_cbor(from_root) : std::vector<std::uint8_t>{};
+  const std::string bytes = farm::Broadcast(std::string(sent.begin(), sent.end()));
+  from_root = nlohmann::json::from_cbor(bytes.begin(), bytes.end());
+  const farm::Runner run = [&](const std::vector<std::size_t>& mine) {
+    std::vector<std::string> out;
+    for (std::size_t i : mine) {
+      const CaseSpec& c = cases[which[i]].first;
+      out.push_back(RunHere(ws, c, from_root.value(c.name, nlohmann::json::object())));
+    }
+    return out;
+  };
+  const std::vector<std::string> got = farm::Spread(owner, run, what);
+  for (std::size_t i = 0; i < which.size(); ++i) {
+    const nlohmann::json r = nlohmann::json::from_cbor(got[i].begin(), got[i].end());
+    rows[which[i]] = r.at("row");
+    if (farm::IsRoot() && owner[i] != 0) FileCase(ws, cases[which[i]].first, r, owner[i]);
+  }
+}
+
+// Case `c` on every rank together, its runs spread over them.
+nlohmann::json RunTogether(const Workspace& ws, const CaseSpec& c) {
+  const std::string case_dir = (fs::path(ws.cases_dir) / c.name).string();
+  if (ws.make && !c.effect.empty()) MakeTogether(ws.job, case_dir, c);
+  else if (ws.make) ShareCase(case_dir);  // a case folder rank 0 found: the others get its copy
+  const std::string sub = c.name + "/";
+  const Scored s = DiagnoseCase(ws.job, case_dir, ws.folder.Path(sub + kCaseLog), (fs::path(ws.named_dir) / c.name).string());
+  ws.folder.Record(sub + kCaseLog);
+  ws.write(ws.folder, sub, s.result);
+  return s.row;
+}
+
+std::string Cases(std::size_t n) { return std::to_string(n) + (n == 1 ? " case" : " cases"); }
+
+}  // namespace
+
+nlohmann::json RunHarness(const HarnessJob& job, engine::OutputFolder& folder, const std::string& given, const CaseWriter& write) {
+  const bool make = given.empty();
+  const std::string cases_dir = make ? folder.Path("cases") : given;
+  if (make) {
+    fs::create_directories(cases_dir);
+    folder.Record("cases/");
+  }
+  const Workspace ws{job, folder, cases_dir, farm::Broadcast(cases_dir), make, write};
+  const std::vector<std::pair<CaseSpec, bool>> cases = CaseList(ws);
+  std::vector<std::size_t> done, pending;
+  for (std::size_t i = 0; i < cases.size(); ++i) (cases[i].second ? done : pending).push_back(i);
+  std::vector<nlohmann::json> rows(cases.size());
+  const auto t0 = std::chrono::steady_clock::now();
+  // Finished before a kill: scored again from their logs and rank 0's cache, with no new run.
+  if (!done.empty()) {
+    Say(job, Cases(done.size()) + " diagnosed before (their gap.json is there): scored again from their logs");
+    RunRound(ws, cases, done, std::vector<int>(done.size(), 0), rows, "finished gap-check cases, scored again on rank 0");
+  }
+  const std::size_t K = static_cast<std::size_t>(farm::Size());
+  const std::size_t alone = pending.size() / K * K;  // in rounds of one case per rank
+  if (K > 1 && !pending.empty()) {
+    if (alone == 0)
+      Say(job, Cases(pending.size()) + " to diagnose on " + std::to_string(K) +
+                   " ranks: fewer cases than ranks, so they run one after the other, each one's runs spread over the ranks");
+    else
+      Say(job, Cases(pending.size()) + " to diagnose on " + std::to_string(K) + " ranks: one case per rank, in " +
+                   std::to_string(alone / K) + " round(s) of " + std::to_string(K) +
+                   (alone < pending.size() ? "; the last " + Cases(pending.size() - alone) +
+                                                 " one after the other, each one's runs spread over the ranks"
+                                           : std::string()));
+  }
+  for (std::size_t at = 0; at < alone; at += K)
+    RunRound(ws, cases, std::vector<std::size_t>(pending.begin() + static_cast<std::ptrdiff_t>(at), pending.begin() + static_cast<std::ptrdiff_t>(at + K)),
+             farm::RoundRobin(K), rows, "gap-check cases of a round");
+  for (std::size_t at = alone; at < pending.size(); ++at) rows[pending[at]] = RunTogether(ws, cases[pending[at]].first);
+  nlohmann::json score = {{"cases", rows}, {"ranks", farm::Size()}};
+  AddTotals(score, t0);
   return score;
 }
 

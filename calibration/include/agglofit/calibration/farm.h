@@ -8,6 +8,13 @@
 // other ranks write only into their scratch folder.
 //
 // Built without MPI (AGGLOFIT_MPI off), or run without mpirun, this is one rank: every call is local.
+//
+// A run that is itself a farm user (a gap-check case: making its lab data and diagnosing it) can be
+// given whole to one rank: while a Local scope lives, the farm is that rank alone (see Local).
+//
+// A run that fails is not retried: the engine is deterministic, so the same tablet at the same
+// parameters fails again on any rank; its point is infeasible instead (objective.h). A rank that dies
+// ends the job (MPI has no survivors), and the rerun resumes from the logs.
 #include <cstddef>
 #include <functional>
 #include <string>
@@ -15,10 +22,17 @@
 
 namespace agglofit::calibration::farm {
 
-int Rank();     // 0 .. Size() - 1
-int Size();     // 1 without MPI or without mpirun
+int Rank();     // 0 .. Size() - 1 (0 under a Local scope)
+int Size();     // 1 without MPI or without mpirun (1 under a Local scope)
 bool IsRoot();  // rank 0: the rank that writes
 bool Built();   // whether this build has MPI
+
+// The job's ranks, whatever the scope: this process's rank among them, and their number.
+int WorldRank();
+int WorldSize();
+// The job's rank of rank `rank` of the current farm: `rank` itself, or under a Local scope this
+// process's (a run's report names the rank it really ran on).
+int WorldRankOf(int rank);
 
 // Starts MPI when the process was launched by mpirun or srun (and the build has MPI), and ends it at
 // scope exit; main holds one. The other ranks' standard output goes to /dev/null from here on: rank 0
@@ -35,8 +49,21 @@ class Session {
 // then, with several ranks, ends the whole job (the other ranks may be waiting for this one).
 void Fail(const std::string& message);
 
+// While it lives, the farm is this rank alone: Size() is 1, Rank() 0 and IsRoot() true, Spread runs
+// every run here and AllGather and Broadcast return this rank's bytes, so the code it calls runs as a
+// one-rank job would, with no collective call that the other ranks would have to join. That code
+// writes where it is told: on a rank other than 0 of the job, its caller must give it paths in
+// ScratchDir(). ScratchDir(), Fail() and the World functions keep the job's rank. Scopes nest.
+class Local {
+ public:
+  Local();
+  ~Local();
+  Local(const Local&) = delete;
+  Local& operator=(const Local&) = delete;
+};
+
 // This rank's scratch folder (made on first use in the system's temporary folder; removed when the
-// session ends). Only for ranks other than 0: rank 0 writes where the command says.
+// session ends). Only for ranks other than 0 of the job: rank 0 writes where the command says.
 std::string ScratchDir();
 
 // Every rank's byte strings, rank after rank. Collective: every rank calls it at the same point.

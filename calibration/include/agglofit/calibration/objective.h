@@ -73,6 +73,18 @@ std::vector<Tablet> PrepareTablets(const nlohmann::json& scenario, std::uint64_t
                                    const std::function<void(std::uint64_t seed, const std::string& why)>& on_skip = {},
                                    const protocol::ProtocolOptions::Progress& progress = {});
 
+// A tablet of a cache folder as bytes, to carry it to another cache (how the tablets a rank prepared
+// in its scratch folder under a farm::Local reach rank 0's cache): its entry's folder name, its
+// relaxation checkpoint and its key (tablet.json).
+struct CachedTablet {
+  std::string entry, checkpoint, key;
+};
+// The entries of cache_dir that hold a prepared tablet, by name; none if the folder is missing.
+std::vector<std::string> CachedTabletEntries(const std::string& cache_dir);
+CachedTablet ReadCachedTablet(const std::string& cache_dir, const std::string& entry);
+// Files the tablet into cache_dir under its entry's lock, unless the entry holds one already.
+void FileTablet(const std::string& cache_dir, const CachedTablet& tablet);
+
 // Whether `tablets` independent runs go one per thread (each single-threaded) rather than one after the
 // other on all threads: when they share the threads evenly or are at least twice as many. A small
 // tablet's particles split over the threads less well than whole tablets do. The engine's results do

@@ -36,6 +36,8 @@ class OutputFolder {
   void Write(const std::string& name, const std::string& text);
   // Records a file (or "folder/") that another writer made in the folder (a plot, a checkpoint).
   void Record(const std::string& name);
+  // Whether `name` was written or recorded (complete.json will list it if it is there).
+  bool Recorded(const std::string& name) const { return written_.count(name) > 0; }
   // Writes complete.json: the command, the version and the recorded files.
   void Complete() const;
 

@@ -24,6 +24,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -70,6 +71,11 @@ struct GapJob {
   std::vector<std::uint64_t> tablet_seeds; // the packings of every condition; empty: 1 .. fitted replicates
   std::string cache = "out/tablets";
   std::string log_path;                    // evaluations.jsonl (all objectives share it); empty: none
+  // What the outputs call a curve file read from a copy (a gap-check case another MPI rank reads from
+  // its scratch folder): the path read -> the path it is a copy of. A path not in it is its own name.
+  std::map<std::string, std::string> curve_names;
+  // Progress lines, and each run that failed (its point is infeasible and the diagnosis goes on): the
+  // condition, the parameters, the rank it ran on, the tablet and its packing seed.
   std::function<void(const std::string&)> progress;
 };
 

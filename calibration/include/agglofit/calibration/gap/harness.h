@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "agglofit/calibration/gap/diagnosis.h"
+#include "agglofit/engine/output_folder.h"
 
 namespace agglofit::calibration::gap {
 
@@ -51,6 +52,23 @@ void MakeCases(const HarnessJob& job, const std::string& dir);
 // for a case without curves or with a malformed truth.json.
 nlohmann::json ScoreCases(const HarnessJob& job, const std::string& dir,
                           const std::function<void(const std::string& name, const GapResult& result)>& on_case);
+
+// The whole harness as `agglofit gap-check` runs it: makes the missing cases in `folder`'s cases/
+// (with `given` empty) or reads the case folders of `given`, diagnoses and scores every case, its
+// evaluation log in `folder` as <case>/evaluations.jsonl, and `write` puts its other outputs into
+// `folder` under "<case>/". Rerunning resumes: a made case is kept, a case whose gap.json is there
+// (its diagnosis finished) is scored again from its log on rank 0, and the others resume from their
+// logs.
+//
+// Over K MPI ranks (farm.h) the cases go round the ranks in rounds of K, in case order: each case,
+// its making and its diagnosis, on one rank as a one-rank job (farm::Local), with its tablets in that
+// rank's scratch folder. A rank other than 0 works in its own folder (its `folder` is one in its
+// scratch) and sends the case's files, outputs and new tablets to rank 0, which files them in its
+// folder and its cache at the end of the round, as a one-rank run writes them. Cases left over
+// (fewer than K: the last round, or fewer cases than ranks) run one after the other with their runs
+// spread over the ranks instead. Every rank returns the same score.
+using CaseWriter = std::function<void(engine::OutputFolder& folder, const std::string& sub, const GapResult& result)>;
+nlohmann::json RunHarness(const HarnessJob& job, engine::OutputFolder& folder, const std::string& given, const CaseWriter& write);
 
 // gap_check.md: the score table and the totals against the targets.
 std::string HarnessMarkdown(const nlohmann::json& score);
