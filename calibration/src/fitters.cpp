@@ -16,13 +16,19 @@ namespace agglofit::calibration {
 
 namespace {
 
-// The budget is counted in distinct points; past it the objective answers infeasible.
+// The budget is counted in distinct points, each when a fit first asks for it in this process
+// (Objective::Asked), simulated or reloaded from the log: a resumed fit thus spends its budget, and
+// takes its steps, as the uninterrupted one did, with no run for what the log holds. Past the budget
+// the objective answers infeasible.
 class Budget {
  public:
-  Budget(Objective& o, std::size_t max) : objective_(o), max_(max), start_(o.evaluations()) {}
+  Budget(Objective& o, std::size_t max) : objective_(o), max_(max) {}
   const Evaluation* Evaluate(const std::vector<double>& u) {
     std::vector<double> v = objective_.space().Values(Clamp(u));
-    if (objective_.evaluations() - start_ >= max_ && !objective_.Cached(v)) return nullptr;
+    if (!objective_.Asked(v)) {
+      if (used_ >= max_) return nullptr;
+      ++used_;
+    }
     const Evaluation& e = objective_.Evaluate(v);
     Count(e);
     return &e;
@@ -31,13 +37,12 @@ class Budget {
   // other: a point past the budget is null.
   std::vector<const Evaluation*> EvaluateMany(const std::vector<std::vector<double>>& us) {
     std::vector<std::vector<double>> values, admitted;
-    std::size_t fresh = objective_.evaluations() - start_;
     for (const std::vector<double>& u : us) {
       values.push_back(objective_.space().Values(Clamp(u)));
-      const bool known = objective_.Cached(values.back()) ||
+      const bool known = objective_.Asked(values.back()) ||
                          std::find(admitted.begin(), admitted.end(), values.back()) != admitted.end();
-      if (known || fresh < max_) {
-        if (!known) ++fresh;
+      if (known || used_ < max_) {
+        if (!known) ++used_;
         admitted.push_back(values.back());
       }
     }
@@ -50,7 +55,7 @@ class Budget {
     }
     return out;
   }
-  bool Exhausted() const { return objective_.evaluations() - start_ >= max_; }
+  bool Exhausted() const { return used_ >= max_; }
   const Evaluation* best() const { return best_; }
   std::size_t infeasible() const { return infeasible_; }
   const std::string& last_failure() const { return last_failure_; }
@@ -63,7 +68,7 @@ class Budget {
 
  private:
   Objective& objective_;
-  std::size_t max_, start_;
+  std::size_t max_, used_ = 0;
   const Evaluation* best_ = nullptr;
   std::size_t infeasible_ = 0;
   std::string last_failure_;

@@ -26,8 +26,7 @@ JointObjective::JointObjective(std::vector<std::string> names, std::vector<std::
     offsets_.push_back(offset);
     offset += parts_[c]->residual_count();
   }
-  // Points every condition has in its log count as evaluated: a resumed fit then spends its budget as
-  // the uninterrupted one did.
+  // Points every condition has in its log count as evaluated (not yet as asked: fitters.h).
   for (const std::vector<double>& v : parts_[0]->CachedValues())
     if (Cached(v)) cache_.emplace(v, Compose(v));
 }
@@ -73,6 +72,7 @@ Evaluation JointObjective::Compose(const std::vector<double>& values) {
 }
 
 const Evaluation& JointObjective::Evaluate(const std::vector<double>& values) {
+  asked_.insert(values);
   if (const auto it = cache_.find(values); it != cache_.end()) return it->second;
   return cache_[values] = Compose(values);
 }

@@ -430,7 +430,10 @@ std::vector<const Evaluation*> CurveObjective::EvaluateMany(const std::vector<st
     }
   }
   std::vector<const Evaluation*> out;
-  for (const std::vector<double>& p : points) out.push_back(&cache_.at(p));
+  for (const std::vector<double>& p : points) {
+    out.push_back(&cache_.at(p));
+    asked_.insert(p);
+  }
   return out;
 }
 

@@ -4,6 +4,7 @@
 
 #include <unistd.h>
 
+#include "agglofit/calibration/fitters.h"
 #include "agglofit/calibration/joint_objective.h"
 #include "agglofit/calibration/objective.h"
 #include "agglofit/calibration/parameter_space.h"
@@ -121,6 +122,37 @@ TEST(CurveObjective, AnUnstablePointIsInfeasibleAndTheLogResumesWithoutReruns) {
   other.mean[0] *= 1.5;
   CurveObjective different(sc, {t}, other, space, opt);
   EXPECT_EQ(different.evaluations(), 0u);
+}
+
+// A fit rerun on the log of a finished one (a job resumed after a kill) asks for the same points in
+// the same order, each counted against its budget as in the first fit, so it ends at the same
+// parameters after the same evaluations, with no DEM run and nothing added to the log. A budget that
+// counted only new runs would let the rerun go on past the first fit's end.
+TEST(CurveObjective, AFitRerunOnItsLogTakesTheSameStepsWithoutARun) {
+  const nlohmann::json sc = SmallTablet();
+  const Tablet t = PrepareTablet(sc, 3, SharedCache());
+  const CurveSet data = shared::TwinData(t, sc["diametral"], 20);
+  for (const std::string method : {"ceres", "nlopt"}) {
+    SCOPED_TRACE(method);
+    ObjectiveOptions opt;
+    opt.log_path = Scratch("refit_" + method) + ".jsonl";
+    std::filesystem::remove(opt.log_path);
+    FitOptions fo;
+    fo.method = method;
+    fo.max_evaluations = 3;
+    CurveObjective first_objective(sc, {t}, data, ParameterSpace::Default(), opt);
+    const FitResult first = Fit(first_objective, fo);
+    ASSERT_GE(first_objective.simulations(), 3u);
+    const std::string log = ReadTextFile(opt.log_path);
+    CurveObjective again(sc, {t}, data, ParameterSpace::Default(), opt);
+    const FitResult second = Fit(again, fo);
+    EXPECT_EQ(again.simulations(), 0u) << "the rerun ran the DEM";
+    EXPECT_EQ(ReadTextFile(opt.log_path), log);
+    EXPECT_EQ(second.values, first.values);
+    EXPECT_EQ(nlohmann::json(second.sigma).dump(), nlohmann::json(first.sigma).dump());  // NaN: null
+    EXPECT_EQ(second.evaluations, first.evaluations);
+    EXPECT_EQ(second.cost, first.cost);
+  }
 }
 
 // Two conditions sharing the parameters: the joint residual vector is the two parts' end to end, its

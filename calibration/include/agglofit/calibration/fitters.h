@@ -22,7 +22,9 @@ namespace agglofit::calibration {
 
 struct FitOptions {
   std::string method = "nlopt";        // "nlopt" | "ceres"
-  std::size_t max_evaluations = 20;    // distinct parameter points
+  // Distinct parameter points, each counted when the fit first asks for it, whether it runs or comes
+  // from the log: a fit rerun on its log takes the same steps, with no run for what the log holds.
+  std::size_t max_evaluations = 20;
   // NLopt's DIRECT-L stage (0: none). The default, 2n + 1 for the two default parameters, is DIRECT's
   // first sweep: the centre and +-1/3 along each axis. Those are also BOBYQA's first interpolation
   // points when it starts from the centre with its default step, so the sweep costs nothing then.

@@ -4,7 +4,9 @@
 // tablets, its curves), and the joint residual vector is theirs end to end, condition after
 // condition. The packing scatter of different conditions is independent (other tablets, other
 // replicates), so its covariance is block-diagonal.
+#include <map>
 #include <memory>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -21,6 +23,7 @@ class JointObjective final : public Objective {
   // Condition after condition, each condition's new points at once (CurveObjective::EvaluateMany).
   std::vector<const Evaluation*> EvaluateMany(const std::vector<std::vector<double>>& points) override;
   bool Cached(const std::vector<double>& values) const override;
+  bool Asked(const std::vector<double>& values) const override { return asked_.count(values) > 0; }
   std::size_t residual_count() const override;
   std::size_t simulations() const override;
   std::size_t evaluations() const override { return cache_.size(); }
@@ -44,6 +47,7 @@ class JointObjective final : public Objective {
   std::vector<std::unique_ptr<CurveObjective>> parts_;
   std::vector<std::size_t> offsets_;
   std::map<std::vector<double>, Evaluation> cache_;
+  std::set<std::vector<double>> asked_;
 };
 
 }  // namespace agglofit::calibration

@@ -18,6 +18,7 @@
 #include <functional>
 #include <map>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -102,6 +103,9 @@ class Objective {
   // Evaluate point after point, but their runs may go side by side (over the farm's ranks).
   virtual std::vector<const Evaluation*> EvaluateMany(const std::vector<std::vector<double>>& points);
   virtual bool Cached(const std::vector<double>& values) const = 0;
+  // Whether Evaluate or EvaluateMany was asked for the point in this process. A point reloaded from
+  // the log is cached but not asked until it is (a fit's budget counts it then: fitters.h).
+  virtual bool Asked(const std::vector<double>& values) const = 0;
   virtual std::size_t residual_count() const = 0;
   virtual std::size_t simulations() const = 0;  // DEM runs of this job (all ranks')
   virtual std::size_t evaluations() const = 0;  // distinct points, log included
@@ -123,6 +127,7 @@ class CurveObjective final : public Objective {
   const Evaluation& Evaluate(const std::vector<double>& values) override;
   std::vector<const Evaluation*> EvaluateMany(const std::vector<std::vector<double>>& points) override;
   bool Cached(const std::vector<double>& values) const override { return cache_.count(values) > 0; }
+  bool Asked(const std::vector<double>& values) const override { return asked_.count(values) > 0; }
   std::size_t residual_count() const override { return data_.grid.size(); }
   std::size_t tablet_count() const { return tablets_.size(); }
   std::size_t simulations() const override { return simulations_; }
@@ -162,6 +167,7 @@ class CurveObjective final : public Objective {
   std::vector<double> weights_;
   std::string fingerprint_;
   std::map<std::vector<double>, Evaluation> cache_;
+  std::set<std::vector<double>> asked_;
   std::size_t simulations_ = 0;
 };
 
