@@ -5,7 +5,7 @@
 // Three tablets, so that neither 2 nor 4 ranks divide the runs of an evaluation, and 4 ranks leave one
 // idle. The fit's fourth point (sigma_c at the bottom of the box) does not seat tablet 1: the fit goes
 // on with it infeasible, and the report names the tablet, the parameters and the rank. The table's
-// sweep likewise on three ranks, and a gap-check case on two.
+// sweep likewise on three ranks, and a two-case gap-check on two (a case per rank) and its rerun.
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
@@ -221,14 +221,16 @@ void ExpectSameGapCheckFiles(const std::string& a, const std::string& b) {
 
 // A two-case gap-check (machine compliance withheld, and no effect: two lab replicates each, a
 // 3-evaluation base fit and the screening of machine compliance and of pressure-dependent strength,
-// whose probe does not seat the small tablet) without mpirun, on two ranks (one case per rank: case
-// k of the name order on rank k) and on three (fewer cases than ranks: one case after the other,
-// their runs spread, the idle ranks named). Every file of the serial run comes out the same
+// whose probe does not seat the small tablet) without mpirun and on two ranks, one case per rank
+// (case k of the name order on rank k). Every file of the serial run comes out the same
 // (ExpectSameGapCheckFiles), and rank 1's lab packings reach rank 0's tablet cache. The infeasible
 // screening point is reported with the rank that ran it, the tablet and the parameters, and the
 // diagnosis goes on. Then a kill is mimicked (rank 1's case never reached rank 0): the rerun scores
-// the finished case again without running it and makes and diagnoses the other, to the same files.
-// Each run works in a folder of its own, so that the paths written into the outputs agree.
+// the finished case again without a run, and makes and diagnoses the other with its runs spread over
+// both ranks (one case is fewer than two ranks; rank 1 stays idle and the job says so), to the same
+// files again. Each run works in a folder of its own, so that the paths written into the outputs
+// agree. (Three ranks, where both cases are fewer than the ranks, give the same files too; README,
+// "Running over MPI".)
 TEST(MpiFarm, GapCheckCasesGoRoundTheRanksAndGiveTheSerialFiles) {
   const std::string dir = Scratch() + "_gap";
   fs::remove_all(dir);
@@ -245,20 +247,16 @@ TEST(MpiFarm, GapCheckCasesGoRoundTheRanksAndGiveTheSerialFiles) {
   fs::create_directories(dir + "/serial");
   fs::create_directories(dir + "/n2");
   std::ofstream(scenario) << shared::LooseScenario().dump();
-  const std::string serial_log = run("serial", 0), two = run("n2", 2);
-  // Three ranks start from the serial run's tablets: what they test is the order of the work.
-  fs::create_directories(dir + "/n3");
-  fs::copy(dir + "/serial/tablets", dir + "/n3/tablets", fs::copy_options::recursive);
-  const std::string three = run("n3", 3);
+  const std::string serial = run("serial", 0), two = run("n2", 2);
   ASSERT_FALSE(HasFailure());
 
   const std::set<std::string> files = Files(dir + "/serial/gc");
   for (const char* f : {"machine_compliance_1/gap.json", "none_1/gap.json", "cases/none_1/truth.json", "gap_check.json"})
     EXPECT_TRUE(files.count(f)) << f;
   ExpectSameGapCheckFiles(dir + "/serial/gc", dir + "/n2/gc");
-  ExpectSameGapCheckFiles(dir + "/serial/gc", dir + "/n3/gc");
   EXPECT_EQ(nlohmann::json::parse(Bytes(dir + "/n2/gc/gap_check.json")).at("ranks"), 2);
-  EXPECT_EQ(nlohmann::json::parse(Bytes(dir + "/n3/gc/gap_check.json")).at("ranks"), 3);
+  EXPECT_NE(two.find("2 cases to diagnose on 2 ranks: one case per rank, in 1 round(s) of 2"), std::string::npos) << two;
+  EXPECT_EQ(two.find("idle"), std::string::npos) << two;
   // The tablets rank 1 prepared in its scratch (none_1's lab packings) reach rank 0's cache.
   const std::set<std::string> cached = Files(dir + "/n2/tablets");
   std::size_t relaxed = 0;
@@ -279,23 +277,15 @@ TEST(MpiFarm, GapCheckCasesGoRoundTheRanksAndGiveTheSerialFiles) {
               std::string::npos)
         << c;
   }
-  // Reported with its rank (on two ranks the case's: rank 1's lines reach the job's standard error
-  // through rank 0; on three the run's, rank 0 for the first run of an evaluation), the tablet and
-  // the parameters; without mpirun, with no rank.
-  const std::string params = R"(E_b [0-9.]+ MPa, sigma_c [0-9.]+ MPa, pressure_dependent_strength.exponent [0-9.]+ - -> infeasible)";
-  const std::string failed = R"( \(the run failed on rank 0\): tablet 1 of 1 \(packing seed 1\): diametral: the platens did not seat)";
-  EXPECT_TRUE(std::regex_search(two, std::regex("gap-check: machine_compliance_1: all: evaluation \\d+: " + params + failed)))
-      << two;
-  EXPECT_TRUE(std::regex_search(two, std::regex("gap-check: rank 1: none_1: all: evaluation \\d+: " + params +
-                                                R"( \(the run failed on rank 1\): tablet 1 of 1 \(packing seed 1\): diametral: )")))
-      << two;
-  EXPECT_TRUE(std::regex_search(serial_log, std::regex("none_1: all: evaluation \\d+: " + params + ": tablet 1 of 1 \\(packing seed 1\\)")))
-      << serial_log;
-  EXPECT_TRUE(std::regex_search(three, std::regex("none_1: all: evaluation \\d+: " + params + failed))) << three;
-  EXPECT_NE(two.find("2 cases to diagnose on 2 ranks: one case per rank, in 1 round(s) of 2"), std::string::npos) << two;
-  EXPECT_EQ(two.find("idle"), std::string::npos) << two;
-  EXPECT_NE(three.find("2 cases to diagnose on 3 ranks: fewer cases than ranks"), std::string::npos) << three;
-  EXPECT_NE(three.find("farm: 1 tablet runs of an evaluation on 3 ranks: rank(s) 1-2 idle"), std::string::npos) << three;
+  // Reported with the rank it ran on (rank 1's lines reach the job's standard error through rank 0),
+  // the tablet and the parameters; without mpirun, with no rank.
+  const std::string params = R"(all: evaluation \d+: E_b [0-9.]+ MPa, sigma_c [0-9.]+ MPa, pressure_dependent_strength.exponent [0-9.]+ - -> infeasible)";
+  auto failed_on = [](int rank) {
+    return R"( \(the run failed on rank )" + std::to_string(rank) + R"(\): tablet 1 of 1 \(packing seed 1\): diametral: the platens did not seat)";
+  };
+  EXPECT_TRUE(std::regex_search(two, std::regex("gap-check: machine_compliance_1: " + params + failed_on(0)))) << two;
+  EXPECT_TRUE(std::regex_search(two, std::regex("gap-check: rank 1: none_1: " + params + failed_on(1)))) << two;
+  EXPECT_TRUE(std::regex_search(serial, std::regex("gap-check: none_1: " + params + R"(: tablet 1 of 1 \(packing seed 1\): )"))) << serial;
 
   // Killed before rank 0 filed rank 1's case: no none_1 outputs, no made none_1 case, no summary.
   const std::string log_before = Bytes(dir + "/n2/gc/machine_compliance_1/evaluations.jsonl");
@@ -303,8 +293,11 @@ TEST(MpiFarm, GapCheckCasesGoRoundTheRanksAndGiveTheSerialFiles) {
   const std::string resumed = run("n2", 2);
   EXPECT_NE(resumed.find("1 case diagnosed before (their gap.json is there): scored again from their logs"), std::string::npos) << resumed;
   EXPECT_EQ(resumed.find("making case machine_compliance_1"), std::string::npos) << resumed;
-  EXPECT_NE(resumed.find("making case none_1"), std::string::npos) << resumed;
   EXPECT_TRUE(Bytes(dir + "/n2/gc/machine_compliance_1/evaluations.jsonl") == log_before) << "the finished case ran again";
+  EXPECT_NE(resumed.find("making case none_1"), std::string::npos) << resumed;
+  EXPECT_NE(resumed.find("1 case to diagnose on 2 ranks: fewer cases than ranks"), std::string::npos) << resumed;
+  EXPECT_NE(resumed.find("farm: 1 tablet runs of an evaluation on 2 ranks: rank(s) 1 idle"), std::string::npos) << resumed;
+  EXPECT_TRUE(std::regex_search(resumed, std::regex("gap-check: none_1: " + params + failed_on(0)))) << resumed;
   ExpectSameGapCheckFiles(dir + "/serial/gc", dir + "/n2/gc");
   fs::remove_all(dir);
 }

@@ -338,11 +338,11 @@ GapResult RunGap(const GapJob& job) {
   FitOptions fo;
   fo.method = "ceres";
   fo.max_evaluations = job.base_evaluations;
-  const std::size_t base_before = base->evaluations();
   const FitResult bfit = Fit(*base, fo);
   const std::vector<double> b = bfit.values;
   const Evaluation e0 = base->Evaluate(b);
-  const std::size_t base_evaluations = base->evaluations() - base_before;
+  // Points asked, not points held: a rerun on the log asks for the same ones (fitters.h).
+  const std::size_t base_evaluations = base->asked();
   const Eigen::VectorXd r0 = Vec(e0.residuals);
   const auto n = r0.size();
   Eigen::MatrixXd J = ResidualJacobian(*base, b).value_or(Eigen::MatrixXd(n, 0));
@@ -482,7 +482,7 @@ GapResult RunGap(const GapJob& job) {
   std::size_t beyond = 0;
   for (std::size_t i : order) {
     const CandidateRun& run = runs[i];
-    beyond += run.fitted->evaluations() + (run.held ? run.held->evaluations() : 0);
+    beyond += run.fitted->asked() + (run.held ? run.held->asked() : 0);
     nlohmann::json r = {{"effect", run.spec->name},
                         {"probe", ValuesJson(run.fitted->space(), run.probe)},
                         {"screen",
@@ -506,7 +506,7 @@ GapResult RunGap(const GapJob& job) {
                     {"evaluations", run.refit.evaluations}};
     ranking.push_back(r);
   }
-  if (base_held) beyond += base_held->evaluations();
+  if (base_held) beyond += base_held->asked();
   j["ranking"] = ranking;
   j["evaluations"] = {{"base_fit", base_evaluations}, {"beyond_base", beyond}};
   j["ranks"] = farm::Size();

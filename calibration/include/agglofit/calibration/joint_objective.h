@@ -24,6 +24,7 @@ class JointObjective final : public Objective {
   std::vector<const Evaluation*> EvaluateMany(const std::vector<std::vector<double>>& points) override;
   bool Cached(const std::vector<double>& values) const override;
   bool Asked(const std::vector<double>& values) const override { return asked_.count(values) > 0; }
+  std::size_t asked() const override { return asked_.size(); }
   std::size_t residual_count() const override;
   std::size_t simulations() const override;
   std::size_t evaluations() const override { return cache_.size(); }

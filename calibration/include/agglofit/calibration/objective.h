@@ -106,6 +106,7 @@ class Objective {
   // Whether Evaluate or EvaluateMany was asked for the point in this process. A point reloaded from
   // the log is cached but not asked until it is (a fit's budget counts it then: fitters.h).
   virtual bool Asked(const std::vector<double>& values) const = 0;
+  virtual std::size_t asked() const = 0;  // distinct points asked for in this process
   virtual std::size_t residual_count() const = 0;
   virtual std::size_t simulations() const = 0;  // DEM runs of this job (all ranks')
   virtual std::size_t evaluations() const = 0;  // distinct points, log included
@@ -128,6 +129,7 @@ class CurveObjective final : public Objective {
   std::vector<const Evaluation*> EvaluateMany(const std::vector<std::vector<double>>& points) override;
   bool Cached(const std::vector<double>& values) const override { return cache_.count(values) > 0; }
   bool Asked(const std::vector<double>& values) const override { return asked_.count(values) > 0; }
+  std::size_t asked() const override { return asked_.size(); }
   std::size_t residual_count() const override { return data_.grid.size(); }
   std::size_t tablet_count() const { return tablets_.size(); }
   std::size_t simulations() const override { return simulations_; }
