@@ -88,9 +88,8 @@ void RunGapCheckCommand(GapCheckOptions o) {
   h.progress = [](const std::string& line) { StderrProgress().Line("gap-check: " + line); };
   // Over several ranks the cases go round them; a rank other than 0 works in its scratch (its folder
   // is one there: OpenOutputs), and rank 0 files what it sends (calibration/gap/harness.h).
-  const nlohmann::json score = RunHarness(h, folder, o.cases, [](engine::OutputFolder& f, const std::string& sub, const GapResult& r) {
-    WriteGapOutputs(f, sub, r);
-  });
+  const nlohmann::json score =
+      RunHarness(h, folder, o.cases, [](engine::OutputFolder& f, const std::string& sub, const GapResult& r) { WriteGapOutputs(f, sub, r); });
   folder.Write("gap_check.json", score.dump(2) + "\n");
   const std::string md = HarnessMarkdown(score);
   folder.Write("gap_check.md", md);

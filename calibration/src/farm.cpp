@@ -93,9 +93,6 @@ bool IsRoot() { return Rank() == 0; }
 int WorldRank() { return rank; }
 int WorldSize() { return size; }
 int WorldRankOf(int r) { return local_scopes ? rank : r; }
-
-Local::Local() { ++local_scopes; }
-Local::~Local() { --local_scopes; }
 bool Built() {
 #ifdef AGGLOFIT_WITH_MPI
   return true;
@@ -103,6 +100,9 @@ bool Built() {
   return false;
 #endif
 }
+
+Local::Local() { ++local_scopes; }
+Local::~Local() { --local_scopes; }
 
 Session::Session(int& argc, char**& argv) {
 #ifdef AGGLOFIT_WITH_MPI

@@ -572,9 +572,11 @@ nlohmann::json RunHarness(const HarnessJob& job, engine::OutputFolder& folder, c
                                                  " one after the other, each one's runs spread over the ranks"
                                            : std::string()));
   }
-  for (std::size_t at = 0; at < alone; at += K)
-    RunRound(ws, cases, std::vector<std::size_t>(pending.begin() + static_cast<std::ptrdiff_t>(at), pending.begin() + static_cast<std::ptrdiff_t>(at + K)),
-             farm::RoundRobin(K), rows, "gap-check cases of a round");
+  for (std::size_t at = 0; at < alone; at += K) {
+    const auto first = pending.begin() + static_cast<std::ptrdiff_t>(at);
+    RunRound(ws, cases, std::vector<std::size_t>(first, first + static_cast<std::ptrdiff_t>(K)), farm::RoundRobin(K), rows,
+             "gap-check cases of a round");
+  }
   for (std::size_t at = alone; at < pending.size(); ++at) rows[pending[at]] = RunTogether(ws, cases[pending[at]].first);
   nlohmann::json score = {{"cases", rows}, {"ranks", farm::Size()}};
   AddTotals(score, t0);

@@ -40,7 +40,7 @@ struct HarnessJob {
   std::uint64_t seed = 1;            // of the hidden strengths
   std::uint64_t lab_first_seed = 101;
   std::uint64_t seeds_per_case = 40;  // case k draws its packings from lab_first_seed + k seeds_per_case on
-  std::string out;
+  std::string out;  // ScoreCases: OUT, each case's log in OUT/<case>/ (RunHarness: its folder)
   std::function<void(const std::string&)> progress;
 };
 
@@ -61,10 +61,10 @@ nlohmann::json ScoreCases(const HarnessJob& job, const std::string& dir,
 // logs.
 //
 // Over K MPI ranks (farm.h) the cases go round the ranks in rounds of K, in case order: each case,
-// its making and its diagnosis, on one rank as a one-rank job (farm::Local), with its tablets in that
-// rank's scratch folder. A rank other than 0 works in its own folder (its `folder` is one in its
-// scratch) and sends the case's files, outputs and new tablets to rank 0, which files them in its
-// folder and its cache at the end of the round, as a one-rank run writes them. Cases left over
+// its making and its diagnosis, on one rank as a one-rank job (farm::Local). A rank other than 0
+// works in its own folder (its `folder` is one in its scratch), with its tablets in a cache there,
+// and sends the case's files, outputs and new tablets to rank 0, which files them in its folder and
+// its cache at the end of the round, as a one-rank run writes them. Cases left over
 // (fewer than K: the last round, or fewer cases than ranks) run one after the other with their runs
 // spread over the ranks instead. Every rank returns the same score.
 using CaseWriter = std::function<void(engine::OutputFolder& folder, const std::string& sub, const GapResult& result)>;
