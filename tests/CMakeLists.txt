@@ -175,7 +175,7 @@ endif()
 
 # The evaluation farm over MPI (AGGLOFIT_MPI): a small fit without mpirun and on 2 and 4 ranks of
 # mpirun --oversubscribe, the table's sweep on 3, a two-case gap-check on 2 and its rerun after a
-# mimicked kill (~2 min of CPU in all), on
+# mimicked kill (~3 min of CPU in all), on
 # the loose tablets' scenario.
 if(AGGLOFIT_MPI)
   agglofit_add_test_executable(agglofit_mpi_tests mpi/farm_fit_test.cpp)
