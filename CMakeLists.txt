@@ -13,14 +13,32 @@ set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 # errno is never read: sqrt may be a single instruction.
 add_compile_options(-Wall -Wextra -ffp-contract=off -fno-math-errno)
 
-# The libFuzzer targets of fuzz/ (scripts/fuzz.sh): every library is instrumented for coverage and
-# with ASan and UBSan (any UBSan finding aborts), which needs clang.
-option(AGGLOFIT_FUZZ "Build the libFuzzer targets of fuzz/ (clang only)" OFF)
+# The instrumented tree (build-fuzz/, preset "sanitize" of CMakePresets.json): every library and test
+# with ASan and UBSan (any UBSan finding aborts) at the build type's optimisation, and the libFuzzer
+# targets of fuzz/ (scripts/fuzz.sh), which needs clang. Two lists keep it fast enough for the test
+# suite (README "Sanitizers and fuzzing"): sanitizers/ubsan_ignorelist.txt takes UBSan's checks out of
+# Eigen's headers (they kept Eigen's one-line functions from being inlined: a protocol run 6x slower
+# than under ASan alone; our own code keeps every check), sanitizers/coverage_ignorelist.txt takes
+# libFuzzer's coverage counters out of the DEM's step loop, which no fuzz target reaches.
+option(AGGLOFIT_FUZZ "Instrument the tree with ASan and UBSan and build the libFuzzer targets of fuzz/ (clang only)" OFF)
 if(AGGLOFIT_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
     message(FATAL_ERROR "AGGLOFIT_FUZZ needs clang (libFuzzer), e.g. -DCMAKE_CXX_COMPILER=clang++")
   endif()
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -g -O1)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
+                      -fsanitize-ignorelist=${PROJECT_SOURCE_DIR}/sanitizers/ubsan_ignorelist.txt
+                      -fsanitize=fuzzer-no-link
+                      -fsanitize-coverage-ignorelist=${PROJECT_SOURCE_DIR}/sanitizers/coverage_ignorelist.txt
+                      -g -fno-omit-frame-pointer)
+  # Neither make nor ccache reads the lists: their contents go into the command line, so that an
+  # edit rebuilds.
+  file(SHA1 ${PROJECT_SOURCE_DIR}/sanitizers/ubsan_ignorelist.txt ubsan_list)
+  file(SHA1 ${PROJECT_SOURCE_DIR}/sanitizers/coverage_ignorelist.txt coverage_list)
+  string(SHA1 lists "${ubsan_list}${coverage_list}")
+  string(SUBSTRING "${lists}" 0 12 lists)
+  add_compile_definitions(AGGLOFIT_SANITIZER_LISTS=${lists})
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS sanitizers/ubsan_ignorelist.txt
+                                                                 sanitizers/coverage_ignorelist.txt)
   add_link_options(-fsanitize=address,undefined)
 endif()
 

@@ -3,6 +3,8 @@
 // columns of the CSV files (units in the names). agglofit's error types become Python exception
 // classes with the same messages. Progress goes to an optional Python callback; every report first
 // checks for Ctrl-C (PyErr_CheckSignals), so a long run stops with KeyboardInterrupt at its next one.
+// Tablets prepared one per thread report nothing: the calling thread checks for Ctrl-C every 50 ms
+// meanwhile and stops them all (PrepareTablets' `interrupted`).
 #include <pybind11/functional.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
@@ -75,6 +77,15 @@ class Reporter {
     }
   }
 
+  // Whether the call should stop: Ctrl-C (or an exception a report raised) since it began. The library
+  // asks on the calling thread, also inside a parallel region (tablets prepared one per thread), so
+  // nothing is raised here: the library stops, and Run() raises the KeyboardInterrupt.
+  bool Interrupted() {
+    if (std::this_thread::get_id() != thread_) return false;
+    if (!error_ && PyErr_CheckSignals() != 0) error_ = std::make_shared<py::error_already_set>();
+    return error_ != nullptr;
+  }
+
   // Runs a library call; the first exception a report raised wins over what the library made of it.
   template <class Call>
   auto Run(Call&& call) -> decltype(call()) {
@@ -124,6 +135,7 @@ PreparationProgress Preparation(Reporter& r) {
     r.Message("warning", "packing seed " + std::to_string(seed) + " replaced: " + why);
   };
   p.stage = r.StageProgress();
+  p.interrupted = [&r] { return r.Interrupted(); };
   return p;
 }
 

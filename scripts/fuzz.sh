@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Fuzzes the readers of outside input (fuzz/: curve CSV, scenario JSON, checkpoint) with libFuzzer,
-# ASan and UBSan: builds them with clang in build-fuzz/ and runs each for SECONDS (default 60) from
+# ASan and UBSan: builds them with clang in build-fuzz/ (preset "sanitize" of CMakePresets.json, the
+# tree scripts/test_sanitized.sh runs the suite in) and runs each for SECONDS (default 60) from
 # its seed corpus fuzz/corpus/<target>/, one after the other. New inputs that reach new code go to
 # build-fuzz/corpus/<target>/ (kept between runs), a crashing input to build-fuzz/crashes/<target>/.
 # Exits non-zero on the first target that crashes, leaks, hangs (10 s on one input) or runs out of
@@ -11,7 +12,9 @@ cd "$(dirname "$0")/.."
 seconds="${1:-60}"
 jobs="${JOBS:-1}"
 if [ ! -f build-fuzz/CMakeCache.txt ]; then
-  cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER=clang++ -DAGGLOFIT_FUZZ=ON -DAGGLOFIT_PYTHON=OFF -DAGGLOFIT_MPI=OFF
+  launcher=()
+  command -v ccache > /dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+  cmake --preset sanitize "${launcher[@]}" > /dev/null
 fi
 targets=(curve_reader scenario_reader checkpoint_reader)
 nice -n 19 cmake --build build-fuzz -j"$jobs" --target "${targets[@]/#/fuzz_}"

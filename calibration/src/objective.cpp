@@ -3,6 +3,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <exception>
@@ -12,6 +13,7 @@
 #include <optional>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
 #include <variant>
 
 #include "agglofit/calibration/curve_csv.h"
@@ -75,9 +77,10 @@ std::optional<FileLock> LockEntry(const std::string& dir, const ProtocolOptions:
   return entry;
 }
 
-// Prepares the tablet in cache_dir (or finds it there); returns its checkpoint's path.
+// Prepares the tablet in cache_dir (or finds it there); returns its checkpoint's path. `stop` ends the
+// run with Interrupted (ProtocolOptions::stop).
 std::string PrepareIn(const nlohmann::json& scenario, std::uint64_t seed, const std::string& cache_dir,
-                      const ProtocolOptions::Progress& progress) {
+                      const ProtocolOptions::Progress& progress, const std::function<bool()>& stop = {}) {
   const TabletPlace place = PlaceOf(scenario, seed, cache_dir);
   // One preparer per entry: a second process (or thread) waits here, then reuses the tablet.
   const std::optional<FileLock> entry = LockEntry(place.dir, progress);
@@ -97,6 +100,7 @@ std::string PrepareIn(const nlohmann::json& scenario, std::uint64_t seed, const 
   opt.checkpoint_dir = place.dir;
   opt.last_stage = Stage::kRelaxation;
   opt.progress = progress;
+  opt.stop = stop;
   RunProtocol(ParseScenario(j), opt);
   PublishFile(place.dir + "/tablet.json", place.key.dump(2) + "\n");
   return place.checkpoint;
@@ -115,13 +119,48 @@ std::string Cbor(const nlohmann::json& j) {
 
 nlohmann::json FromCbor(const std::string& s) { return nlohmann::json::from_cbor(s.begin(), s.end()); }
 
+// A request to stop the preparations of a round: the calling thread asks `interrupted` (at most every
+// 50 ms) and raises the flag that every thread's run reads.
+class StopFlag {
+ public:
+  explicit StopFlag(const std::function<bool()>& interrupted) : interrupted_(interrupted) {}
+  bool raised() const { return raised_.load(std::memory_order_relaxed); }
+  // On the calling thread only. What `interrupted` throws is kept for Rethrow (no exception may
+  // leave an OpenMP region) and stops the round too.
+  bool Poll() {
+    if (raised() || !interrupted_) return raised();
+    const auto now = std::chrono::steady_clock::now();
+    if (now - last_ < std::chrono::milliseconds(50)) return false;
+    last_ = now;
+    try {
+      if (interrupted_()) raised_ = true;
+    } catch (...) {
+      error_ = std::current_exception();
+      raised_ = true;
+    }
+    return raised();
+  }
+  // After the round: what `interrupted` threw, or Interrupted if it said stop.
+  void Rethrow(const std::string& what) const {
+    if (error_) std::rethrow_exception(error_);
+    if (raised()) throw Interrupted(what + " interrupted");
+  }
+
+ private:
+  const std::function<bool()>& interrupted_;
+  std::atomic<bool> raised_{false};
+  std::chrono::steady_clock::time_point last_{};
+  std::exception_ptr error_;
+};
+
 // The tablets of `seeds`, one preparation each, spread over the ranks: a seed rank 0 has in its cache
 // stays on rank 0, the others go round the ranks. A seed whose stages 1-4 fail gives its ProtocolError's
-// message instead of a tablet.
+// message instead of a tablet. `interrupted`: PrepareTablets.
 std::vector<std::variant<Tablet, std::string>> PrepareSeeds(const nlohmann::json& scenario,
                                                             const std::vector<std::uint64_t>& seeds,
                                                             const std::string& cache_dir,
-                                                            const ProtocolOptions::Progress& progress) {
+                                                            const ProtocolOptions::Progress& progress,
+                                                            const std::function<bool()>& interrupted = {}) {
   const std::size_t n = seeds.size();
   std::vector<TabletPlace> places;  // on every rank: a scenario that is refused, is refused on all
   for (std::uint64_t seed : seeds) places.push_back(PlaceOf(scenario, seed, cache_dir));
@@ -134,28 +173,53 @@ std::vector<std::variant<Tablet, std::string>> PrepareSeeds(const nlohmann::json
   for (std::size_t i = 0, k = 0; i < n; ++i) owner[i] = cached[i] == '1' ? 0 : static_cast<int>(k++ % static_cast<std::size_t>(farm::Size()));
   // Rank 0 prepares into the cache, the others into their scratch folders.
   const std::string dir = farm::IsRoot() ? cache_dir : farm::ScratchDir() + "/tablets";
+  StopFlag stop(interrupted);
+  const std::string what = "the preparation of " + std::to_string(n) + " tablet(s)";
   const farm::Runner run = [&](const std::vector<std::size_t>& mine) {
     std::vector<std::string> out(mine.size());
     std::vector<std::exception_ptr> errors(mine.size());  // anything else: no exception may leave an OpenMP region
     const bool parallel = WholeTabletsPerThread(mine.size());
-#pragma omp parallel for schedule(dynamic, 1) if (parallel)
-    for (std::size_t j = 0; j < mine.size(); ++j) {
-      try {
+    std::atomic<std::size_t> finished{0};
+#pragma omp parallel if (parallel)
+    {
+      // The calling thread is the team's thread 0: it alone asks `interrupted` (a Python interpreter
+      // answers only there); the others read the flag it raises.
+      const bool caller = omp_get_thread_num() == 0;
+      const std::function<bool()> stopped = caller ? std::function<bool()>([&] { return stop.Poll(); })
+                                                   : std::function<bool()>([&] { return stop.raised(); });
+#pragma omp for schedule(dynamic, 1) nowait
+      for (std::size_t j = 0; j < mine.size(); ++j) {
         try {
-          const std::string ckpt = PrepareIn(scenario, seeds[mine[j]], dir, parallel ? ProtocolOptions::Progress{} : progress);
-          out[j] = Cbor({{"checkpoint", nlohmann::json::binary(ReadBytes(ckpt))}});
-        } catch (const ProtocolError& e) {
-          out[j] = Cbor({{"failure", e.what()}});
+          try {
+            if (stopped()) throw Interrupted(what + " interrupted");
+            const std::string ckpt =
+                PrepareIn(scenario, seeds[mine[j]], dir, parallel ? ProtocolOptions::Progress{} : progress, stopped);
+            out[j] = Cbor({{"checkpoint", nlohmann::json::binary(ReadBytes(ckpt))}});
+          } catch (const ProtocolError& e) {
+            out[j] = Cbor({{"failure", e.what()}});
+          }
+        } catch (...) {
+          errors[j] = std::current_exception();
         }
-      } catch (...) {
-        errors[j] = std::current_exception();
+        ++finished;
       }
+      // With no tablet left to start, the calling thread goes on asking until the others are done:
+      // an interruption does not wait for their tablets.
+      if (caller)
+        while (finished.load() < mine.size() && !stop.Poll()) std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
+    stop.Rethrow(what);
     for (const std::exception_ptr& e : errors)
       if (e) std::rethrow_exception(e);
     return out;
   };
-  const std::vector<std::string> got = farm::Spread(owner, run, "tablet preparations");
+  std::vector<std::string> got;
+  try {
+    got = farm::Spread(owner, run, "tablet preparations");
+  } catch (...) {
+    stop.Rethrow(what);  // the farm passes a rank's failure on as its message only
+    throw;
+  }
   std::vector<std::variant<Tablet, std::string>> tablets;
   for (std::size_t i = 0; i < n; ++i) {
     const nlohmann::json r = FromCbor(got[i]);
@@ -191,7 +255,8 @@ Tablet PrepareTablet(const nlohmann::json& scenario, std::uint64_t seed, const s
 std::vector<Tablet> PrepareTablets(const nlohmann::json& scenario, std::uint64_t first_seed, std::size_t count,
                                    const std::string& cache_dir,
                                    const std::function<void(std::uint64_t, const std::string&)>& on_skip,
-                                   const ProtocolOptions::Progress& progress) {
+                                   const ProtocolOptions::Progress& progress,
+                                   const std::function<bool()>& interrupted) {
   // In rounds: the seeds still missing side by side, then as many further seeds as failed. That takes
   // the same seeds as trying one after the other would: the first `count` that complete.
   std::map<std::uint64_t, Tablet> done;
@@ -205,7 +270,7 @@ std::vector<Tablet> PrepareTablets(const nlohmann::json& scenario, std::uint64_t
                           " packing seeds; the last failure: " + last_failure);
     std::vector<std::uint64_t> seeds(n);
     for (std::size_t i = 0; i < n; ++i) seeds[i] = next + i;
-    std::vector<std::variant<Tablet, std::string>> round = PrepareSeeds(scenario, seeds, cache_dir, progress);
+    std::vector<std::variant<Tablet, std::string>> round = PrepareSeeds(scenario, seeds, cache_dir, progress, interrupted);
     for (std::size_t i = 0; i < n; ++i) {
       if (auto* t = std::get_if<Tablet>(&round[i])) done.emplace(next + i, std::move(*t));
       else {

@@ -14,7 +14,9 @@ void SynthesiseTwins(const TwinJob& job, const std::function<void(const Twin&)>&
     protocol::ApplyOverride(j, "engine.bond.E_b_Pa=" + nlohmann::json(job.E_b_MPa * 1e6).dump());
     protocol::ApplyOverride(j, "engine.bond.sigma_c_Pa=" + nlohmann::json(job.sigma_c_MPa * 1e6).dump());
     protocol::ApplyOverride(j, "engine.bond.tau_c_Pa=" + nlohmann::json(job.sigma_c_MPa * 1e6).dump());
-    twin.result = protocol::RunBondedStage(std::move(tablets[r].state), j);
+    protocol::ProtocolOptions options;
+    options.stop = job.preparation.interrupted;  // a twin's run reports nothing: it is asked instead
+    twin.result = protocol::RunBondedStage(std::move(tablets[r].state), j, options);
     on_twin(twin);
   }
 }

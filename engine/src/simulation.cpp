@@ -76,7 +76,7 @@ std::uint32_t PairForces(const Law& law, Particles& p, PairList& list, const Vec
   std::uint32_t bad = kNone;
   const std::vector<std::uint32_t>& strip = list.schedule.strip_start;
   const auto strips = static_cast<std::int64_t>(strip.size()) - 1;
-#pragma omp parallel num_threads(team) reduction(min : bad) if (static_cast<std::int64_t>(list.size()) >= kParallelMin && strips > 1)
+#pragma omp parallel num_threads(strips > 1 ? TeamFor(static_cast<std::int64_t>(list.size()), team) : 1) reduction(min : bad)
   {
     // Static: a thread takes a contiguous run of strips, i.e. of particle indices, the same run the
     // per-particle loops give it, so forces and velocities stay in that core's cache.
@@ -99,7 +99,7 @@ std::uint32_t PairForces(const Law& law, Particles& p, PairList& list, const Vec
 std::size_t BondForces(const BondModel& model, Particles& p, Bonds& b, const Vec3* shifts, double dt, int team) {
   const auto n = static_cast<std::int64_t>(p.size());
   std::size_t broken = 0;
-#pragma omp parallel for num_threads(team) schedule(static) reduction(+ : broken) if (n >= kParallelMin)
+#pragma omp parallel for num_threads(TeamFor(n, team)) schedule(static) reduction(+ : broken)
   for (std::int64_t ii = 0; ii < n; ++ii) {
     const auto i = static_cast<std::uint32_t>(ii);
     const std::uint32_t begin = b.index.start[i], end = b.index.start[i + 1];
@@ -163,7 +163,7 @@ std::uint32_t ParticleForces(const WallLaw& wall_law, const Model& model, State&
     if (s.walls[w].active) active.push_back(w);
   const double dt = model.dt, frac = model.max_overlap_fraction;
   std::uint32_t bad = kNone;
-#pragma omp parallel for num_threads(team) schedule(static) reduction(min : bad) if (n >= kParallelMin)
+#pragma omp parallel for num_threads(TeamFor(n, team)) schedule(static) reduction(min : bad)
   for (std::int64_t ii = 0; ii < n; ++ii) {
     const auto i = static_cast<std::uint32_t>(ii);
     Vec3 f = p.f(i), t = p.t(i);
@@ -220,7 +220,7 @@ Vec3 OrderedSum(const std::vector<Vec3>& a, int team) {
   if (team <= 0) team = omp_get_max_threads();
   const std::size_t chunks = (a.size() + kSumChunk - 1) / kSumChunk;
   std::vector<Vec3> partial(chunks, Vec3::Zero());
-#pragma omp parallel for num_threads(team) schedule(static) if (static_cast<std::int64_t>(a.size()) >= kParallelSumMin)
+#pragma omp parallel for num_threads(TeamFor(static_cast<std::int64_t>(a.size()), team, kParallelSumMin)) schedule(static)
   for (std::size_t c = 0; c < chunks; ++c) {
     Vec3 s = Vec3::Zero();
     for (std::size_t k = c * kSumChunk; k < std::min(a.size(), (c + 1) * kSumChunk); ++k) s += a[k];
@@ -235,7 +235,7 @@ double OrderedSum(const std::vector<double>& a, int team) {
   if (team <= 0) team = omp_get_max_threads();
   const std::size_t chunks = (a.size() + kSumChunk - 1) / kSumChunk;
   std::vector<double> partial(chunks, 0.0);
-#pragma omp parallel for num_threads(team) schedule(static) if (static_cast<std::int64_t>(a.size()) >= kParallelSumMin)
+#pragma omp parallel for num_threads(TeamFor(static_cast<std::int64_t>(a.size()), team, kParallelSumMin)) schedule(static)
   for (std::size_t c = 0; c < chunks; ++c) {
     double s = 0.0;
     for (std::size_t k = c * kSumChunk; k < std::min(a.size(), (c + 1) * kSumChunk); ++k) s += a[k];
@@ -470,7 +470,7 @@ StepStatus Simulation::Advance() {
   const double dt = model_.dt, h = 0.5 * model_.dt;
   const auto n = static_cast<std::int64_t>(p.size());
   double max_d2 = 0.0;
-#pragma omp parallel for num_threads(team_) schedule(static) reduction(max : max_d2) if (n >= kParallelMin)
+#pragma omp parallel for num_threads(TeamFor(n, team_)) schedule(static) reduction(max : max_d2)
   for (std::int64_t i = 0; i < n; ++i) {
     p.v(i) += (h * p.inv_m(i)) * p.f(i);
     p.w(i) += (h * p.inv_I(i)) * p.t(i);

@@ -275,6 +275,8 @@ void StageContext::BeginStage() {
 }
 
 void StageContext::Step(const char* stage) {
+  if ((stage_steps & 31) == 0 && options.stop && options.stop())
+    throw Interrupted(std::string(stage) + ": interrupted at step " + std::to_string(stage_steps) + " of the stage");
   const StepStatus st = sim->Step();
   ++stage_steps;
   if (!st.ok()) throw ProtocolError(std::string(stage) + ": " + st.message);

@@ -2,6 +2,7 @@
 // recorded without stopping anything, and an interrupted fit resumed from its log without reruns.
 #include <filesystem>
 
+#include <omp.h>
 #include <unistd.h>
 
 #include "agglofit/calibration/fitters.h"
@@ -73,6 +74,34 @@ TEST(PrepareTablets, TakesTheFirstSeedsThatCompleteAndGivesUpAfterAsManySpares) 
                               [&](std::uint64_t seed, const std::string&) { skipped.push_back(seed); }),
                ProtocolError);
   EXPECT_EQ(skipped, (std::vector<std::uint64_t>{5, 6, 7, 8}));
+}
+
+// Tablets prepared one per thread report no progress, but an interruption asked on the calling thread
+// (every 50 ms) stops them all: the call throws Interrupted (not a failed seed, which would be
+// replaced) and leaves in the cache neither a tablet nor a half-written file.
+TEST(PrepareTablets, AnInterruptionStopsThePreparationsOnEveryThread) {
+  const int before = omp_get_max_threads();
+  omp_set_num_threads(2);
+  const bool one_per_thread = WholeTabletsPerThread(2);
+  const std::string cache = Scratch("interrupted");
+  std::filesystem::remove_all(cache);
+  int asked = 0;
+  std::vector<std::uint64_t> skipped;
+  // Yes at the second question: the preparations are under way (filling, then compaction steps).
+  EXPECT_THROW(PrepareTablets(SmallTablet(), 1, 2, cache, [&](std::uint64_t s, const std::string&) { skipped.push_back(s); },
+                              {}, [&] { return ++asked >= 2; }),
+               Interrupted);
+  omp_set_num_threads(before);
+  EXPECT_TRUE(one_per_thread) << "2 tablets on 2 threads should go one per thread";
+  EXPECT_TRUE(skipped.empty());
+  std::size_t entries = 0;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(cache)) {
+    const std::string name = e.path().filename().string();
+    if (e.is_directory()) ++entries;
+    EXPECT_EQ(name.find(".tmp."), std::string::npos) << "a half-written file: " << e.path();
+    EXPECT_NE(name, "4_relaxation.ckpt") << "a tablet was finished: " << e.path();
+  }
+  EXPECT_EQ(entries, 2u) << "both preparations should have begun";
 }
 
 TEST(CurveObjective, IsZeroAtTheParametersThatMadeTheDataAndPositiveElsewhere) {

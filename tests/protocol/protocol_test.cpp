@@ -447,6 +447,27 @@ TEST(TabletProtocol, RelaxationThatNeverSettlesEndsTheRunWithAMessage) {
   ExpectFailure(c, "did not settle", Stage::kUnloading);
 }
 
+// A stop asked from outside (ProtocolOptions::stop, asked every 32 steps of a stage) ends the run
+// with Interrupted, not a ProtocolError, at the step it said so; the checkpoints before it stay.
+TEST(TabletProtocol, AStopRequestEndsTheRunWithInterruptedAtThatStep) {
+  const std::string dir = ScratchDir("stop");
+  std::filesystem::remove_all(dir);
+  ProtocolOptions opt;
+  opt.checkpoint_dir = dir;
+  int asked = 0;
+  opt.stop = [&] { return ++asked == 3; };  // asked at steps 0, 32 and 64 of the compaction (filling takes none)
+  try {
+    RunProtocol(ParseScenario(SmallTablet()), opt);
+    FAIL() << "no error";
+  } catch (const Interrupted& e) {
+    EXPECT_STREQ(e.what(), "compaction: interrupted at step 64 of the stage");
+  }
+  EXPECT_EQ(asked, 3);
+  EXPECT_TRUE(std::filesystem::exists(CheckpointPath(dir, Stage::kFilling)));
+  EXPECT_FALSE(std::filesystem::exists(CheckpointPath(dir, Stage::kCompaction)));
+  std::filesystem::remove_all(dir);
+}
+
 TEST(TabletProtocol, PlatensThatNeverTouchEndTheRunWithAMessage) {
   // A relaxed tablet whose recorded extent along y is 1 mm too wide on each side: the platens start
   // there and close by max_dLD x D (< 1 mm) without reaching it.

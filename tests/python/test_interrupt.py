@@ -70,3 +70,44 @@ def test_ctrl_c_stops_a_run_with_keyboard_interrupt():
     assert out.startswith("KeyboardInterrupt after")
     assert float(out.split()[2]) >= 0.9  # the signal came during the run (sent 1 s in), not before it
     assert stopped < 10.0
+
+
+def test_ctrl_c_stops_tablets_prepared_one_per_thread(tmp_path):
+    # Two tablets of the default scenario (5,000 particles, stages 1-4: minutes each) prepared one per
+    # thread on two threads, which report no progress, sent SIGINT 2 s after the preparation began:
+    # KeyboardInterrupt must come within seconds, and the tablet cache must hold no half-written file
+    # and no tablet (neither preparation had finished).
+    cache = tmp_path / "tablets"
+    child = textwrap.dedent("""
+        import sys, time, agglofit
+        def progress(e):
+            if e["event"] == "message" and "one per thread" in e["message"]:
+                print("preparing", flush=True)
+        start = time.monotonic()
+        try:
+            agglofit.synthesise(300.0, 30.0, replicates=2, cache=sys.argv[1], progress=progress)
+        except KeyboardInterrupt:
+            print(f"KeyboardInterrupt after {time.monotonic() - start:.3f} s", flush=True)
+            sys.exit(3)
+        print("finished", flush=True)
+    """)
+    env = dict(os.environ, OMP_NUM_THREADS="2")
+    p = subprocess.Popen([sys.executable, "-c", child, str(cache)], stdout=subprocess.PIPE, text=True, env=env)
+    try:
+        assert p.stdout.readline().strip() == "preparing"
+        time.sleep(2.0)
+        sent = time.monotonic()
+        p.send_signal(signal.SIGINT)
+        out, _ = p.communicate(timeout=60)
+        stopped = time.monotonic() - sent
+    finally:
+        if p.poll() is None:
+            p.kill()
+    assert p.returncode == 3, out
+    assert out.startswith("KeyboardInterrupt after")
+    assert stopped < 10.0
+    entries = sorted(cache.glob("tablet_*"))
+    assert len(entries) == 2  # both preparations had begun
+    files = [f for f in cache.rglob("*") if f.is_file()]
+    assert not [f for f in files if ".tmp." in f.name], files  # every file was published whole, or not at all
+    assert not [f for f in files if f.name in ("4_relaxation.ckpt", "tablet.json")], files

@@ -22,6 +22,7 @@ struct PreparationProgress {
   std::function<void(std::size_t count)> one_per_thread;  // the tablets are prepared one per thread
   std::function<void(std::uint64_t seed, const std::string& why)> seed_replaced;
   protocol::ProtocolOptions::Progress stage;              // stages 1-4 of one tablet
+  std::function<bool()> interrupted;                      // stop it (PrepareTablets; synth's runs too)
 };
 
 // `count` tablets from packing seed `first_seed` on (PrepareTablets), reporting through `progress`.

@@ -69,10 +69,15 @@ Tablet PrepareTablet(const nlohmann::json& scenario, std::uint64_t seed, const s
 // compaction or relaxation fails (a runaway overlap of a small sphere at high pressure) is reported
 // through on_skip and replaced by the next one, up to `count` spare seeds; beyond that, ProtocolError.
 // The seeds of a round are spread over the ranks (those in the cache stay on rank 0).
+// `interrupted` is asked on the calling thread about every 50 ms (also while the tablets are prepared
+// one per thread, which report no progress); once it says true, every preparation stops within its
+// next 32 steps and PrepareTablets throws protocol::Interrupted. A stopped entry keeps no tablet:
+// the cache holds only whole files (the next call prepares it again).
 std::vector<Tablet> PrepareTablets(const nlohmann::json& scenario, std::uint64_t first_seed, std::size_t count,
                                    const std::string& cache_dir,
                                    const std::function<void(std::uint64_t seed, const std::string& why)>& on_skip = {},
-                                   const protocol::ProtocolOptions::Progress& progress = {});
+                                   const protocol::ProtocolOptions::Progress& progress = {},
+                                   const std::function<bool()>& interrupted = {});
 
 // A tablet of a cache folder as bytes, to carry it to another cache (how the tablets a rank prepared
 // in its scratch folder under a farm::Local reach rank 0's cache): its entry's folder name, its

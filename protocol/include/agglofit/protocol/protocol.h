@@ -27,6 +27,12 @@ class ProtocolError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// A run stopped from outside (ProtocolOptions::stop), not a failure of the run or of its settings.
+class Interrupted : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 // One row of compaction.csv (compaction and unloading).
 struct CompactionRow {
   Stage stage;
@@ -149,6 +155,9 @@ struct ProtocolOptions {
   Progress progress;
   // After each stage (after its checkpoint): snapshots, tests of the stop conditions.
   std::function<void(Stage, const Simulation&, const ProtocolRecord&)> on_stage_end;
+  // Asked every 32 steps on the thread that runs the stages (so it may read a flag another thread
+  // sets); true ends the run with Interrupted. The checkpoints of the stages done before stay.
+  std::function<bool()> stop;
 };
 
 // The checkpoint a stage leaves: <dir>/<k>_<stage>.ckpt, k = 1..5.
