@@ -16,6 +16,22 @@ class Stop(Exception):
     pass
 
 
+def interrupt_child(code, args, env, ready, wait_s, timeout_s):
+    """Runs `code` in a fresh interpreter, waits for its first line (`ready`), then `wait_s` more, and
+    sends SIGINT. Returns (return code, rest of its output, seconds from the signal to its exit)."""
+    p = subprocess.Popen([sys.executable, "-c", code, *args], stdout=subprocess.PIPE, text=True, env=env)
+    try:
+        assert p.stdout.readline().strip() == ready
+        time.sleep(wait_s)
+        sent = time.monotonic()
+        p.send_signal(signal.SIGINT)
+        out, _ = p.communicate(timeout=timeout_s)
+        return p.returncode, out, time.monotonic() - sent
+    finally:
+        if p.poll() is None:
+            p.kill()
+
+
 def test_an_exception_raised_by_the_callback_ends_the_run():
     events = []
 
@@ -55,18 +71,9 @@ def test_ctrl_c_stops_a_run_with_keyboard_interrupt():
         print("finished", flush=True)
     """)
     env = dict(os.environ, OMP_NUM_THREADS="1")
-    p = subprocess.Popen([sys.executable, "-c", child], stdout=subprocess.PIPE, text=True, env=env)
-    try:
-        assert p.stdout.readline().strip() == "started"
-        time.sleep(1.0)  # inside the filling stage
-        sent = time.monotonic()
-        p.send_signal(signal.SIGINT)
-        out, _ = p.communicate(timeout=30)
-        stopped = time.monotonic() - sent
-    finally:
-        if p.poll() is None:
-            p.kill()
-    assert p.returncode == 3, out
+    # 1 s in: inside the filling stage.
+    code, out, stopped = interrupt_child(child, [], env, "started", 1.0, 30)
+    assert code == 3, out
     assert out.startswith("KeyboardInterrupt after")
     assert float(out.split()[2]) >= 0.9  # the signal came during the run (sent 1 s in), not before it
     assert stopped < 10.0
@@ -92,18 +99,8 @@ def test_ctrl_c_stops_tablets_prepared_one_per_thread(tmp_path):
         print("finished", flush=True)
     """)
     env = dict(os.environ, OMP_NUM_THREADS="2")
-    p = subprocess.Popen([sys.executable, "-c", child, str(cache)], stdout=subprocess.PIPE, text=True, env=env)
-    try:
-        assert p.stdout.readline().strip() == "preparing"
-        time.sleep(2.0)
-        sent = time.monotonic()
-        p.send_signal(signal.SIGINT)
-        out, _ = p.communicate(timeout=60)
-        stopped = time.monotonic() - sent
-    finally:
-        if p.poll() is None:
-            p.kill()
-    assert p.returncode == 3, out
+    code, out, stopped = interrupt_child(child, [str(cache)], env, "preparing", 2.0, 60)
+    assert code == 3, out
     assert out.startswith("KeyboardInterrupt after")
     assert stopped < 10.0
     entries = sorted(cache.glob("tablet_*"))
