@@ -160,6 +160,7 @@ add_test(NAME install.consumer
          COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
                  -DWORK=${CMAKE_CURRENT_BINARY_DIR}/install_consumer -DVERSION=${PROJECT_VERSION}
                  -DCXX=${CMAKE_CXX_COMPILER} -DLAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}
+                 "$<$<BOOL:${AGGLOFIT_FUZZ}>:-DLINK_FLAGS=-fsanitize=address,undefined>"
                  "$<$<BOOL:${AGGLOFIT_PYTHON}>:-DPYTHON=${Python_EXECUTABLE}>"
                  -DPYTHON_DIR=${AGGLOFIT_PYTHON_INSTALL_DIR}
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/install/consumer.cmake)

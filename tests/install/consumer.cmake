@@ -2,7 +2,9 @@
 # tests/consumer/ against it with find_package(agglofit) and runs it on inputs whose answers are
 # known by construction.
 #   cmake -DBUILD_DIR=... -DSOURCE_DIR=... -DWORK=... -DVERSION=... [-DCXX=...] [-DLAUNCHER=...]
-#         [-DPYTHON=... -DPYTHON_DIR=...] -P consumer.cmake
+#         [-DLINK_FLAGS=...] [-DPYTHON=... -DPYTHON_DIR=...] -P consumer.cmake
+# LINK_FLAGS: what a program linking the installed libraries needs besides them (the instrumented
+# tree's sanitizer runtimes).
 function(run)
   execute_process(COMMAND ${ARGN} RESULT_VARIABLE status OUTPUT_VARIABLE out ERROR_VARIABLE err)
   if(NOT status EQUAL 0)
@@ -60,6 +62,9 @@ if(CXX)
 endif()
 if(LAUNCHER)
   list(APPEND configure -DCMAKE_CXX_COMPILER_LAUNCHER=${LAUNCHER})
+endif()
+if(LINK_FLAGS)
+  list(APPEND configure -DCMAKE_EXE_LINKER_FLAGS=${LINK_FLAGS})
 endif()
 run(${configure})
 run(${CMAKE_COMMAND} --build ${WORK}/build)
