@@ -29,3 +29,7 @@ add_library(agglofit::engine ALIAS agglofit_engine)
 target_include_directories(agglofit_engine PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 set_target_properties(agglofit_engine PROPERTIES EXPORT_NAME engine)
 target_link_libraries(agglofit_engine PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX nlohmann_json::nlohmann_json)
+# The engine compiles file by file, outside the unity build of the other targets (CMakeLists.txt):
+# the step loop's code is then what the benchmarks measured, and the instrumented tree's coverage
+# ignorelist (sanitizers/), which the compiler matches against the file it compiles, finds its files.
+set_target_properties(agglofit_engine PROPERTIES UNITY_BUILD OFF)

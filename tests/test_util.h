@@ -16,6 +16,11 @@ namespace agglofit::testing {
 
 using namespace agglofit::engine;
 
+#ifdef AGGLOFIT_BINARY
+// The agglofit command line built with the tests.
+inline const std::string kBinary = AGGLOFIT_BINARY;
+#endif
+
 // |actual - expected| <= tol |expected|, with the quantity named in the failure message.
 inline void ExpectRelNear(double expected, double actual, double tol, const std::string& what) {
   EXPECT_LE(std::abs(actual - expected), tol * std::abs(expected))
@@ -59,6 +64,13 @@ inline ContactGeometry RestingGeometry(double delta, double r_i, double r_j, dou
 // so two processes never share a name.
 inline std::string ScratchPath(const std::string& name) {
   return ::testing::TempDir() + "agglofit_" + std::to_string(getpid()) + "_" + name;
+}
+
+// A file of this test process in the temporary folder (ScratchPath) holding `text`; returns its path.
+inline std::string WriteScratchFile(const std::string& name, const std::string& text) {
+  const std::string path = ScratchPath(name);
+  std::ofstream(path) << text;
+  return path;
 }
 
 // The whole text of a file ("" if it cannot be read).

@@ -14,24 +14,18 @@
 namespace agglofit::testing {
 namespace {
 
-std::string Write(const std::string& name, const std::string& text) {
-  const std::string path = ScratchPath(name);
-  std::ofstream(path) << text;
-  return path;
-}
-
 // 40 rows, dL/D 0.0005 apart: a rise to 1 MPa at dL/D 0.01, then a fall (classifiable).
 std::string GoodCurve() {
   std::string s = "dLD,sigma1_MPa\n";
   for (int k = 1; k <= 40; ++k) s += std::to_string(0.0005 * k) + "," + std::to_string(k <= 20 ? 0.05 * k : 0.05 * (40 - k) + 0.1) + "\n";
-  return Write("good.csv", s);
+  return WriteScratchFile("good.csv", s);
 }
 
 // 40 rows that only fall: the peak is at the first point.
 std::string FallingCurve() {
   std::string s = "dLD,sigma1_MPa\n";
   for (int k = 1; k <= 40; ++k) s += std::to_string(0.0005 * k) + "," + std::to_string(1.0 - 0.02 * k) + "\n";
-  return Write("falling.csv", s);
+  return WriteScratchFile("falling.csv", s);
 }
 
 bool Contains(const std::string& text, const std::string& what) { return text.find(what) != std::string::npos; }
@@ -98,7 +92,7 @@ TEST(CommandLine, CharacteriseFactsOnAWrongFileNameIt) {
   // The shipped facts with one variant's sigma_f cut to a single number (it is [mean, sd]).
   nlohmann::json facts = ReadJsonFile(std::string(AGGLOFIT_SOURCE_DIR) + "/data/paper_facts.json");
   facts["variants_153_MPa"]["rows"][1]["sigma_f_MPa"] = {0.51};
-  const std::string wrong = Write("wrong_facts.json", facts.dump());
+  const std::string wrong = WriteScratchFile("wrong_facts.json", facts.dump());
   const CommandResult r = RunAgglofit("characterise " + GoodCurve() + " --facts " + wrong + " " + FitPlaces("facts"));
   EXPECT_NE(r.status, 0) << r.output;
   EXPECT_TRUE(Contains(r.output, "wrong_facts.json: $.variants_153_MPa.rows[1].sigma_f_MPa: got [0.51]")) << r.output;
@@ -108,7 +102,7 @@ TEST(CommandLine, CharacteriseFactsOnAWrongFileNameIt) {
 TEST(CommandLine, ATimeStepAboveTheBoundNamesTheFileAndThePath) {
   // 1e-4 s is ten times the stability bound of the default sample (1e-5 s).
   const std::string config =
-      Write("dt_cfg.json", R"({"engine": {"time_step_s": 1e-4}, "sample": {"particles": 100}})");
+      WriteScratchFile("dt_cfg.json", R"({"engine": {"time_step_s": 1e-4}, "sample": {"particles": 100}})");
   const CommandResult r = RunAgglofit("simulate " + config + " --quiet --no-vtk --out " + ScratchPath("dt_out"));
   EXPECT_NE(r.status, 0) << r.output;
   EXPECT_TRUE(Contains(r.output, "dt_cfg.json: $.engine.time_step_s: time step")) << r.output;

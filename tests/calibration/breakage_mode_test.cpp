@@ -224,12 +224,6 @@ TEST(BreakageMode, ExtrasOfTheWrongLengthAreRejected) {
   EXPECT_THROW(MeasureBreakageFeatures(RoundPeak(), e), CurveError);
 }
 
-std::string WriteFile(const std::string& name, const std::string& text) {
-  const std::string path = ::testing::TempDir() + "agglofit_breakage_" + std::to_string(getpid()) + "_" + name;
-  std::ofstream(path) << text;
-  return path;
-}
-
 constexpr const char* kSimulatedHeader = "# simulated\ndLD,sigma1_MPa,bonds_broken,break_rate_norm,kinetic_energy_ratio\n";
 
 TEST(BreakageModeReader, ReadsTheSimulationColumnsAlongTheCurve) {
@@ -237,7 +231,7 @@ TEST(BreakageModeReader, ReadsTheSimulationColumnsAlongTheCurve) {
   std::string rows;
   for (std::size_t k = 6; k <= kMinCurveRows; ++k)
     rows += std::to_string(0.001 * k) + ",0.05,7," + std::to_string(k) + "," + std::to_string(10 * k) + "\n";
-  const std::string path = WriteFile("ok.csv", std::string(kSimulatedHeader) +
+  const std::string path = WriteScratchFile("ok.csv", std::string(kSimulatedHeader) +
                                                    "0.001,0.1,0,0,1.5\n# mid-file note\n0.002,0.2,1,1.9,2.5\n"
                                                    "0.003,0.3,3,3.8,4\n0.004,0.2,5,3.8,8\n0.005,0.1,6,1.9,9\n" + rows);
   std::vector<std::string> warnings;
@@ -253,7 +247,7 @@ TEST(BreakageModeReader, ReadsTheSimulationColumnsAlongTheCurve) {
 
 TEST(BreakageModeReader, ABadCellNamesFileLineAndColumn) {
   const std::string path =
-      WriteFile("bad.csv", std::string(kSimulatedHeader) + "0.001,0.1,0,0,1.5\n0.002,0.2,1,1.9,x2\n0.003,0.3,3,3.8,4\n");
+      WriteScratchFile("bad.csv", std::string(kSimulatedHeader) + "0.001,0.1,0,0,1.5\n0.002,0.2,1,1.9,x2\n0.003,0.3,3,3.8,4\n");
   std::string message = "no error";
   try {
     ReadSimulationExtras(path);
@@ -266,7 +260,7 @@ TEST(BreakageModeReader, ABadCellNamesFileLineAndColumn) {
 }
 
 TEST(BreakageModeReader, LabCurveHasNoExtras) {
-  const std::string path = WriteFile("lab.csv", "dLD,sigma1_MPa\n0.001,0.1\n0.002,0.2\n");
+  const std::string path = WriteScratchFile("lab.csv", "dLD,sigma1_MPa\n0.001,0.1\n0.002,0.2\n");
   const SimulationExtras e = ReadSimulationExtras(path);
   EXPECT_TRUE(e.break_rate_norm.empty());
   EXPECT_TRUE(e.kinetic_energy_ratio.empty());

@@ -21,7 +21,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const std::string kBinary = AGGLOFIT_BINARY;
 
 struct Place {
   std::string dir, scenario, cache;

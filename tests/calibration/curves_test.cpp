@@ -14,12 +14,6 @@ namespace {
 
 using namespace agglofit::calibration;
 
-std::string WriteFile(const std::string& name, const std::string& text) {
-  const std::string path = ::testing::TempDir() + "agglofit_curves_" + std::to_string(getpid()) + "_" + name;
-  std::ofstream(path) << text;
-  return path;
-}
-
 std::string ErrorOfFile(const std::string& path, const TabletSize& size = {}) {
   std::vector<std::string> warnings;
   try {
@@ -31,7 +25,7 @@ std::string ErrorOfFile(const std::string& path, const TabletSize& size = {}) {
 }
 
 std::string ErrorOf(const std::string& text, const TabletSize& size = {}) {
-  return ErrorOfFile(WriteFile("bad.csv", text), size);
+  return ErrorOfFile(WriteScratchFile("bad.csv", text), size);
 }
 
 // A triangle: sigma_1 rises by 0.1 MPa per row to 1 MPa at row 10 (dL/D 0.010) and falls as fast,
@@ -60,7 +54,7 @@ TEST(Curves, ReadsTensionStressInMPaWithCommentsAndReplicates) {
   for (const char* label : {"a", "b"})
     for (int k = 1; k <= 20; ++k)
       text << 0.001 * k << "," << (label[0] == 'a' ? 1.0 : 2.0) * 0.03 * (k <= 10 ? k : 20 - k + 1) << "," << label << "\n";
-  const std::string path = WriteFile("ok.csv", text.str());
+  const std::string path = WriteScratchFile("ok.csv", text.str());
   std::vector<std::string> warnings;
   const std::vector<Curve> c = ReadCurves(path, {}, warnings);
   ASSERT_EQ(c.size(), 2u);
@@ -76,7 +70,7 @@ TEST(Curves, DisplacementAndForceAreConvertedByEquationOne) {
   std::ostringstream text;
   text << "displacement_m,force_N\n";
   for (int k = 1; k <= 20; ++k) text << 1e-5 * k << "," << 10.0 * (k <= 10 ? k : 20 - k) << "\n";
-  const std::string path = WriteFile("raw.csv", text.str());
+  const std::string path = WriteScratchFile("raw.csv", text.str());
   std::vector<std::string> warnings;
   const std::vector<Curve> c = ReadCurves(path, {5e-3, 4.8e-3}, warnings);
   ExpectRelNear(0.01, c[0].dLD[9], 1e-12, "dL/D");
@@ -153,7 +147,7 @@ TEST(Curves, MirroredOrShuffledStrainIsRefusedNamingBothLines) {
 
 TEST(Curves, ASubnormalIsTheNumberItIs) {
   std::vector<std::string> warnings;
-  const std::string path = WriteFile("subnormal.csv", kHeader + Triangle() + "0.021,1e-320\n");
+  const std::string path = WriteScratchFile("subnormal.csv", kHeader + Triangle() + "0.021,1e-320\n");
   const std::vector<Curve> c = ReadCurves(path, {}, warnings);
   EXPECT_EQ(c[0].sigma1.back(), 1e6 * 1e-320);
   const std::string huge = ErrorWithRow(3, "0.003,1e999");
@@ -162,7 +156,7 @@ TEST(Curves, ASubnormalIsTheNumberItIs) {
 
 TEST(Curves, AUtf8ByteOrderMarkIsSkippedAndUtf16IsNamed) {
   std::vector<std::string> warnings;
-  const std::vector<Curve> c = ReadCurves(WriteFile("bom.csv", "\xEF\xBB\xBF" + kHeader + Triangle()), {}, warnings);
+  const std::vector<Curve> c = ReadCurves(WriteScratchFile("bom.csv", "\xEF\xBB\xBF" + kHeader + Triangle()), {}, warnings);
   EXPECT_EQ(c[0].dLD.size(), kMinCurveRows);
   const std::string utf16 = ErrorOf(std::string("\xFF\xFE" "d\0L\0D\0", 8));
   EXPECT_NE(utf16.find("bad.csv: is UTF-16"), std::string::npos) << utf16;

@@ -21,10 +21,6 @@ using namespace agglofit::calibration;
 
 Tablet LooseTablet() { return PrepareTablet(shared::LooseScenario(), 3, shared::LooseCache()); }
 
-std::string Scratch(const std::string& name) {
-  return ::testing::TempDir() + "agglofit_degenerate_" + name + "_" + std::to_string(getpid());
-}
-
 // One replicate of 20 grid points over dL/D in [0.001, 0.02] with the given stress, built directly
 // (not through the curve reader, which may refuse such data before it gets here).
 CurveSet FlatData(double sigma) {
@@ -105,7 +101,7 @@ TEST(DegenerateData, ALogLineWithANullCostIsSkippedNamingTheLogAndTheLine) {
   const Tablet t = LooseTablet();
   const CurveSet data = FlatData(1e6);
   ObjectiveOptions opt;
-  opt.log_path = Scratch("log") + ".jsonl";
+  opt.log_path = ScratchPath("degenerate_log") + ".jsonl";
   std::filesystem::remove(opt.log_path);
   {
     CurveObjective o(shared::LooseScenario(), {t}, data, ParameterSpace::Default(), opt);

@@ -23,7 +23,6 @@ namespace agglofit::testing {
 namespace {
 
 
-const std::string kBinary = AGGLOFIT_BINARY;
 
 std::string Scratch() { return ::testing::TempDir() + "agglofit_resume_" + std::to_string(getpid()); }
 

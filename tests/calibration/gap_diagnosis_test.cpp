@@ -16,7 +16,7 @@ namespace {
 namespace fs = std::filesystem;
 using namespace agglofit::calibration::gap;
 
-std::string Scratch(const std::string& name) {
+std::string FreshScratchDir(const std::string& name) {
   const std::string d = ::testing::TempDir() + "agglofit_gap_" + name + "_" + std::to_string(getpid());
   fs::remove_all(d);
   fs::create_directories(d);
@@ -37,7 +37,7 @@ std::string Error(F f) {
 }
 
 TEST(GapConditions, ReadsConditionsWithPathsRelativeToTheFileAndTheHeldOutOne) {
-  const std::string d = Scratch("conditions");
+  const std::string d = FreshScratchDir("conditions");
   Write(d + "/c.json", R"({"conditions": [
       {"name": "38MPa", "set": {"compaction.sigma_z_Pa": 38e6}, "curves": ["a.csv"]},
       {"name": "153MPa", "curves": ["b.csv", "c.csv"]}], "held_out": "38MPa"})");
@@ -51,7 +51,7 @@ TEST(GapConditions, ReadsConditionsWithPathsRelativeToTheFileAndTheHeldOutOne) {
 }
 
 TEST(GapConditions, ErrorsNameTheFileThePathAndWhatWasExpected) {
-  const std::string d = Scratch("conditions_bad");
+  const std::string d = FreshScratchDir("conditions_bad");
   auto error_of = [&](const std::string& text, std::vector<std::string> curves = {}) {
     Write(d + "/c.json", text);
     return Error([&] { ReadConditions(d + "/c.json", curves); });
@@ -83,7 +83,7 @@ TEST(GapDiagnosis, AnUnknownEffectIsRefusedBeforeAnyWorkAndTheKnownOnesAreListed
 }
 
 TEST(GapHarness, ACaseWithoutCurvesOrWithAMalformedTruthIsAnErrorNamingTheFile) {
-  const std::string d = Scratch("cases");
+  const std::string d = FreshScratchDir("cases");
   HarnessJob job;
   job.out = d + "/out";
   fs::create_directories(d + "/cases/empty");

@@ -9,12 +9,6 @@
 namespace agglofit::testing {
 namespace {
 
-std::string WriteFile(const std::string& name, const std::string& text) {
-  const std::string path = ScratchPath(name);
-  std::ofstream(path) << text;
-  return path;
-}
-
 const char* kData =
     "LAMMPS data file via write_data\n\n2 atoms\n1 atom types\n\n"
     "0 0.001 xlo xhi\n0 0.002 ylo yhi\n-0.001 0.001 zlo zhi\n\n"
@@ -24,7 +18,7 @@ const char* kData =
     "Velocities\n\n7 0.1 0 0 0 0 5\n3 0 0 0 0 0 0\n";
 
 TEST(LammpsData, ReadsAtomsBoxAndVelocities) {
-  const State s = ReadLammpsData(WriteFile("agglofit_ok.data", kData));
+  const State s = ReadLammpsData(WriteScratchFile("agglofit_ok.data", kData));
   ASSERT_EQ(2u, s.particles.size());
   EXPECT_EQ(7, s.particles.id[0]);
   EXPECT_DOUBLE_EQ(2e-5, s.particles.r(0)) << "radius is half the diameter";
@@ -38,7 +32,7 @@ TEST(LammpsData, ReadsAtomsBoxAndVelocities) {
 TEST(LammpsData, BadAtomLineNamesFileAndLine) {
   std::string bad = kData;
   bad.replace(bad.find("3 1 2e-05"), 9, "3 1 abc");
-  const std::string path = WriteFile("agglofit_bad.data", bad);
+  const std::string path = WriteScratchFile("agglofit_bad.data", bad);
   try {
     ReadLammpsData(path);
     FAIL() << "accepted a bad line";
@@ -52,7 +46,7 @@ TEST(LammpsData, BadAtomLineNamesFileAndLine) {
 TEST(LammpsData, AtomCountMismatchIsReported) {
   std::string bad = kData;
   bad.replace(bad.find("2 atoms"), 7, "3 atoms");
-  EXPECT_THROW(ReadLammpsData(WriteFile("agglofit_count.data", bad)), DataFileError);
+  EXPECT_THROW(ReadLammpsData(WriteScratchFile("agglofit_count.data", bad)), DataFileError);
 }
 
 }  // namespace

@@ -29,7 +29,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const std::string kBinary = AGGLOFIT_BINARY;
 // More ranks than cores, as root (CI), and without the shared-memory single copy that a container
 // without ptrace rights refuses.
 const std::string kMpiexec =

@@ -19,10 +19,6 @@ namespace {
 
 using namespace agglofit::protocol;
 
-std::string ScratchDir(const std::string& name) {
-  return ::testing::TempDir() + "agglofit_bonded_" + name + "_" + std::to_string(getpid());
-}
-
 TEST(StageSettings, EachSettingIsFirstReadByTheStageThatUsesIt) {
   EXPECT_EQ(Stage::kFilling, FirstStageReading("/engine/contact/k1_N_m"));
   EXPECT_EQ(Stage::kFilling, FirstStageReading("/engine/time_step_s"));
@@ -69,7 +65,7 @@ TEST(StageSettings, TheOverlayKeepsTheTabletsStagesAndTakesTheRunsBondedStage) {
 // The stale-tablet bug: a second run on a cached tablet with other bond and platen settings must get
 // its own settings, not those of the run that made the tablet.
 TEST(BondedStage, ALaterRunOnACachedTabletUsesItsOwnBondAndPlatenSettings) {
-  const std::string cache = ScratchDir("cache");
+  const std::string cache = ScratchPath("bonded_cache");
   const nlohmann::json first = shared::ProtocolScenario();
   const calibration::Tablet made = calibration::PrepareTablet(first, 7, cache);
   nlohmann::json second = first;
@@ -92,7 +88,7 @@ TEST(BondedStage, ALaterRunOnACachedTabletUsesItsOwnBondAndPlatenSettings) {
 // The same through the command line, as the bug was found: `synth` on a tablet cached by an earlier
 // `synth` with other bond settings.
 TEST(BondedStage, SynthOnATabletCachedByAnotherRunUsesItsOwnBondRadius) {
-  const std::string dir = ScratchDir("synth");
+  const std::string dir = ScratchPath("bonded_synth");
   std::filesystem::create_directories(dir);
   const std::string config = dir + "/scenario.json";
   std::ofstream(config) << shared::ProtocolScenario().dump();
@@ -149,7 +145,7 @@ TEST(BondedStage, RunsOnlyOnARelaxedTablet) {
 // A cached tablet this build cannot read (here: a format version from the future, as an older build
 // reads a newer file) is made again instead of ending the run.
 TEST(BondedStage, ACachedTabletThatCannotBeReadIsMadeAgain) {
-  const std::string cache = ScratchDir("unreadable");
+  const std::string cache = ScratchPath("bonded_unreadable");
   const calibration::Tablet t = calibration::PrepareTablet(shared::ProtocolScenario(), 7, cache);
   {
     std::fstream f(t.checkpoint, std::ios::in | std::ios::out | std::ios::binary);

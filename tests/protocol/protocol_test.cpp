@@ -26,10 +26,6 @@ using namespace agglofit::protocol;
 nlohmann::json SmallTablet() { return shared::ProtocolScenario(); }
 
 // A folder of this test process (ctest runs the tests of this file side by side).
-std::string ScratchDir(const std::string& name) {
-  return ::testing::TempDir() + "agglofit_protocol_" + name + "_" + std::to_string(getpid());
-}
-
 struct StageSnapshot {
   std::size_t particles = 0;
   double mass = 0.0;
@@ -342,7 +338,7 @@ std::string ProtocolCheckpointErrorWith(const std::function<void(nlohmann::json&
   LoadedCheckpoint c = LoadCheckpoint(CheckpointPath(SharedRun().dir, Stage::kRelaxation));
   nlohmann::json meta = nlohmann::json::parse(c.metadata);
   alter(meta);
-  const std::string path = ScratchDir("altered") + ".ckpt";
+  const std::string path = ScratchPath("protocol_altered") + ".ckpt";
   SaveCheckpoint(path, c.state, meta.dump());
   std::string error;
   try {
@@ -421,7 +417,7 @@ TEST(TabletProtocol, SettlingLeavesABedAtRestOnTheFloorUnderThePistonAndTheEngin
 
 // Expects RunProtocol to fail with a message containing `text`, keeping the checkpoints before.
 void ExpectFailure(nlohmann::json config, const std::string& text, Stage kept) {
-  const std::string dir = ScratchDir("fail");
+  const std::string dir = ScratchPath("protocol_fail");
   std::filesystem::remove_all(dir);
   ProtocolOptions opt;
   opt.checkpoint_dir = dir;
@@ -450,7 +446,7 @@ TEST(TabletProtocol, RelaxationThatNeverSettlesEndsTheRunWithAMessage) {
 // A stop asked from outside (ProtocolOptions::stop, asked every 32 steps of a stage) ends the run
 // with Interrupted, not a ProtocolError, at the step it said so; the checkpoints before it stay.
 TEST(TabletProtocol, AStopRequestEndsTheRunWithInterruptedAtThatStep) {
-  const std::string dir = ScratchDir("stop");
+  const std::string dir = ScratchPath("protocol_stop");
   std::filesystem::remove_all(dir);
   ProtocolOptions opt;
   opt.checkpoint_dir = dir;

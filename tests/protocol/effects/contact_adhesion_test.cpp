@@ -97,14 +97,14 @@ TEST(ContactAdhesion, FactorZeroIsThePapersLawAndOneTheCompactionLaw) {
 
 // The touching pairs of a state and the largest delta_0 / delta among them: above 1 a contact is in
 // tension (its force k2 (delta - delta_0) < 0), on the adhesive line at 1 + k_c / k2.
-struct Tension {
+struct AdhesiveTension {
   std::size_t touching = 0, in_tension = 0;
   double highest = 0.0;
 };
-Tension MeasureTension(const State& s) {
+AdhesiveTension MeasureTension(const State& s) {
   Vec3 shifts[27];
   ImageShifts(s.domain, shifts);
-  Tension t;
+  AdhesiveTension t;
   for (std::size_t k = 0; k < s.pairs.size(); ++k) {
     const std::uint32_t i = s.pairs.first[k], j = s.pairs.second[k];
     const double delta = s.particles.r(i) + s.particles.r(j) -
@@ -128,11 +128,11 @@ TEST(ContactAdhesion, OnATabletTheBondedStagesContactsHoldTensionOnTheAdhesiveLi
   run["effects"]["contact_adhesion"] = {{"kc_factor", 4.0}};
   const ProtocolResult r =
       RunBondedStage(ReadProtocolCheckpoint(CheckpointPath(shared::ProtocolRunDir(), Stage::kRelaxation)), run);
-  const Tension with = MeasureTension(r.diametral.peak_state);
+  const AdhesiveTension with = MeasureTension(r.diametral.peak_state);
   ASSERT_GT(with.touching, 300u);
   EXPECT_GT(with.in_tension, 0u) << "contacts in tension at the peak";
   EXPECT_NEAR(1.0 + 4.0 * 300.0 / 1.2e5, with.highest, 1e-9) << "the adhesive line, k_c = 4 x the compaction value";
-  const Tension paper =
+  const AdhesiveTension paper =
       MeasureTension(ReadProtocolCheckpoint(CheckpointPath(shared::ProtocolRunDir(), Stage::kDiametral)).state);
   ASSERT_GT(paper.touching, 300u);
   EXPECT_EQ(0u, paper.in_tension);
