@@ -36,7 +36,7 @@ if(AGGLOFIT_FUZZ)
                       -fsanitize-ignorelist=${PROJECT_SOURCE_DIR}/sanitizers/ubsan_ignorelist.txt
                       -fsanitize=fuzzer-no-link
                       -fsanitize-coverage-ignorelist=${PROJECT_SOURCE_DIR}/sanitizers/coverage_ignorelist.txt
-                      -g -fno-omit-frame-pointer)
+                      -gline-tables-only -fno-omit-frame-pointer)
   # Neither make nor ccache reads the lists: their contents go into the command line, so that an
   # edit rebuilds.
   file(SHA1 ${PROJECT_SOURCE_DIR}/sanitizers/ubsan_ignorelist.txt ubsan_list)

@@ -109,6 +109,7 @@ agglofit_add_test_executable(agglofit_unit_tests
   calibration/gap_attribution_test.cpp
   calibration/gap_diagnosis_test.cpp
   calibration/farm_test.cpp
+  calibration/fitters_test.cpp
   app/bad_input_test.cpp
   app/report_html_test.cpp
   app/plot_layout_test.cpp

@@ -274,6 +274,22 @@ class SimulatorCost : public ceres::CostFunction {
   double h_;
 };
 
+// Ceres reports through glog, and some of its lines ignore its logging_type: when the evaluation
+// budget ends inside a Jacobian, "Terminating: Residual and Jacobian evaluation failed." reaches
+// stderr as an error, although the fit goes on to its result and FitResult::termination says why
+// it stopped. Everything Ceres can report here (its termination, a covariance it cannot compute)
+// comes back in the result, so its log is quiet for the duration of one fit; a fatal line still shows.
+class QuietCeresLog {
+ public:
+  QuietCeresLog() : saved_(FLAGS_minloglevel) { FLAGS_minloglevel = std::max(saved_, google::GLOG_FATAL); }
+  ~QuietCeresLog() { FLAGS_minloglevel = saved_; }
+  QuietCeresLog(const QuietCeresLog&) = delete;
+  QuietCeresLog& operator=(const QuietCeresLog&) = delete;
+
+ private:
+  int saved_;
+};
+
 class StopAtBudget : public ceres::IterationCallback {
  public:
   explicit StopAtBudget(const Budget& b) : budget_(b) {}
@@ -286,6 +302,7 @@ class StopAtBudget : public ceres::IterationCallback {
 };
 
 FitResult FitWithCeres(Objective& o, const FitOptions& opt) {
+  const QuietCeresLog quiet;
   const std::size_t n = o.space().size();
   Budget budget(o, opt.max_evaluations);
   FitResult r;
