@@ -3,7 +3,8 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
+#include <stdexcept>
+#include <string_view>
 #include <type_traits>
 
 #include "agglofit/engine/file_publish.h"
@@ -25,8 +26,12 @@ static_assert(sizeof(ParallelBondState) == 14 * sizeof(double), "format 4 bonds 
 
 constexpr char kMagic[16] = {'A', 'G', 'G', 'L', 'O', 'F', 'I', 'T', '-', 'C', 'K', 'P', 'T', 0, 0, 0};
 
+// The payload goes straight to the file, never into a buffer: Serialise runs twice, first with no
+// stream to count and hash it (the header holds its length, the file ends with its checksum), then
+// with the file's stream. A checkpoint of a large tablet thus costs no memory beside the state.
 class Writer {
  public:
+  explicit Writer(std::ostream* out) : out_(out) {}
   template <class T>
   void Put(const T& v) {
     static_assert(std::is_arithmetic_v<T> || std::is_enum_v<T>);
@@ -43,16 +48,24 @@ class Writer {
     Put<std::uint64_t>(v.size());
     Raw(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
   }
-  const std::string& bytes() const { return buf_; }
+  std::uint64_t size() const { return size_; }
+  std::uint64_t checksum() const { return hash_; }
 
  private:
-  void Raw(const void* p, std::size_t n) { buf_.append(static_cast<const char*>(p), n); }
-  std::string buf_;
+  void Raw(const void* p, std::size_t n) {
+    if (n == 0) return;
+    size_ += n;
+    hash_ = Fnv1a(p, n, hash_);
+    if (out_) out_->write(static_cast<const char*>(p), static_cast<std::streamsize>(n));
+  }
+  std::ostream* out_;
+  std::uint64_t size_ = 0;
+  std::uint64_t hash_ = Fnv1a(nullptr, 0);
 };
 
 class Reader {
  public:
-  Reader(const std::string& buf, std::string path) : buf_(buf), path_(std::move(path)) {}
+  Reader(std::string_view buf, std::string path) : buf_(buf), path_(std::move(path)) {}
   template <class T>
   T Get(const char* what) {
     T v;
@@ -67,7 +80,7 @@ class Reader {
   std::string GetString(const char* what) {
     const auto n = Get<std::uint64_t>(what);
     Need(n, what);
-    std::string s = buf_.substr(pos_, n);
+    std::string s(buf_.substr(pos_, n));
     pos_ += n;
     return s;
   }
@@ -95,13 +108,12 @@ class Reader {
     std::memcpy(p, buf_.data() + pos_, n);
     pos_ += n;
   }
-  const std::string& buf_;
+  std::string_view buf_;
   std::string path_;
   std::size_t pos_ = 0;
 };
 
-std::string Serialise(const State& s, const std::string& metadata) {
-  Writer w;
+void Serialise(const State& s, const std::string& metadata, Writer& w) {
   w.Put(metadata);
   w.Put(s.domain.lo);
   w.Put(s.domain.hi);
@@ -142,7 +154,6 @@ std::string Serialise(const State& s, const std::string& metadata) {
     w.Put(e.step);
     w.Put(e.mode);
   }
-  return w.bytes();
 }
 
 State Deserialise(Reader& r, std::uint32_t version, std::string& metadata) {
@@ -223,15 +234,19 @@ State Deserialise(Reader& r, std::uint32_t version, std::string& metadata) {
 }  // namespace
 
 void SaveCheckpoint(const std::string& path, const State& state, const std::string& metadata) {
-  const std::string payload = Serialise(state, metadata);
-  const std::uint64_t length = payload.size(), sum = Fnv1a(payload.data(), payload.size());
+  Writer count(nullptr);
+  Serialise(state, metadata, count);
+  const std::uint64_t length = count.size(), sum = count.checksum();
   try {
     // A temporary name of this process and call: two processes saving one checkpoint never share it.
     PublishFile(path, [&](std::ostream& out) {
       out.write(kMagic, sizeof(kMagic));
       out.write(reinterpret_cast<const char*>(&kCheckpointVersion), sizeof(kCheckpointVersion));
       out.write(reinterpret_cast<const char*>(&length), sizeof(length));
-      out.write(payload.data(), static_cast<std::streamsize>(payload.size()));
+      Writer w(&out);
+      Serialise(state, metadata, w);
+      // The state is the caller's and cannot change in between; a mismatch is a bug, not bad input.
+      if (w.size() != length || w.checksum() != sum) throw std::logic_error(path + ": the state changed while it was saved");
       out.write(reinterpret_cast<const char*>(&sum), sizeof(sum));
     });
   } catch (const std::runtime_error& e) {
@@ -240,11 +255,12 @@ void SaveCheckpoint(const std::string& path, const State& state, const std::stri
 }
 
 LoadedCheckpoint LoadCheckpoint(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
+  // The file in one buffer, read in place: no copy of it beside the state being built.
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
   if (!in) throw CheckpointError(path + ": cannot open checkpoint");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  const std::string file = ss.str();
+  std::string file(static_cast<std::size_t>(in.tellg()), '\0');
+  in.seekg(0);
+  if (!in.read(file.data(), static_cast<std::streamsize>(file.size()))) throw CheckpointError(path + ": cannot read checkpoint");
   constexpr std::size_t kHeader = sizeof(kMagic) + sizeof(std::uint32_t) + sizeof(std::uint64_t);
   if (file.size() < kHeader || std::memcmp(file.data(), kMagic, sizeof(kMagic)) != 0)
     throw CheckpointError(path + ": not an agglofit checkpoint (bad magic)");
@@ -259,12 +275,10 @@ LoadedCheckpoint LoadCheckpoint(const std::string& path) {
   if (file.size() < kHeader + sizeof(std::uint64_t) || length != file.size() - kHeader - sizeof(std::uint64_t))
     throw CheckpointError(path + ": truncated or padded: " + std::to_string(file.size()) + " bytes, header says " +
                           (length > file.size() ? "more" : std::to_string(kHeader + length + sizeof(std::uint64_t))));
-  const std::string payload = file.substr(kHeader, length);
   std::uint64_t sum;
   std::memcpy(&sum, file.data() + kHeader + length, sizeof(sum));
-  if (sum != Fnv1a(payload.data(), payload.size()))
-    throw CheckpointError(path + ": checksum mismatch (file damaged)");
-  Reader r(payload, path);
+  if (sum != Fnv1a(file.data() + kHeader, length)) throw CheckpointError(path + ": checksum mismatch (file damaged)");
+  Reader r(std::string_view(file).substr(kHeader, length), path);
   LoadedCheckpoint out;
   out.state = Deserialise(r, version, out.metadata);
   if (!r.AtEnd()) throw CheckpointError(path + ": trailing bytes after the state");

@@ -21,7 +21,13 @@ void PublishFile(const std::string& path, const std::function<void(std::ostream&
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out) throw std::runtime_error(tmp + ": cannot open for writing");
-    write(out);
+    try {
+      write(out);
+    } catch (...) {  // a writer that fails leaves no temporary file behind
+      out.close();
+      std::remove(tmp.c_str());
+      throw;
+    }
     out.flush();
     if (!out) {
       out.close();

@@ -106,6 +106,22 @@ TEST(FilePublish, TwoWritersOfOneFileLeaveOneWholeVersionAndNoTemporaryFile) {
   EXPECT_EQ(files, 1u) << "temporary files left behind";
 }
 
+TEST(FilePublish, AWriterThatThrowsLeavesTheOldFileAndNoTemporaryFile) {
+  const std::string dir = FreshDir("publish_throw");
+  const std::string path = dir + "/state.ckpt";
+  PublishFile(path, std::string("old"));
+  EXPECT_THROW(PublishFile(path,
+                           [](std::ostream& out) {
+                             out << "half of a new version";
+                             throw std::logic_error("the writer failed");
+                           }),
+               std::logic_error);
+  EXPECT_EQ("old", Slurp(path));
+  std::size_t files = 0;
+  for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir)) ++files;
+  EXPECT_EQ(1u, files) << "a temporary file was left behind";
+}
+
 TEST(FileLock, ASecondHolderIsRefusedAndLearnsTheFirstOnesPid) {
   const std::string path = FreshDir("lock") + "/.lock";
   Child child([&] {
