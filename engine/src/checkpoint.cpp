@@ -256,9 +256,16 @@ void SaveCheckpoint(const std::string& path, const State& state, const std::stri
 
 LoadedCheckpoint LoadCheckpoint(const std::string& path) {
   // The file in one buffer, read in place: no copy of it beside the state being built.
+  // A directory opens and seeks like a file (to a huge end on some file systems): only a regular
+  // file's size is the number of bytes to read.
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw CheckpointError(path + (std::filesystem::exists(path, ec) ? ": cannot open checkpoint (not a regular file)"
+                                                                    : ": cannot open checkpoint (no such file)"));
   std::ifstream in(path, std::ios::binary | std::ios::ate);
-  if (!in) throw CheckpointError(path + ": cannot open checkpoint");
-  std::string file(static_cast<std::size_t>(in.tellg()), '\0');
+  const std::streamoff end = in ? static_cast<std::streamoff>(in.tellg()) : -1;
+  if (end < 0) throw CheckpointError(path + ": cannot open checkpoint");
+  std::string file(static_cast<std::size_t>(end), '\0');
   in.seekg(0);
   if (!in.read(file.data(), static_cast<std::streamsize>(file.size()))) throw CheckpointError(path + ": cannot read checkpoint");
   constexpr std::size_t kHeader = sizeof(kMagic) + sizeof(std::uint32_t) + sizeof(std::uint64_t);

@@ -141,6 +141,12 @@ TEST_F(DamagedCheckpoint, MissingFileIsReported) {
   EXPECT_NE(std::string::npos, ErrorOf().find("cannot open"));
 }
 
+TEST_F(DamagedCheckpoint, ADirectoryIsReportedAsNotAFile) {
+  std::filesystem::remove(path_);
+  std::filesystem::create_directory(path_);
+  EXPECT_NE(std::string::npos, ErrorOf().find("not a regular file"));
+}
+
 // Files with a valid checksum whose contents disagree with themselves: a state altered after a
 // real run (a compacted die, then two bonded spheres with a break logged) and written by the writer,
 // which computes the checksum. Each must be refused at load time, naming the field, before the step
