@@ -14,7 +14,7 @@ set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 add_compile_options(-Wall -Wextra -ffp-contract=off -fno-math-errno)
 # Each target's sources compile in batches of 8 (unity build): the headers (Eigen, Ceres, nlohmann-json,
 # GoogleTest) are parsed and their templates compiled once per batch, not once per file, and a clean
-# build takes about a third of the time (README "Tests"). A helper of one file's anonymous namespace
+# build takes well under half the time (README "Tests"). A helper of one file's anonymous namespace
 # must therefore not share its name with another file's of the same target; shared helpers of the
 # tests live in tests/test_util.h. -DCMAKE_UNITY_BUILD=OFF compiles file by file.
 set(CMAKE_UNITY_BUILD ON CACHE BOOL "Compile each target's sources in batches")

@@ -1,5 +1,5 @@
-// The fitters on an objective known in closed form (no DEM): residuals linear in the fitter's
-// coordinates, so the least-squares minimum and the covariance are exact.
+// The Ceres fitter on an objective known in closed form (no DEM): residuals linear in the fitter's
+// coordinates, so the least-squares minimum follows from the normal equations.
 #include <gtest/gtest.h>
 
 #include <cmath>
