@@ -1,6 +1,7 @@
 #include "agglofit/engine/bonds.h"
 
 #include <algorithm>
+#include <numeric>
 
 namespace agglofit::engine {
 
@@ -16,30 +17,49 @@ void Bonds::Reindex(std::size_t n_particles) {
 }
 
 void Bonds::Remap(const std::vector<std::uint32_t>& new_index_of_old, std::size_t n_particles) {
-  struct Entry {
-    std::uint32_t i, j;
-    std::uint8_t image, intact;
-    ParallelBondState s;
-  };
-  std::vector<Entry> e(size());
-  for (std::size_t k = 0; k < size(); ++k) {
-    Entry x{new_index_of_old[first[k]], new_index_of_old[second[k]], image[k], intact[k], state[k]};
-    if (x.i > x.j) {
+  const std::size_t n = size();
+  for (std::size_t k = 0; k < n; ++k) {
+    std::uint32_t i = new_index_of_old[first[k]], j = new_index_of_old[second[k]];
+    if (i > j) {
       // Seen from the other particle: same normal force and twist, opposite shear force and bending.
-      std::swap(x.i, x.j);
-      x.image = MirrorImage(x.image);
-      x.s.ft = -x.s.ft;
-      x.s.mt = -x.s.mt;
+      std::swap(i, j);
+      image[k] = MirrorImage(image[k]);
+      state[k].ft = -state[k].ft;
+      state[k].mt = -state[k].mt;
     }
-    e[k] = x;
+    first[k] = i;
+    second[k] = j;
   }
-  std::sort(e.begin(), e.end(), [](const Entry& a, const Entry& b) { return a.i != b.i ? a.i < b.i : a.j < b.j; });
-  for (std::size_t k = 0; k < e.size(); ++k) {
-    first[k] = e[k].i;
-    second[k] = e[k].j;
-    image[k] = e[k].image;
-    intact[k] = e[k].intact;
-    state[k] = e[k].s;
+  // Sorted by (i, j) through a permutation applied cycle by cycle, in place: a sorted copy of the
+  // bond states would be the bonded stage's largest transient allocation (0.5 kB per particle).
+  std::vector<std::uint32_t> from(n);  // position k takes the bond now at from[k]
+  std::iota(from.begin(), from.end(), 0u);
+  std::sort(from.begin(), from.end(), [&](std::uint32_t a, std::uint32_t b) {
+    return first[a] != first[b] ? first[a] < first[b] : second[a] < second[b];
+  });
+  std::vector<std::uint8_t> placed(n, 0);
+  for (std::size_t start = 0; start < n; ++start) {
+    if (placed[start]) continue;
+    const std::uint32_t i = first[start], j = second[start];
+    const std::uint8_t im = image[start], in = intact[start];
+    const ParallelBondState st = state[start];
+    std::size_t k = start;
+    for (;;) {
+      placed[k] = 1;
+      const std::size_t next = from[k];
+      if (next == start) break;
+      first[k] = first[next];
+      second[k] = second[next];
+      image[k] = image[next];
+      intact[k] = intact[next];
+      state[k] = state[next];
+      k = next;
+    }
+    first[k] = i;
+    second[k] = j;
+    image[k] = im;
+    intact[k] = in;
+    state[k] = st;
   }
   Reindex(n_particles);
 }

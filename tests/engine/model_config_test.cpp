@@ -6,7 +6,7 @@
 namespace agglofit::testing {
 namespace {
 
-std::string ErrorOf(const nlohmann::json& j) {
+std::string ConfigErrorOf(const nlohmann::json& j) {
   try {
     ParseEngineConfig(j);
   } catch (const ConfigError& e) {
@@ -48,7 +48,7 @@ TEST(EngineConfig, Eq4TakesTheYieldStrengthOrTheTableStiffnessAndRefusesBothInDi
   ExpectRelNear(5.0 * 400e6, k1_of({{"yield_strength_Pa", 400e6}}), 1e-12, "from p_y");
   ExpectRelNear(6e4 / 20e-6, k1_of({{"k1_N_m", 6e4}}), 1e-12, "from Table 1's k1 at the mean radius");
   ExpectRelNear(5.0 * 300e6, k1_of({{"k1_N_m", 3e4}, {"yield_strength_Pa", 300e6}}), 1e-12, "both, in agreement");
-  ExpectMentions(ErrorOf({{"contact", {{"k1_N_m", 3e4}, {"yield_strength_Pa", 400e6}}}}),
+  ExpectMentions(ConfigErrorOf({{"contact", {{"k1_N_m", 3e4}, {"yield_strength_Pa", 400e6}}}}),
                  {"$.contact.yield_strength_Pa", "4e+08", "k1_N_m = 40000", "30000"});
   // The resolved configuration holds both, and parses back to the same law.
   nlohmann::json resolved;
@@ -70,34 +70,34 @@ TEST(EngineConfig, TheEarlierScalingsStayAsOptions) {
 }
 
 TEST(EngineConfig, NegativeRadiusIsRejected) {
-  ExpectMentions(ErrorOf({{"material", {{"radius_mean_m", -2e-5}}}}), {"$.material.radius_mean_m", "-2e-05", "m", "> 0"});
+  ExpectMentions(ConfigErrorOf({{"material", {{"radius_mean_m", -2e-5}}}}), {"$.material.radius_mean_m", "-2e-05", "m", "> 0"});
 }
 
 TEST(EngineConfig, K2BelowK1IsRejected) {
-  ExpectMentions(ErrorOf({{"contact", {{"k1_N_m", 3e4}, {"k2_N_m", 2e4}}}}), {"$.contact.k2_N_m", "20000", "N/m", "k2 >= k1"});
+  ExpectMentions(ConfigErrorOf({{"contact", {{"k1_N_m", 3e4}, {"k2_N_m", 2e4}}}}), {"$.contact.k2_N_m", "20000", "N/m", "k2 >= k1"});
 }
 
 TEST(EngineConfig, RestitutionOutsideZeroOneIsRejected) {
-  ExpectMentions(ErrorOf({{"contact", {{"restitution", 1.5}}}}), {"$.contact.restitution", "1.5", "(0, 1]"});
-  ExpectMentions(ErrorOf({{"contact", {{"restitution", 0.0}}}}), {"$.contact.restitution", "(0, 1]"});
+  ExpectMentions(ConfigErrorOf({{"contact", {{"restitution", 1.5}}}}), {"$.contact.restitution", "1.5", "(0, 1]"});
+  ExpectMentions(ConfigErrorOf({{"contact", {{"restitution", 0.0}}}}), {"$.contact.restitution", "(0, 1]"});
 }
 
 TEST(EngineConfig, UnknownKeyIsRejected) {
-  ExpectMentions(ErrorOf({{"contact", {{"k1", 3e4}}}}), {"$.contact.k1", "unknown key", "k1_N_m"});
-  ExpectMentions(ErrorOf({{"time_step", 1e-6}}), {"$.time_step", "unknown key"});
+  ExpectMentions(ConfigErrorOf({{"contact", {{"k1", 3e4}}}}), {"$.contact.k1", "unknown key", "k1_N_m"});
+  ExpectMentions(ConfigErrorOf({{"time_step", 1e-6}}), {"$.time_step", "unknown key"});
 }
 
 TEST(EngineConfig, MissingRequiredFieldIsRejected) {
-  ExpectMentions(ErrorOf({{"bond", {{"radius_rule", "fixed"}}}}), {"$.bond.radius_m", "missing", "m"});
+  ExpectMentions(ConfigErrorOf({{"bond", {{"radius_rule", "fixed"}}}}), {"$.bond.radius_m", "missing", "m"});
 }
 
 TEST(EngineConfig, WrongTypeIsRejected) {
-  ExpectMentions(ErrorOf({{"time_step_s", "3e-6"}}), {"$.time_step_s", "\"3e-6\"", "expected a number [s]"});
-  ExpectMentions(ErrorOf({{"contact", {{"law", "hertz"}}}}), {"$.contact.law", "\"paper\"", "\"linear\""});
+  ExpectMentions(ConfigErrorOf({{"time_step_s", "3e-6"}}), {"$.time_step_s", "\"3e-6\"", "expected a number [s]"});
+  ExpectMentions(ConfigErrorOf({{"contact", {{"law", "hertz"}}}}), {"$.contact.law", "\"paper\"", "\"linear\""});
 }
 
 TEST(EngineConfig, BothK2AndRestitutionIsAmbiguous) {
-  ExpectMentions(ErrorOf({{"contact", {{"k2_N_m", 1.2e5}, {"restitution", 0.5}}}}), {"$.contact.k2_N_m", "not both"});
+  ExpectMentions(ConfigErrorOf({{"contact", {{"k2_N_m", 1.2e5}, {"restitution", 0.5}}}}), {"$.contact.k2_N_m", "not both"});
 }
 
 }  // namespace
