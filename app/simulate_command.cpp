@@ -74,6 +74,7 @@ void RunSimulate(const SimulateOptions& o) {
   ProgressLine& progress = StderrProgress();
   ProtocolOptions opt;
   opt.checkpoint_dir = folder.Path("checkpoints");
+  opt.peak_snapshot = o.vtk;
   opt.progress_seconds = progress.terminal() ? 0.5 : 10.0;
   if (!o.quiet) opt.progress = MakeProgress();
   opt.on_stage_end = [&](Stage s, const Simulation& sim, const ProtocolRecord& rec) {
@@ -115,7 +116,7 @@ void RunSimulate(const SimulateOptions& o) {
   folder.Write("curve.csv", CurveCsv(r.diametral));
   folder.Write("profile_sigma_x.csv", ProfileCsv(r.diametral));
   if (o.vtk) {
-    WriteVtkSnapshot(folder.Path("vtk/peak"), r.diametral.peak_state);
+    WriteVtkSnapshot(folder.Path("vtk/peak"), r.diametral.peak);
     RecordVtk(folder, "vtk/peak");
   }
   const nlohmann::json summary = Summary(r);

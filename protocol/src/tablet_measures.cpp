@@ -111,25 +111,68 @@ double SolidVolume(const Particles& p) {
 }
 
 Eigen::Matrix3d AverageStress(const Model& model, const State& state, const Box& box) {
-  Eigen::Matrix3d sum = Eigen::Matrix3d::Zero();
-  auto add = [&](const PairForce& c) {
-    if (box.Contains(c.point)) sum += c.branch * c.force_on_j.transpose();
-  };
-  VisitContactForces(model, state, add);
-  VisitBondForces(state, add);
-  return sum / box.Volume();
+  return AverageStresses(model, state, {box})[0];
 }
 
-ContactStatistics MeasureContacts(const Model& model, const State& state) {
+namespace {
+
+// Sums l f^T of the pair forces whose point lies in each box (Eq. 12 before the division by V).
+class StressSums {
+ public:
+  explicit StressSums(const std::vector<Box>& boxes) : boxes_(boxes), sum_(boxes.size(), Eigen::Matrix3d::Zero()) {
+    if (boxes.empty()) return;
+    all_ = boxes[0];
+    for (const Box& b : boxes) {
+      all_.lo = all_.lo.cwiseMin(b.lo);
+      all_.hi = all_.hi.cwiseMax(b.hi);
+    }
+  }
+  void Add(const PairForce& c) {
+    // Most pairs lie outside every box: one test against their hull first.
+    if (boxes_.empty() || !all_.Contains(c.point)) return;
+    for (std::size_t b = 0; b < boxes_.size(); ++b)
+      if (boxes_[b].Contains(c.point)) sum_[b] += c.branch * c.force_on_j.transpose();
+  }
+  std::vector<Eigen::Matrix3d> Stresses() && {
+    for (std::size_t b = 0; b < boxes_.size(); ++b) sum_[b] /= boxes_[b].Volume();
+    return std::move(sum_);
+  }
+
+ private:
+  const std::vector<Box>& boxes_;
+  std::vector<Eigen::Matrix3d> sum_;
+  Box all_;  // the boxes' hull (half-open like them, so a point in a box is in it)
+};
+
+}  // namespace
+
+std::vector<Eigen::Matrix3d> AverageStresses(const Model& model, const State& state, const std::vector<Box>& boxes) {
+  StressSums sums(boxes);
+  VisitContactForces(model, state, [&](const PairForce& c) { sums.Add(c); });
+  VisitBondForces(state, [&](const PairForce& c) { sums.Add(c); });
+  return std::move(sums).Stresses();
+}
+
+ContactStatistics MeasureContacts(const Model& model, const State& state, const std::vector<Box>& boxes,
+                                  std::vector<Eigen::Matrix3d>& stresses) {
   ContactStatistics s;
+  StressSums sums(boxes);
   double sum = 0.0;
   VisitContactForces(model, state, [&](const PairForce& c) {
     ++s.contacts;
     sum += std::abs(c.fn);
+    sums.Add(c);
   });
-  if (s.contacts) s.mean_abs_fn = sum / static_cast<double>(s.contacts);
-  if (state.particles.size()) s.coordination = 2.0 * static_cast<double>(s.contacts) / static_cast<double>(state.particles.size());
+  if (!boxes.empty()) VisitBondForces(state, [&](const PairForce& c) { sums.Add(c); });
+  stresses = std::move(sums).Stresses();
+  s.mean_abs_fn = s.contacts ? sum / static_cast<double>(s.contacts) : 0.0;
+  s.coordination = state.particles.size() ? 2.0 * static_cast<double>(s.contacts) / static_cast<double>(state.particles.size()) : 0.0;
   return s;
+}
+
+ContactStatistics MeasureContacts(const Model& model, const State& state) {
+  std::vector<Eigen::Matrix3d> none;
+  return MeasureContacts(model, state, {}, none);
 }
 
 double BondShearToTensionRatio(const Bonds& b) {

@@ -240,6 +240,8 @@ class Diametral final : public StageRunner {
     std::size_t broken_prev = 0;
     std::string stop;
     const MeasureContext measure{D, area};
+    const ProfileRves profile_rves = MakeProfileRves(Vec3(centre.x(), y_mid, centre.z()), D, rec.tablet_thickness,
+                                                        spec.rve_fraction, spec.profile_points);
     while (stop.empty()) {
       Balance(sim.mutable_state(), bottom, top, spec);
       if (!c.scenario.effects.empty()) MovePlatens(c, bottom, top, gap(), gap0, D);
@@ -274,17 +276,25 @@ class Diametral final : public StageRunner {
                              : 0.0;
         row.kinetic_energy = ComputeKineticEnergy(s.particles).total();
         row.kinetic_energy_ratio = ke0 > 0.0 ? row.kinetic_energy / ke0 : 0.0;
-        const ContactStatistics cs = MeasureContacts(sim.model(), s);
+        // At a new peak the same pass over the contacts gives the sigma_x profile's stresses.
+        const bool new_peak = row.sigma1 > peak;
+        std::vector<Eigen::Matrix3d> stresses;
+        const ContactStatistics cs = new_peak ? MeasureContacts(sim.model(), s, profile_rves.boxes, stresses)
+                                              : MeasureContacts(sim.model(), s);
         row.mean_abs_fn = cs.mean_abs_fn;
         row.coordination = cs.coordination;
         row.bond_coordination = 2.0 * static_cast<double>(row.bonds_intact) / static_cast<double>(n);
         broken_prev = row.bonds_broken;
         dLD_prev = row.dLD;
         out.curve.push_back(row);
-        if (row.sigma1 > peak) {
+        if (new_peak) {
+          // The peak's measures are taken at each new peak, not from a copy of the state (which
+          // would double the stage's memory).
           peak = row.sigma1;
           out.peak_row = out.curve.size() - 1;
-          out.peak_state = s;
+          out.shear_to_tension_at_peak = BondShearToTensionRatio(s.bonds);
+          out.profile = SigmaXProfile(stresses, profile_rves);
+          if (c.options.peak_snapshot) TakeSnapshot(s, out.peak);
         }
         // A drop only counts once bonds break: the first touches of single protruding particles make
         // small early peaks that are not the tablet's failure.
@@ -306,10 +316,7 @@ class Diametral final : public StageRunner {
     const State& s = sim.state();
     out.bonds_broken = s.bonds.size() - s.bonds.CountIntact();
     for (const BondBreakEvent& e : s.bonds.breaks) (e.mode == BondBreak::kTension ? out.tension_breaks : out.shear_breaks)++;
-    out.shear_to_tension_at_peak = BondShearToTensionRatio(out.peak_state.bonds);
     out.seating_check = CheckSeating(out.curve, out.peak_row);
-    out.profile = SigmaXProfile(sim.model(), out.peak_state, Vec3(centre.x(), y_mid, centre.z()), D,
-                                rec.tablet_thickness, spec.rve_fraction, spec.profile_points);
     out.stop = stop;
     return seated.empty() ? stop : seated + "; " + stop;
   }
@@ -384,18 +391,31 @@ class Diametral final : public StageRunner {
     return "seated in " + std::to_string(out.seating_steps) + " steps at a preload of " + Num(preload, 3) + " N";
   }
 
-  // Eq. 12 sigma_xx in RVEs (f D) x (f D) x t centred on the tablet axis plane, moved along y.
-  static std::vector<ProfilePoint> SigmaXProfile(const Model& model, const State& s, const Vec3& centre, double D,
-                                                 double t, double f, int points) {
-    std::vector<ProfilePoint> prof;
+  // The RVEs of the sigma_x profile: (f D) x (f D) x t boxes centred on the tablet axis plane, moved
+  // along y from -(1 - f)/2 D to (1 - f)/2 D.
+  struct ProfileRves {
+    std::vector<double> y_over_D;
+    std::vector<Box> boxes;
+  };
+  static ProfileRves MakeProfileRves(const Vec3& centre, double D, double t, double f, int points) {
+    ProfileRves rves;
     const double half = 0.5 * f * D, span = 0.5 - 0.5 * f;
-    double top = 0.0;
     for (int k = 0; k < points; ++k) {
       const double y = -span + 2.0 * span * k / (points - 1);
       const Vec3 mid = centre + Vec3(0, y * D, 0);
-      const Box box{mid - Vec3(half, half, t), mid + Vec3(half, half, t)};  // the whole thickness
-      const double sx = -AverageStress(model, s, box)(0, 0);  // tension positive
-      prof.push_back({y, sx, 0.0});
+      rves.y_over_D.push_back(y);
+      rves.boxes.push_back({mid - Vec3(half, half, t), mid + Vec3(half, half, t)});  // the whole thickness
+    }
+    return rves;
+  }
+
+  // Eq. 12 sigma_xx in the profile's RVEs (from their stresses), tension positive, and normalised by its largest tension.
+  static std::vector<ProfilePoint> SigmaXProfile(const std::vector<Eigen::Matrix3d>& stress, const ProfileRves& rves) {
+    std::vector<ProfilePoint> prof;
+    double top = 0.0;
+    for (std::size_t k = 0; k < stress.size(); ++k) {
+      const double sx = -stress[k](0, 0);
+      prof.push_back({rves.y_over_D[k], sx, 0.0});
       top = std::max(top, sx);
     }
     if (!(top > 0.0))

@@ -132,6 +132,43 @@ TEST(BondedStage, TheLoadingStepFactorLeavesTheSeatingAlone) {
     ExpectRelNear(4e-3 * row.time / D, row.dLD, 1e-9, "dL/D of a row at factor 2");
 }
 
+// The peak's measures and snapshot are taken as the run passes its peak row (no state is kept for
+// them): a second run that stops at that row ends in the state they describe.
+TEST(BondedStage, ThePeakMeasuresAndSnapshotAreThoseOfTheTabletAtThePeakRow) {
+  const ProtocolCheckpoint relaxed = ReadProtocolCheckpoint(CheckpointPath(shared::ProtocolRunDir(), Stage::kRelaxation));
+  nlohmann::json run = shared::ProtocolScenario();
+  const ProtocolResult plain = RunBondedStage(relaxed, run);
+  EXPECT_TRUE(plain.diametral.peak.position.empty()) << "a snapshot only on request";
+  ProtocolOptions keep;
+  keep.peak_snapshot = true;
+  const ProtocolResult full = RunBondedStage(relaxed, run, keep);
+  const DiametralResult& d = full.diametral;
+  ASSERT_LT(d.peak_row + 1, d.curve.size()) << "the run goes past its peak";
+  const CurveRow& peak = d.curve[d.peak_row];
+  ASSERT_LT(d.curve.back().bonds_intact, peak.bonds_intact) << "bonds break after the peak";
+  EXPECT_EQ(plain.diametral.shear_to_tension_at_peak, d.shear_to_tension_at_peak);
+
+  // The same run stopped at the peak row.
+  run["diametral"]["max_dLD"] = peak.dLD;
+  State at_peak;
+  keep.on_stage_end = [&](Stage stage, const Simulation& sim, const ProtocolRecord&) {
+    if (stage == Stage::kDiametral) at_peak = sim.state();
+  };
+  const ProtocolResult stopped = RunBondedStage(relaxed, run, keep);
+  ASSERT_EQ(d.peak_row + 1, stopped.diametral.curve.size());
+  EXPECT_EQ(peak.step, at_peak.step);
+  ASSERT_EQ(at_peak.particles.size(), d.peak.position.size());
+  for (std::size_t i = 0; i < at_peak.particles.size(); ++i) {
+    ASSERT_EQ(at_peak.particles.x(i), d.peak.position[i]) << "particle " << i;
+    ASSERT_EQ(at_peak.particles.id[i], d.peak.id[i]) << "particle " << i;
+  }
+  EXPECT_EQ(at_peak.bonds.intact, d.peak.bond_intact);
+  EXPECT_EQ(peak.bonds_intact, at_peak.bonds.CountIntact());
+  EXPECT_EQ(BondShearToTensionRatio(at_peak.bonds), d.shear_to_tension_at_peak);
+  ASSERT_EQ(d.profile.size(), stopped.diametral.profile.size());
+  for (std::size_t k = 0; k < d.profile.size(); ++k) EXPECT_EQ(stopped.diametral.profile[k].sigma_x, d.profile[k].sigma_x) << k;
+}
+
 TEST(BondedStage, RunsOnlyOnARelaxedTablet) {
   ProtocolCheckpoint compacted = ReadProtocolCheckpoint(CheckpointPath(shared::ProtocolRunDir(), Stage::kCompaction));
   try {

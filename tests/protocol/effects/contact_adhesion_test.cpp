@@ -118,7 +118,7 @@ AdhesiveTension MeasureTension(const State& s) {
   return t;
 }
 
-// On the shared relaxed tablet, the bonded stage with factor 4: at the peak a contact's plastic
+// On the shared relaxed tablet, the bonded stage with factor 4: at its end (past the peak) a contact's plastic
 // overlap is at most delta (1 + k_c / k2) (its force at or above the adhesive line -k_c delta), and
 // the contacts pulled onto that line reach it: with Table 1's k_c = 300 and k2 = 1.2e5 N/m at the mean
 // radius (the same ratio at every r*, Eq. 4 and 8) delta_0 / delta = 1 + 4 x 300 / 1.2e5 = 1.01.
@@ -126,11 +126,14 @@ AdhesiveTension MeasureTension(const State& s) {
 TEST(ContactAdhesion, OnATabletTheBondedStagesContactsHoldTensionOnTheAdhesiveLine) {
   nlohmann::json run = shared::ProtocolScenario();
   run["effects"]["contact_adhesion"] = {{"kc_factor", 4.0}};
-  const ProtocolResult r =
-      RunBondedStage(ReadProtocolCheckpoint(CheckpointPath(shared::ProtocolRunDir(), Stage::kRelaxation)), run);
-  const AdhesiveTension with = MeasureTension(r.diametral.peak_state);
+  AdhesiveTension with;
+  ProtocolOptions at_end;
+  at_end.on_stage_end = [&](Stage stage, const Simulation& sim, const ProtocolRecord&) {
+    if (stage == Stage::kDiametral) with = MeasureTension(sim.state());
+  };
+  RunBondedStage(ReadProtocolCheckpoint(CheckpointPath(shared::ProtocolRunDir(), Stage::kRelaxation)), run, at_end);
   ASSERT_GT(with.touching, 300u);
-  EXPECT_GT(with.in_tension, 0u) << "contacts in tension at the peak";
+  EXPECT_GT(with.in_tension, 0u) << "contacts in tension at the end of the stage";
   EXPECT_NEAR(1.0 + 4.0 * 300.0 / 1.2e5, with.highest, 1e-9) << "the adhesive line, k_c = 4 x the compaction value";
   const AdhesiveTension paper =
       MeasureTension(ReadProtocolCheckpoint(CheckpointPath(shared::ProtocolRunDir(), Stage::kDiametral)).state);

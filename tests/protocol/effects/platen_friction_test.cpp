@@ -52,10 +52,12 @@ TEST(PlatenFriction, ASpherePressedOnASlidingPlatenReachesFrictionTimesTheNormal
 TEST(PlatenFriction, OnATabletFrictionlessPlatensPushOnlyAlongTheirNormal) {
   nlohmann::json run = shared::ProtocolScenario();
   run["effects"]["platen_friction"] = {{"friction", 0.0}};
+  ProtocolOptions keep_peak;
+  keep_peak.peak_snapshot = true;
   const ProtocolResult r =
-      RunBondedStage(ReadProtocolCheckpoint(CheckpointPath(shared::ProtocolRunDir(), Stage::kRelaxation)), run);
+      RunBondedStage(ReadProtocolCheckpoint(CheckpointPath(shared::ProtocolRunDir(), Stage::kRelaxation)), run, keep_peak);
   int platens = 0;
-  for (const Wall& w : r.diametral.peak_state.walls) {
+  for (const Snapshot::WallLoad& w : r.diametral.peak.walls) {
     if (w.name != "platen_bottom" && w.name != "platen_top") continue;
     ++platens;
     EXPECT_GT(std::abs(w.force.y()), 0.0) << w.name;

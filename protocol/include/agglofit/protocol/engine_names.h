@@ -4,6 +4,7 @@
 #include "agglofit/engine/model_config.h"
 #include "agglofit/engine/simulation.h"
 #include "agglofit/engine/state.h"
+#include "agglofit/engine/vtk_writer.h"
 
 namespace agglofit::protocol {
 
@@ -15,6 +16,7 @@ using engine::kPi;
 using engine::Model;
 using engine::Particles;
 using engine::Simulation;
+using engine::Snapshot;
 using engine::State;
 using engine::Vec3;
 

@@ -130,7 +130,8 @@ struct DiametralResult {
   std::size_t seating_bonds_broken = 0;
   SeatingCheck seating_check;  // of the recorded curve
   std::string stop;
-  State peak_state;  // the state at the peak row (for the crack-pattern snapshot)
+  // The tablet at the peak row (the crack-pattern VTK), taken when ProtocolOptions::peak_snapshot.
+  Snapshot peak;
 };
 
 struct ProtocolResult {
@@ -150,6 +151,7 @@ struct ProgressInfo {
 struct ProtocolOptions {
   using Progress = std::function<void(const ProgressInfo&)>;
   std::string checkpoint_dir;  // empty: no checkpoints
+  bool peak_snapshot = false;  // keep DiametralResult::peak (a copy at every new peak row)
   Stage last_stage = Stage::kDiametral;  // stop after this stage (e.g. prepare a relaxed tablet)
   double progress_seconds = 1.0;
   Progress progress;

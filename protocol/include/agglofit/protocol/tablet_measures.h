@@ -60,6 +60,8 @@ struct Box {
 // (bond centre) lies in the box of l_i f_j, with l = x_j - x_i and f the force on j. Compression
 // is positive, as for the contact forces.
 Eigen::Matrix3d AverageStress(const Model& model, const State& state, const Box& box);
+// The same in several boxes, from one pass over the contacts and bonds.
+std::vector<Eigen::Matrix3d> AverageStresses(const Model& model, const State& state, const std::vector<Box>& boxes);
 
 struct ContactStatistics {
   std::size_t contacts = 0;       // touching particle pairs
@@ -67,6 +69,9 @@ struct ContactStatistics {
   double coordination = 0.0;      // CN = 2 contacts / particles
 };
 ContactStatistics MeasureContacts(const Model& model, const State& state);
+// The same and AverageStresses in `boxes`, from one pass over the contacts.
+ContactStatistics MeasureContacts(const Model& model, const State& state, const std::vector<Box>& boxes,
+                                  std::vector<Eigen::Matrix3d>& stresses);
 
 // Sec. 4.1.2: the mean bond tangential force |F_t| of the intact bonds over the mean normal tension
 // -F_n of the intact bonds in tension (0 when none is in tension): how much of the bond load is shear.
