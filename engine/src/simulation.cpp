@@ -248,7 +248,10 @@ double OrderedSum(const std::vector<double>& a, int team) {
 
 Simulation::Simulation(Model model, State state) : model_(std::move(model)), state_(std::move(state)) {
   CheckModel();
-  for (Wall& w : state_.walls) w.history.resize(state_.particles.size());
+  for (Wall& w : state_.walls) {
+    if (w.active) w.history.resize(state_.particles.size());
+    else std::vector<ContactHistory>().swap(w.history);  // as RemoveWall leaves it
+  }
   if (state_.x_at_build.size() != state_.particles.size()) {
     // No neighbour list for these particles yet: the first step builds it and evaluates the forces.
     state_.x_at_build.clear();
@@ -283,7 +286,8 @@ void Simulation::RemoveWall(std::size_t wall) {
   Wall& w = state_.walls.at(wall);
   w.active = false;
   w.force.setZero();
-  std::fill(w.history.begin(), w.history.end(), ContactHistory{});
+  // A removed wall touches nothing again: its per-particle histories are freed, not zeroed.
+  std::vector<ContactHistory>().swap(w.history);
 }
 
 bool Simulation::NeedsRebuild(double max_displacement2) const {
@@ -309,6 +313,7 @@ void Simulation::ReorderParticles() {
 // The walls' per-particle histories follow a new order (or a selection) of the particles.
 void Simulation::PermuteWallHistories(const std::vector<std::uint32_t>& order) {
   for (Wall& w : state_.walls) {
+    if (w.history.empty()) continue;  // a removed wall
     std::vector<ContactHistory> h(order.size());
     for (std::size_t k = 0; k < order.size(); ++k) h[k] = w.history[order[k]];
     w.history.swap(h);

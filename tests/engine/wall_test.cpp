@@ -1,6 +1,10 @@
 // Particle-wall contacts: restitution against a plane, oblique impact in gross sliding, the die
 // cylinder and the reported wall force.
+#include <filesystem>
+
+#include "agglofit/engine/checkpoint.h"
 #include "agglofit/engine/observables.h"
+#include "scenarios.h"
 #include "test_util.h"
 
 namespace agglofit::testing {
@@ -76,6 +80,30 @@ TEST(PlaneWall, ReportsTheForceOfTheParticlesAndCanBeRemoved) {
   sim.RemoveWall(w);
   { const StepStatus st_ = sim.Step(); ASSERT_TRUE(st_.ok()) << st_.message; }
   EXPECT_EQ(0.0, sim.state().particles.f(0).norm()) << "a removed wall exerts nothing";
+}
+
+// A removed wall frees its per-particle histories (the die's three walls would otherwise hold 96 bytes
+// per particle through the bonded stage); the particles' re-ordering at each neighbour build and a
+// checkpoint round trip carry on without them.
+TEST(PlaneWall, ARemovedWallHoldsNoHistoriesThroughReorderingAndCheckpoints) {
+  DieScenario d = SmallDie(300, 4);
+  Simulation sim(d.model, std::move(d.state));
+  { const StepStatus st_ = sim.Run(1500); ASSERT_TRUE(st_.ok()) << st_.message; }
+  sim.RemoveWall(d.piston);
+  EXPECT_TRUE(sim.state().walls[d.piston].history.empty());
+  const std::uint64_t builds = sim.state().list_builds;
+  { const StepStatus st_ = sim.Run(1500); ASSERT_TRUE(st_.ok()) << st_.message; }
+  ASSERT_GT(sim.state().list_builds, builds) << "the particles were re-ordered (reorder_every_builds = 1)";
+  EXPECT_TRUE(sim.state().walls[d.piston].history.empty());
+  for (std::size_t w = 0; w < sim.state().walls.size(); ++w)
+    if (w != d.piston) EXPECT_EQ(300u, sim.state().walls[w].history.size()) << sim.state().walls[w].name;
+  const std::string path = ScratchPath("removed_wall.ckpt");
+  SaveCheckpoint(path, sim.state());
+  Simulation back(d.model, LoadCheckpoint(path).state);
+  std::filesystem::remove(path);
+  EXPECT_TRUE(back.state().walls[d.piston].history.empty());
+  EXPECT_FALSE(back.state().walls[d.piston].active);
+  { const StepStatus st_ = back.Run(100); ASSERT_TRUE(st_.ok()) << st_.message; }
 }
 
 TEST(CylinderWall, KeepsParticlesInsideTheDie) {

@@ -24,7 +24,7 @@ struct Wall {
   double radial_speed = 0.0;          // cylinder: prescribed growth of the radius [m/s]
   bool active = true;
   Vec3 force = Vec3::Zero();          // force of the particles on the wall in the last step [N]
-  std::vector<ContactHistory> history;  // per particle
+  std::vector<ContactHistory> history;  // per particle; empty once the wall is removed
 
   static Wall Plane(std::string name, const Vec3& point, const Vec3& normal);
   static Wall Cylinder(std::string name, const Vec3& axis_point, const Vec3& axis, double radius);
