@@ -1,10 +1,10 @@
 #include "agglofit/engine/checkpoint.h"
 
+#include <algorithm>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
-#include <string_view>
 #include <type_traits>
 
 #include "agglofit/engine/file_publish.h"
@@ -63,9 +63,12 @@ class Writer {
   std::uint64_t hash_ = Fnv1a(nullptr, 0);
 };
 
+// The payload is read from the file in chunks and hashed as it is consumed, so that a resumed run
+// holds no copy of the file beside the state being built. Every count is checked against the bytes
+// left before anything is allocated for it.
 class Reader {
  public:
-  Reader(std::string_view buf, std::string path) : buf_(buf), path_(std::move(path)) {}
+  Reader(std::istream& in, std::uint64_t length, std::string path) : in_(in), length_(length), path_(std::move(path)) {}
   template <class T>
   T Get(const char* what) {
     T v;
@@ -80,37 +83,74 @@ class Reader {
   std::string GetString(const char* what) {
     const auto n = Get<std::uint64_t>(what);
     Need(n, what);
-    std::string s(buf_.substr(pos_, n));
-    pos_ += n;
+    std::string s(n, '\0');
+    Raw(s.data(), n, what);
     return s;
   }
   template <class T>
   void GetArray(std::vector<T>& v, const char* what) {
     const auto n = Get<std::uint64_t>(what);
     // Compared as a count, not as bytes: a huge count must not wrap n * sizeof(T) into a small size.
-    if (n > (buf_.size() - pos_) / sizeof(T))
+    if (n > (length_ - pos_) / sizeof(T))
       throw CheckpointError(path_ + ": payload ends inside '" + what + "' (file damaged)");
     v.resize(n);
     if (n == 0) return;  // an empty vector's data() may be null, which memcpy must not get
-    std::memcpy(reinterpret_cast<char*>(v.data()), buf_.data() + pos_, n * sizeof(T));
-    pos_ += n * sizeof(T);
+    Raw(reinterpret_cast<char*>(v.data()), n * sizeof(T), what);
   }
-  bool AtEnd() const { return pos_ == buf_.size(); }
+  bool AtEnd() const { return pos_ == length_; }
+  // The checksum of the payload read so far, or (HashRest) of all of it.
+  std::uint64_t hash() const { return hash_; }
+  std::uint64_t HashRest() {
+    std::vector<char> rest(std::min<std::uint64_t>(kChunk, length_ - pos_));
+    while (!AtEnd()) Raw(rest.data(), std::min<std::uint64_t>(rest.size(), length_ - pos_), "the payload");
+    return hash_;
+  }
   const std::string& path() const { return path_; }
 
  private:
+  static constexpr std::size_t kChunk = std::size_t{1} << 20;
   void Need(std::uint64_t n, const char* what) {
-    if (n > buf_.size() - pos_)
+    if (n > length_ - pos_)
       throw CheckpointError(path_ + ": payload ends inside '" + what + "' (file damaged)");
   }
-  void Raw(void* p, std::size_t n, const char* what) {
+  void Raw(void* dst, std::size_t n, const char* what) {
     Need(n, what);
-    std::memcpy(p, buf_.data() + pos_, n);
+    char* p = static_cast<char*>(dst);
+    while (n > 0) {
+      if (at_ == buf_.size()) {
+        if (n >= kChunk) {  // a large array: straight from the file into its place
+          Read(p, n);
+          Consumed(p, n);
+          return;
+        }
+        buf_.resize(std::min<std::uint64_t>(kChunk, length_ - read_));
+        Read(buf_.data(), buf_.size());
+        at_ = 0;
+      }
+      const std::size_t take = std::min(n, buf_.size() - at_);
+      std::memcpy(p, buf_.data() + at_, take);
+      at_ += take;
+      Consumed(p, take);
+      p += take;
+      n -= take;
+    }
+  }
+  void Read(char* p, std::size_t n) {
+    if (!in_.read(p, static_cast<std::streamsize>(n))) throw CheckpointError(path_ + ": cannot read checkpoint");
+    read_ += n;
+  }
+  void Consumed(const char* p, std::size_t n) {
+    hash_ = Fnv1a(p, n, hash_);
     pos_ += n;
   }
-  std::string_view buf_;
+  std::istream& in_;
+  std::uint64_t length_;
   std::string path_;
-  std::size_t pos_ = 0;
+  std::vector<char> buf_;
+  std::size_t at_ = 0;         // next unread byte of buf_
+  std::uint64_t pos_ = 0;      // payload bytes consumed
+  std::uint64_t read_ = 0;     // payload bytes taken from the file
+  std::uint64_t hash_ = Fnv1a(nullptr, 0);
 };
 
 void Serialise(const State& s, const std::string& metadata, Writer& w) {
@@ -255,40 +295,46 @@ void SaveCheckpoint(const std::string& path, const State& state, const std::stri
 }
 
 LoadedCheckpoint LoadCheckpoint(const std::string& path) {
-  // The file in one buffer, read in place: no copy of it beside the state being built.
   // A directory opens and seeks like a file (to a huge end on some file systems): only a regular
   // file's size is the number of bytes to read.
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec))
     throw CheckpointError(path + (std::filesystem::exists(path, ec) ? ": cannot open checkpoint (not a regular file)"
                                                                     : ": cannot open checkpoint (no such file)"));
-  std::ifstream in(path, std::ios::binary | std::ios::ate);
-  const std::streamoff end = in ? static_cast<std::streamoff>(in.tellg()) : -1;
-  if (end < 0) throw CheckpointError(path + ": cannot open checkpoint");
-  std::string file(static_cast<std::size_t>(end), '\0');
-  in.seekg(0);
-  if (!in.read(file.data(), static_cast<std::streamsize>(file.size()))) throw CheckpointError(path + ": cannot read checkpoint");
+  const std::uint64_t size = std::filesystem::file_size(path, ec);
+  std::ifstream in(path, std::ios::binary);
+  if (ec || !in) throw CheckpointError(path + ": cannot open checkpoint");
   constexpr std::size_t kHeader = sizeof(kMagic) + sizeof(std::uint32_t) + sizeof(std::uint64_t);
-  if (file.size() < kHeader || std::memcmp(file.data(), kMagic, sizeof(kMagic)) != 0)
+  char header[kHeader];
+  if (size < kHeader || !in.read(header, kHeader) || std::memcmp(header, kMagic, sizeof(kMagic)) != 0)
     throw CheckpointError(path + ": not an agglofit checkpoint (bad magic)");
   std::uint32_t version;
-  std::memcpy(&version, file.data() + sizeof(kMagic), sizeof(version));
+  std::memcpy(&version, header + sizeof(kMagic), sizeof(version));
   if (version < kOldestReadableCheckpointVersion || version > kCheckpointVersion)
     throw CheckpointError(path + ": checkpoint format version " + std::to_string(version) + ", this build reads versions " +
                           std::to_string(kOldestReadableCheckpointVersion) + " to " + std::to_string(kCheckpointVersion));
   std::uint64_t length;
-  std::memcpy(&length, file.data() + sizeof(kMagic) + sizeof(version), sizeof(length));
+  std::memcpy(&length, header + sizeof(kMagic) + sizeof(version), sizeof(length));
   // Compared without adding to `length` first: a huge length would wrap the sum onto the file size.
-  if (file.size() < kHeader + sizeof(std::uint64_t) || length != file.size() - kHeader - sizeof(std::uint64_t))
-    throw CheckpointError(path + ": truncated or padded: " + std::to_string(file.size()) + " bytes, header says " +
-                          (length > file.size() ? "more" : std::to_string(kHeader + length + sizeof(std::uint64_t))));
+  if (size < kHeader + sizeof(std::uint64_t) || length != size - kHeader - sizeof(std::uint64_t))
+    throw CheckpointError(path + ": truncated or padded: " + std::to_string(size) + " bytes, header says " +
+                          (length > size ? "more" : std::to_string(kHeader + length + sizeof(std::uint64_t))));
   std::uint64_t sum;
-  std::memcpy(&sum, file.data() + kHeader + length, sizeof(sum));
-  if (sum != Fnv1a(file.data() + kHeader, length)) throw CheckpointError(path + ": checksum mismatch (file damaged)");
-  Reader r(std::string_view(file).substr(kHeader, length), path);
+  if (!in.seekg(static_cast<std::streamoff>(kHeader + length)) || !in.read(reinterpret_cast<char*>(&sum), sizeof(sum)) ||
+      !in.seekg(static_cast<std::streamoff>(kHeader)))
+    throw CheckpointError(path + ": cannot read checkpoint");
+  const CheckpointError damaged(path + ": checksum mismatch (file damaged)");
+  Reader r(in, length, path);
   LoadedCheckpoint out;
-  out.state = Deserialise(r, version, out.metadata);
-  if (!r.AtEnd()) throw CheckpointError(path + ": trailing bytes after the state");
+  try {
+    out.state = Deserialise(r, version, out.metadata);
+    if (!r.AtEnd()) throw CheckpointError(path + ": trailing bytes after the state");
+  } catch (const CheckpointError&) {
+    // A damaged byte can stop the parse before the checksum is known: the checksum names it.
+    if (r.HashRest() != sum) throw damaged;
+    throw;
+  }
+  if (r.hash() != sum) throw damaged;
   CheckStateConsistent(out.state, path);
   out.state.bonds.Reindex(out.state.particles.size());
   return out;
