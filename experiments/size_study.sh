@@ -5,7 +5,7 @@
 # interior, r_b, sigma_f, and the seating checks (top/bottom platen force difference before the peak,
 # largest fall of sigma_1 before the peak). Tablets are cached in out/tablets and reused, e.g. by
 # fig11_packings.sh at the same N.
-# Usage: [OUT=DIR] [K=3] bash experiments/size_study.sh [N...]   (default N: 2000 5000 10000)
+# Usage: [OUT=DIR] [K=3] [THREADS=n] bash experiments/size_study.sh [N...]   (default N: 2000 5000 10000)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 [ -n "${NO_BUILD:-}" ] || bash scripts/build.sh >/dev/null
@@ -15,6 +15,6 @@ sizes=("$@")
 for n in "${sizes[@]}"; do
   [ -f "$out/N$n/synth.json" ] && [ "$(grep -c packing_seed "$out/N$n/synth.json")" -ge "${K:-3}" ] && continue
   ./build/app/agglofit synth --Eb 220 --sigma-c 12 --replicates "${K:-3}" --seed 1 --set sample.particles="$n" \
-    --out "$out/N$n"
+    ${THREADS:+--threads "$THREADS"} --out "$out/N$n"
 done
 python3 experiments/size_study_table.py "$out" "${sizes[@]}"
