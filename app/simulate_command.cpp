@@ -36,10 +36,7 @@ struct SimulateOptions {
 ProtocolOptions::Progress MakeProgress() {
   return [](const ProgressInfo& p) {
     std::string eta;
-    if (p.fraction > 0.0 && p.steps_per_second > 0.0) {
-      const double elapsed = static_cast<double>(p.stage_steps) / p.steps_per_second;
-      eta = "  ETA " + std::to_string(static_cast<long long>(elapsed * (1.0 - p.fraction) / p.fraction)) + " s";
-    }
+    if (p.eta_seconds >= 0.0) eta = "  ETA " + std::to_string(static_cast<long long>(p.eta_seconds)) + " s";
     StderrProgress().Status(Printf("%-11s step %9lld  %s  %.0f steps/s%s", p.stage, static_cast<long long>(p.stage_steps),
                                    p.quantity.c_str(), p.steps_per_second, eta.c_str()));
   };

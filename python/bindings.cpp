@@ -111,7 +111,7 @@ class Reporter {
       Report([&] {
         return py::dict("event"_a = "stage", "stage"_a = p.stage, "steps"_a = p.stage_steps,
                         "quantity"_a = p.quantity, "fraction"_a = p.fraction,
-                        "steps_per_second"_a = p.steps_per_second);
+                        "steps_per_second"_a = p.steps_per_second, "eta_seconds"_a = p.eta_seconds);
       });
     };
   }

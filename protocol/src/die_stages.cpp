@@ -122,6 +122,7 @@ class Compaction final : public StageRunner {
     // A settled bed is compacted at the piston speed from its top (the paper's procedure).
     bool approaching = spec.approach_until > 0.0 && !(c.scenario.sample.settle_gravity > 0.0);
     std::int64_t above = 0;  // consecutive steps with sigma_z >= approach_until
+    std::int64_t loading_from = -1;  // the step at which sigma_z last rose through 1 % of the target at the piston speed
     piston.velocity = Vec3(0, 0, -(approaching ? spec.approach_speed : spec.piston_speed));
     RecordRow(c, Stage::kCompaction);
     while (true) {
@@ -134,6 +135,10 @@ class Compaction final : public StageRunner {
         approaching = false;
         c.sim->mutable_state().walls[c.record.piston_wall].velocity = Vec3(0, 0, -spec.piston_speed);
       }
+      // (The fast approach can leave the bed above 1 % for a while, relaxing once the piston slows:
+      // the progress counts from the last rise through 1 %.)
+      if (sigma < 0.01 * spec.sigma_z) loading_from = -1;
+      else if (!approaching && loading_from < 0) loading_from = c.stage_steps;
       const double porosity = InDiePorosity(c);
       if (porosity <= 0.0 || c.stage_steps >= spec.max_steps) {
         std::ostringstream m;
@@ -146,10 +151,14 @@ class Compaction final : public StageRunner {
       c.Progress("compaction", [&](ProgressInfo& p) {
         p.quantity = "sigma_z " + Mpa(sigma) + (approaching ? " (approach)" : "") + ", porosity " +
                      std::to_string(porosity).substr(0, 5);
-        // sigma_z grows roughly exponentially with the piston travel: progress on a log scale.
-        p.fraction = sigma > spec.approach_until && !approaching
-                         ? std::log(sigma / spec.approach_until) / std::log(spec.sigma_z / spec.approach_until)
-                         : -1.0;
+        // At the piston speed sigma_z grows about as the travel to the power 1/0.7 once it has
+        // reached 1 % of the target: from there the progress is (sigma_z / target)^0.7 (within 0.05
+        // of the time fraction on 5,000- and 10,000-particle tablets at 153 MPa and a 300-particle
+        // one at 38 MPa; the log scale used before read 0.84 at half the time).
+        if (loading_from >= 0) {
+          p.fraction = std::clamp(std::pow(std::max(sigma, 0.0) / spec.sigma_z, 0.7), 0.0, 1.0);
+          p.fraction_from_step = loading_from;
+        }
       });
     }
     if (c.record.compaction.back().step != c.sim->state().step) RecordRow(c, Stage::kCompaction);

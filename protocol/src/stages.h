@@ -32,6 +32,10 @@ struct StageContext {
     describe(info);
     const double secs = std::chrono::duration<double>(now - stage_start).count();
     info.steps_per_second = secs > 0.0 ? static_cast<double>(stage_steps) / secs : 0.0;
+    if (info.fraction > 0.0 && info.steps_per_second > 0.0) {
+      const double counted = static_cast<double>(stage_steps - info.fraction_from_step) / info.steps_per_second;
+      info.eta_seconds = counted * (1.0 - info.fraction) / info.fraction;
+    }
     options.progress(info);
   }
   void BeginStage();

@@ -241,7 +241,7 @@ class Diametral final : public StageRunner {
     std::string stop;
     const MeasureContext measure{D, area};
     const ProfileRves profile_rves = MakeProfileRves(Vec3(centre.x(), y_mid, centre.z()), D, rec.tablet_thickness,
-                                                        spec.rve_fraction, spec.profile_points);
+                                                     spec.rve_fraction, spec.profile_points);
     while (stop.empty()) {
       Balance(sim.mutable_state(), bottom, top, spec);
       if (!c.scenario.effects.empty()) MovePlatens(c, bottom, top, gap(), gap0, D);
@@ -409,7 +409,8 @@ class Diametral final : public StageRunner {
     return rves;
   }
 
-  // Eq. 12 sigma_xx in the profile's RVEs (from their stresses), tension positive, and normalised by its largest tension.
+  // Eq. 12 sigma_xx in the profile's RVEs (from their stresses), tension positive, normalised by the
+  // largest tension.
   static std::vector<ProfilePoint> SigmaXProfile(const std::vector<Eigen::Matrix3d>& stress, const ProfileRves& rves) {
     std::vector<ProfilePoint> prof;
     double top = 0.0;

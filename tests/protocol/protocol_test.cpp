@@ -77,6 +77,40 @@ TEST(TabletProtocol, CompactionStopsAtTheFirstStepAboveTheTarget) {
   ExpectRelNear(target, r.result.record.sigma_z_reached, 0.2, "sigma_z at the stop (one step's overshoot)");
 }
 
+// The compaction's ETA (from its progress fraction and the rate since that fraction started) puts
+// the stage's end within a quarter of the remaining steps once a fifth of the progress is reported
+// (the log-stress fraction used before, timed from the stage's start, was off several-fold here).
+TEST(TabletProtocol, TheCompactionsEtaPredictsItsEnd) {
+  struct Report {
+    std::int64_t step;
+    double fraction;
+    std::int64_t from;
+    double eta_steps;
+  };
+  std::vector<Report> reports;
+  ProtocolOptions opt;
+  opt.last_stage = Stage::kCompaction;
+  opt.progress_seconds = 0.0;
+  opt.progress = [&](const ProgressInfo& p) {
+    if (std::string(p.stage) == "compaction" && p.eta_seconds >= 0.0)
+      reports.push_back({p.stage_steps, p.fraction, p.fraction_from_step, p.eta_seconds * p.steps_per_second});
+  };
+  const FullRun& r = SharedRun();
+  RunProtocol(r.scenario, opt, ReadProtocolCheckpoint(CheckpointPath(r.dir, Stage::kFilling)));
+  ASSERT_FALSE(reports.empty());
+  const std::int64_t end = r.at_end.at(Stage::kCompaction).state.step - r.at_end.at(Stage::kFilling).state.step;
+  std::size_t checked = 0;
+  for (const Report& q : reports) {
+    EXPECT_GT(q.from, 0) << "the fraction counts from after the approach";
+    if (q.fraction < 0.2) continue;
+    ++checked;
+    const double left = static_cast<double>(end - q.step);
+    EXPECT_NEAR(left, q.eta_steps, 0.25 * left + 64.0)
+        << "at step " << q.step << " (fraction " << q.fraction << ") of " << end;
+  }
+  EXPECT_GT(checked, 10u);
+}
+
 TEST(TabletProtocol, UnloadingStopsAtTheFirstStepWithoutPistonForce) {
   const FullRun& r = SharedRun();
   const State& s = r.at_end.at(Stage::kUnloading).state;

@@ -146,6 +146,8 @@ struct ProgressInfo {
   std::string quantity;      // e.g. "sigma_z 12.3 MPa" or "dL/D 0.0123"
   double fraction;           // estimated progress of the stage in [0, 1], < 0 when unknown
   double steps_per_second;
+  std::int64_t fraction_from_step = 0;  // the stage step from which `fraction` counts the progress
+  double eta_seconds = -1.0;            // the time left by `fraction` and the rate since then, < 0 unknown
 };
 
 struct ProtocolOptions {
