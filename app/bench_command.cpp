@@ -57,7 +57,7 @@ std::size_t PeakMemoryBytes() {
   return 0;
 }
 
-// Restarts the peak above (VmHWM) from the current resident set, so that each phase's own peak is
+// Restarts the peak resident set (VmHWM) from the current one, so that each phase's own peak is
 // seen (Linux 4.0 and later; elsewhere the peaks include the earlier phases).
 void RestartPeakMemory() {
   malloc_trim(0);  // return the freed pages of the phase before

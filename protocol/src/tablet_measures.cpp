@@ -208,50 +208,64 @@ DeepContacts MeasureDeepContacts(const State& s) {
   return out;
 }
 
-double OccupiedFraction(const Particles& p, const Vec3& axis, double radius, double z_lo, double z_hi, double h) {
+double OccupiedFraction(const Particles& p, const Vec3& axis, double radius, double z_lo, double z_hi, double h,
+                        std::size_t max_lattice_bytes) {
   // Lattice points (ix + 1/2, iy + 1/2, iz + 1/2) h from the box corner; each sphere marks the points
-  // it covers, so the cost is the spheres' volume over h^3, not points x spheres.
+  // it covers, so the cost is the spheres' volume over h^3, not points x spheres. The lattice is
+  // swept in slabs of layers of at most max_lattice_bytes (the whole 2.5 mm die at h = 2.5 um would
+  // be 460 MB).
   const Vec3 lo(axis.x() - radius, axis.y() - radius, z_lo);
   const auto nx = static_cast<std::int64_t>(std::ceil(2.0 * radius / h));
   const auto nz = static_cast<std::int64_t>(std::ceil((z_hi - z_lo) / h));
   if (nx <= 0 || nz <= 0) return 0.0;
-  std::vector<std::uint8_t> solid(static_cast<std::size_t>(nx * nx * nz), 0);
-  auto index = [&](std::int64_t a, std::int64_t b, std::int64_t c) { return static_cast<std::size_t>((c * nx + b) * nx + a); };
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    const Vec3 x = p.x(i);
-    const double r = p.r(i), r2 = r * r;
-    auto range = [&](double centre, double origin, std::int64_t n, std::int64_t& first, std::int64_t& last) {
-      first = std::max<std::int64_t>(0, static_cast<std::int64_t>(std::ceil((centre - r - origin) / h - 0.5)));
-      last = std::min<std::int64_t>(n - 1, static_cast<std::int64_t>(std::floor((centre + r - origin) / h - 0.5)));
+  const std::int64_t layer = nx * nx;
+  const std::int64_t slab = std::max<std::int64_t>(1, static_cast<std::int64_t>(max_lattice_bytes) / layer);
+  auto range = [&](double centre, double r, double origin, std::int64_t n, std::int64_t& first, std::int64_t& last) {
+    first = std::max<std::int64_t>(0, static_cast<std::int64_t>(std::ceil((centre - r - origin) / h - 0.5)));
+    last = std::min<std::int64_t>(n - 1, static_cast<std::int64_t>(std::floor((centre + r - origin) / h - 0.5)));
+  };
+  std::vector<std::uint8_t> solid;
+  std::size_t inside = 0, filled = 0;
+  for (std::int64_t from = 0; from < nz; from += slab) {
+    const std::int64_t to = std::min(nz, from + slab);  // layers [from, to)
+    solid.assign(static_cast<std::size_t>(layer * (to - from)), 0);
+    auto index = [&](std::int64_t a, std::int64_t b, std::int64_t c) {
+      return static_cast<std::size_t>(((c - from) * nx + b) * nx + a);
     };
-    std::int64_t a0, a1, b0, b1, c0, c1;
-    range(x.x(), lo.x(), nx, a0, a1);
-    range(x.y(), lo.y(), nx, b0, b1);
-    range(x.z(), lo.z(), nz, c0, c1);
-    for (std::int64_t c = c0; c <= c1; ++c) {
-      const double dz = lo.z() + (c + 0.5) * h - x.z();
-      for (std::int64_t b = b0; b <= b1; ++b) {
-        const double dy = lo.y() + (b + 0.5) * h - x.y();
-        const double rest = r2 - dz * dz - dy * dy;
-        if (rest < 0.0) continue;
-        for (std::int64_t a = a0; a <= a1; ++a) {
-          const double dx = lo.x() + (a + 0.5) * h - x.x();
-          if (dx * dx <= rest) solid[index(a, b, c)] = 1;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const Vec3 x = p.x(i);
+      const double r = p.r(i), r2 = r * r;
+      std::int64_t a0, a1, b0, b1, c0, c1;
+      range(x.z(), r, lo.z(), nz, c0, c1);
+      c0 = std::max(c0, from);
+      c1 = std::min(c1, to - 1);
+      if (c0 > c1) continue;
+      range(x.x(), r, lo.x(), nx, a0, a1);
+      range(x.y(), r, lo.y(), nx, b0, b1);
+      for (std::int64_t c = c0; c <= c1; ++c) {
+        const double dz = lo.z() + (c + 0.5) * h - x.z();
+        for (std::int64_t b = b0; b <= b1; ++b) {
+          const double dy = lo.y() + (b + 0.5) * h - x.y();
+          const double rest = r2 - dz * dz - dy * dy;
+          if (rest < 0.0) continue;
+          for (std::int64_t a = a0; a <= a1; ++a) {
+            const double dx = lo.x() + (a + 0.5) * h - x.x();
+            if (dx * dx <= rest) solid[index(a, b, c)] = 1;
+          }
         }
       }
     }
-  }
-  std::size_t inside = 0, filled = 0;
-  for (std::int64_t c = 0; c < nz; ++c) {
-    const double z = lo.z() + (c + 0.5) * h;
-    if (z > z_hi) continue;
-    for (std::int64_t b = 0; b < nx; ++b)
-      for (std::int64_t a = 0; a < nx; ++a) {
-        const double dx = lo.x() + (a + 0.5) * h - axis.x(), dy = lo.y() + (b + 0.5) * h - axis.y();
-        if (dx * dx + dy * dy > radius * radius) continue;
-        ++inside;
-        filled += solid[index(a, b, c)];
-      }
+    for (std::int64_t c = from; c < to; ++c) {
+      const double z = lo.z() + (c + 0.5) * h;
+      if (z > z_hi) continue;
+      for (std::int64_t b = 0; b < nx; ++b)
+        for (std::int64_t a = 0; a < nx; ++a) {
+          const double dx = lo.x() + (a + 0.5) * h - axis.x(), dy = lo.y() + (b + 0.5) * h - axis.y();
+          if (dx * dx + dy * dy > radius * radius) continue;
+          ++inside;
+          filled += solid[index(a, b, c)];
+        }
+    }
   }
   return inside ? static_cast<double>(filled) / static_cast<double>(inside) : 0.0;
 }

@@ -97,8 +97,10 @@ TEST(TabletMeasures, OccupiedFractionCountsTheOverlapOnce) {
   const double lens = kPi * (4 * r + d) * (2 * r - d) * (2 * r - d) / 12.0;
   const double sphere = 4.0 / 3.0 * kPi * r * r * r;
   const double cylinder = kPi * 9 * r * r * 4 * r;
-  ExpectRelNear((2 * sphere - lens) / cylinder, OccupiedFraction(p, Vec3::Zero(), 3 * r, -2 * r, 2 * r, r / 20), 5e-3,
-                "occupied fraction");
+  const double whole = OccupiedFraction(p, Vec3::Zero(), 3 * r, -2 * r, 2 * r, r / 20);
+  ExpectRelNear((2 * sphere - lens) / cylinder, whole, 5e-3, "occupied fraction");
+  // Swept in slabs of 3 lattice layers (120 x 120 points each) instead of all 80 at once: the same count.
+  EXPECT_EQ(whole, OccupiedFraction(p, Vec3::Zero(), 3 * r, -2 * r, 2 * r, r / 20, 3 * 120 * 120));
 }
 
 TEST(TabletMeasures, InteriorBondCoordinationOfASimpleCubicCylinderIsSix) {

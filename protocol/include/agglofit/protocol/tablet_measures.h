@@ -91,7 +91,8 @@ DeepContacts MeasureDeepContacts(const State& s);
 // a lattice of spacing h: a lattice point is solid when it lies in any sphere, so overlap volume
 // counts once (SolidVolume counts it twice). Accurate to about h / r_min of the sphere surfaces'
 // share; h = r_min / 2 is the default of the protocol.
-double OccupiedFraction(const Particles& p, const Vec3& axis, double radius, double z_lo, double z_hi, double h);
+double OccupiedFraction(const Particles& p, const Vec3& axis, double radius, double z_lo, double z_hi, double h,
+                        std::size_t max_lattice_bytes = std::size_t{1} << 24);
 
 // Bonds per particle 2 B_i / N_i over the particles whose centre lies deeper than `depth` inside the
 // tablet (from its curved face and both flat faces), with their count: the bond coordination number
