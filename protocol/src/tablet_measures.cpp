@@ -147,10 +147,9 @@ class StressSums {
 }  // namespace
 
 std::vector<Eigen::Matrix3d> AverageStresses(const Model& model, const State& state, const std::vector<Box>& boxes) {
-  StressSums sums(boxes);
-  VisitContactForces(model, state, [&](const PairForce& c) { sums.Add(c); });
-  VisitBondForces(state, [&](const PairForce& c) { sums.Add(c); });
-  return std::move(sums).Stresses();
+  std::vector<Eigen::Matrix3d> stresses;
+  MeasureContacts(model, state, boxes, stresses);
+  return stresses;
 }
 
 ContactStatistics MeasureContacts(const Model& model, const State& state, const std::vector<Box>& boxes,
