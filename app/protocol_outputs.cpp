@@ -77,7 +77,13 @@ nlohmann::json Summary(const ProtocolResult& r) {
   j["bonds_initial"] = d.formation.bonds;
   j["bonds_broken"] = d.bonds_broken;
   j["tension_vs_shear_breaks"] = {{"tension", d.tension_breaks}, {"shear", d.shear_breaks}};
-  j["bond_shear_to_tension_force_ratio_at_peak"] = d.shear_to_tension_at_peak;
+  const BondForceStatistics& bf = d.bond_forces_at_peak;
+  j["bond_shear_to_tension_force_ratio_at_peak"] = bf.ShearToTension();
+  j["bond_forces_at_peak"] = {{"intact", bf.intact}, {"in_tension", bf.in_tension}, {"in_compression", bf.in_compression},
+                              {"mean_shear_N", bf.mean_shear}, {"mean_shear_in_tension_N", bf.mean_shear_in_tension},
+                              {"mean_shear_in_compression_N", bf.mean_shear_in_compression},
+                              {"mean_tension_N", bf.mean_tension}, {"mean_compression_N", bf.mean_compression},
+                              {"shear_to_tension_of_bonds_in_tension", bf.ShearToTensionOfTensionBonds()}};
   j["seating"] = {{"steps", d.seating_steps}, {"platen_travel_over_D", d.seating_travel_over_D},
                   {"bonds_broken", d.seating_bonds_broken},
                   {"force_imbalance_before_peak", d.seating_check.force_imbalance},

@@ -192,20 +192,26 @@ void ApplyOverride(nlohmann::json& j, const std::string& assignment) {
     throw ConfigError("--set " + ExcerptText(key) + ": a path deeper than " + std::to_string(kMaxJsonDepth) +
                       " levels; expected a document at most " + std::to_string(kMaxJsonDepth) + " levels deep");
   nlohmann::json* node = &j;
+  std::string part;
   std::size_t start = 0;
   while (true) {
     const std::size_t dot = key.find('.', start);
-    const std::string part = key.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+    part = key.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
     if (part.empty()) throw ConfigError("--set " + ExcerptText(assignment) + ": empty name in the path '" + ExcerptText(key) + "'");
     if (!node->is_object()) {
       if (!node->is_null()) throw ConfigError("--set " + ExcerptText(assignment) + ": '" + ExcerptText(part) + "' is inside a value that is not an object");
       *node = nlohmann::json::object();
     }
-    node = &(*node)[part];
     if (dot == std::string::npos) break;
+    node = &(*node)[part];
     start = dot + 1;
   }
-  *node = value;
+  // null removes the key, so that one of two alternative keys (poisson_ratio, shear_ratio) can
+  // replace the other.
+  if (value.is_null())
+    node->erase(part);
+  else
+    (*node)[part] = value;
 }
 
 }  // namespace agglofit::protocol

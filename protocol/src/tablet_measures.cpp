@@ -174,21 +174,33 @@ ContactStatistics MeasureContacts(const Model& model, const State& state) {
   return MeasureContacts(model, state, {}, none);
 }
 
-double BondShearToTensionRatio(const Bonds& b) {
-  double tension = 0.0, ft = 0.0;
-  std::size_t intact = 0, in_tension = 0;
+BondForceStatistics MeasureBondForces(const Bonds& b) {
+  BondForceStatistics out;
+  double shear_t = 0.0, shear_c = 0.0, tension = 0.0, compression = 0.0;
   for (std::size_t k = 0; k < b.size(); ++k) {
     if (!b.intact[k]) continue;
-    ++intact;
-    ft += b.state[k].ft.norm();
-    if (b.state[k].fn < 0.0) {  // compression is positive
-      tension -= b.state[k].fn;
-      ++in_tension;
+    const double fn = b.state[k].fn, ft = b.state[k].ft.norm();
+    ++out.intact;
+    if (fn < 0.0) {  // compression is positive
+      ++out.in_tension;
+      tension -= fn;
+      shear_t += ft;
+    } else {
+      ++out.in_compression;
+      compression += fn;
+      shear_c += ft;
     }
   }
-  if (in_tension == 0 || !(tension > 0.0)) return 0.0;
-  return (ft / static_cast<double>(intact)) / (tension / static_cast<double>(in_tension));
+  const auto mean = [](double sum, std::size_t n) { return n ? sum / static_cast<double>(n) : 0.0; };
+  out.mean_shear = mean(shear_t + shear_c, out.intact);
+  out.mean_shear_in_tension = mean(shear_t, out.in_tension);
+  out.mean_shear_in_compression = mean(shear_c, out.in_compression);
+  out.mean_tension = mean(tension, out.in_tension);
+  out.mean_compression = mean(compression, out.in_compression);
+  return out;
 }
+
+double BondShearToTensionRatio(const Bonds& b) { return MeasureBondForces(b).ShearToTension(); }
 
 DeepContacts MeasureDeepContacts(const State& s) {
   const Particles& p = s.particles;

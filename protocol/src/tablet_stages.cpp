@@ -236,7 +236,7 @@ class Diametral final : public StageRunner {
         std::max<std::int64_t>(1, std::llround(spec.output_every_dLD * D / (spec.platen_speed * dt)));
     const double ke0 = ComputeKineticEnergy(sim.state().particles).total();
 
-    double f_top = 0.0, f_bottom = 0.0, peak = 0.0, dLD_prev = 0.0;
+    double f_top = 0.0, f_bottom = 0.0, peak = 0.0, dLD_prev = 0.0, last_sigma1 = 0.0;
     std::size_t broken_prev = 0;
     std::string stop;
     const MeasureContext measure{D, area};
@@ -250,6 +250,13 @@ class Diametral final : public StageRunner {
       const State& s = sim.state();
       f_top += s.walls[top].force.y();
       f_bottom -= s.walls[bottom].force.y();
+      // Reported on any step, not only on rows: Progress asks every 32nd step, which a row may never be.
+      c.Progress("diametral", [&](ProgressInfo& p) {
+        const double at = (gap0 - gap()) / D;
+        p.quantity = "dL/D " + Num(at, 3) + ", sigma_1 " + Num(last_sigma1 / 1e6, 3) + " MPa (peak " + Num(peak / 1e6, 3) + ")";
+        p.fraction = std::clamp(at / spec.max_dLD, 0.0, 1.0);  // an upper bound: the drop may stop it sooner
+        p.fraction_from_step = c.stage_steps - loading_steps;  // dL/D counts from the seated gap
+      });
       if (loading_steps % steps_per_row != 0) continue;
       const double t = static_cast<double>(loading_steps) * dt;
       const double dLD = (gap0 - gap()) / D;
@@ -292,7 +299,7 @@ class Diametral final : public StageRunner {
           // would double the stage's memory).
           peak = row.sigma1;
           out.peak_row = out.curve.size() - 1;
-          out.shear_to_tension_at_peak = BondShearToTensionRatio(s.bonds);
+          out.bond_forces_at_peak = MeasureBondForces(s.bonds);
           out.profile = SigmaXProfile(stresses, profile_rves);
           if (c.options.peak_snapshot) TakeSnapshot(s, out.peak);
         }
@@ -308,10 +315,7 @@ class Diametral final : public StageRunner {
                               Num(dLD) + "; diametral.initial_gap_m = " + Num(spec.initial_gap) + " m)");
         if (stop.empty()) stop = "dL/D reached diametral.max_dLD = " + Num(spec.max_dLD);
       }
-      c.Progress("diametral", [&](ProgressInfo& p) {
-        p.quantity = "dL/D " + Num(dLD, 3) + ", sigma_1 " + Num(row.sigma1 / 1e6, 3) + " MPa (peak " + Num(peak / 1e6, 3) + ")";
-        p.fraction = std::clamp(dLD / spec.max_dLD, 0.0, 1.0);  // an upper bound: the drop may stop it sooner
-      });
+      last_sigma1 = row.sigma1;
     }
     const State& s = sim.state();
     out.bonds_broken = s.bonds.size() - s.bonds.CountIntact();

@@ -132,6 +132,38 @@ TEST(BondedStage, TheLoadingStepFactorLeavesTheSeatingAlone) {
     ExpectRelNear(4e-3 * row.time / D, row.dLD, 1e-9, "dL/D of a row at factor 2");
 }
 
+// The diametral ETA counts the loading only: the seating's steps move dL/D not at all, and timing the
+// travel from the stage's start put a 120,000-particle run's ETA at 13 h when 25 min were left.
+TEST(BondedStage, TheDiametralEtaCountsFromTheSeatedGap) {
+  const ProtocolCheckpoint relaxed = ReadProtocolCheckpoint(CheckpointPath(shared::ProtocolRunDir(), Stage::kRelaxation));
+  nlohmann::json run = shared::ProtocolScenario();
+  run["diametral"]["max_dLD"] = 0.012;  // ends at the limit, the end that the fraction predicts
+  run["diametral"]["stop_fraction_of_peak"] = 0.0;
+  struct Report {
+    std::int64_t step, from;
+    double fraction, eta_steps;
+  };
+  std::vector<Report> reports;
+  ProtocolOptions opt;
+  opt.progress_seconds = 0.0;
+  opt.progress = [&](const ProgressInfo& p) {
+    if (std::string(p.stage) == "diametral" && p.eta_seconds >= 0.0)
+      reports.push_back({p.stage_steps, p.fraction_from_step, p.fraction, p.eta_seconds * p.steps_per_second});
+  };
+  const ProtocolResult r = RunBondedStage(relaxed, run, opt);
+  ASSERT_GT(r.diametral.seating_steps, 0);
+  const std::int64_t end = r.diametral.curve.back().step - relaxed.state.step;  // the stage ends on a row
+  std::size_t checked = 0;
+  for (const Report& q : reports) {
+    EXPECT_EQ(r.diametral.seating_steps, q.from) << "the fraction counts from the seated gap";
+    if (q.fraction < 0.2) continue;
+    ++checked;
+    const double left = static_cast<double>(end - q.step);
+    EXPECT_NEAR(left, q.eta_steps, 0.1 * left + 64.0) << "at step " << q.step << " (fraction " << q.fraction << ") of " << end;
+  }
+  EXPECT_GE(checked, 8u);
+}
+
 // The peak's measures and snapshot are taken as the run passes its peak row (no state is kept for
 // them): a second run that stops at that row ends in the state they describe.
 TEST(BondedStage, ThePeakMeasuresAndSnapshotAreThoseOfTheTabletAtThePeakRow) {
@@ -146,7 +178,7 @@ TEST(BondedStage, ThePeakMeasuresAndSnapshotAreThoseOfTheTabletAtThePeakRow) {
   ASSERT_LT(d.peak_row + 1, d.curve.size()) << "the run goes past its peak";
   const CurveRow& peak = d.curve[d.peak_row];
   ASSERT_LT(d.curve.back().bonds_intact, peak.bonds_intact) << "bonds break after the peak";
-  EXPECT_EQ(plain.diametral.shear_to_tension_at_peak, d.shear_to_tension_at_peak);
+  EXPECT_EQ(plain.diametral.bond_forces_at_peak.ShearToTension(), d.bond_forces_at_peak.ShearToTension());
 
   // The same run stopped at the peak row.
   run["diametral"]["max_dLD"] = peak.dLD;
@@ -164,7 +196,7 @@ TEST(BondedStage, ThePeakMeasuresAndSnapshotAreThoseOfTheTabletAtThePeakRow) {
   }
   EXPECT_EQ(at_peak.bonds.intact, d.peak.bond_intact);
   EXPECT_EQ(peak.bonds_intact, at_peak.bonds.CountIntact());
-  EXPECT_EQ(BondShearToTensionRatio(at_peak.bonds), d.shear_to_tension_at_peak);
+  EXPECT_EQ(BondShearToTensionRatio(at_peak.bonds), d.bond_forces_at_peak.ShearToTension());
   ASSERT_EQ(d.profile.size(), stopped.diametral.profile.size());
   for (std::size_t k = 0; k < d.profile.size(); ++k) EXPECT_EQ(stopped.diametral.profile[k].sigma_x, d.profile[k].sigma_x) << k;
 }

@@ -127,6 +127,9 @@ TEST(Scenario, OverridesSetNestedValuesFromTheCommandLine) {
   ApplyOverride(j, "engine.bond.radius_rule=fixed");
   EXPECT_EQ(j["engine"]["bond"]["E_b_Pa"], 400e6);
   EXPECT_EQ(j["engine"]["bond"]["radius_rule"], "fixed");
+  ApplyOverride(j, "engine.bond.radius_rule=null");  // removes the key, so its alternative can be set
+  EXPECT_FALSE(j["engine"]["bond"].contains("radius_rule"));
+  EXPECT_EQ(j["engine"]["bond"]["E_b_Pa"], 400e6);
   EXPECT_THROW(ApplyOverride(j, "no_value"), ConfigError);
   EXPECT_THROW(ApplyOverride(j, "engine..bond=1"), ConfigError);
   EXPECT_THROW(ApplyOverride(j, "engine.bond.E_b_Pa.x=1"), ConfigError);  // inside a number

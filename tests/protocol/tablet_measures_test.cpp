@@ -139,6 +139,15 @@ TEST(TabletMeasures, ShearToTensionRatioDividesByTheMeanTensionOfTheBondsInTensi
     b.intact.push_back(k < 3);
   }
   ExpectRelNear(2.0 / 3.0, BondShearToTensionRatio(b), 1e-15, "mean |F_t| / mean tension");
+  // The split by sign: the two in tension carry |F_t| 1.5 N on average, the one in compression 3 N.
+  const BondForceStatistics f = MeasureBondForces(b);
+  EXPECT_EQ(3u, f.intact);
+  EXPECT_EQ(2u, f.in_tension);
+  EXPECT_EQ(1u, f.in_compression);
+  ExpectRelNear(1.5, f.mean_shear_in_tension, 1e-15, "mean |F_t| in tension");
+  ExpectRelNear(3.0, f.mean_shear_in_compression, 1e-15, "mean |F_t| in compression");
+  ExpectRelNear(6.0, f.mean_compression, 1e-15, "mean compression");
+  ExpectRelNear(0.5, f.ShearToTensionOfTensionBonds(), 1e-15, "the bonds in tension alone");
 }
 
 TEST(TabletMeasures, RigidRotationIsNoInternalMotionAndIsRemovedWhole) {

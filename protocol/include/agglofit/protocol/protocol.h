@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "agglofit/protocol/scenario.h"
+#include "agglofit/protocol/tablet_measures.h"
 #include "agglofit/protocol/stage.h"
 #include "agglofit/engine/simulation.h"
 #include "agglofit/protocol/engine_names.h"
@@ -122,7 +123,7 @@ struct DiametralResult {
   double bond_coordination_interior = 0.0;
   std::size_t interior_particles = 0;
   double mean_overlap_over_r = 0.0;   // mean delta_n of the bonded pairs / mean radius
-  double shear_to_tension_at_peak = 0.0;  // BondShearToTensionRatio at the peak (Sec. 4.1.2)
+  BondForceStatistics bond_forces_at_peak;  // the intact bonds' forces at the peak (Sec. 4.1.2)
   std::size_t bonds_broken = 0, tension_breaks = 0, shear_breaks = 0;
   // Seating (scenario.h): its steps, the platen travel it took over D, the bonds it broke.
   std::int64_t seating_steps = 0;

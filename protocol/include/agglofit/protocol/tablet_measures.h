@@ -73,8 +73,23 @@ ContactStatistics MeasureContacts(const Model& model, const State& state);
 ContactStatistics MeasureContacts(const Model& model, const State& state, const std::vector<Box>& boxes,
                                   std::vector<Eigen::Matrix3d>& stresses);
 
-// Sec. 4.1.2: the mean bond tangential force |F_t| of the intact bonds over the mean normal tension
-// -F_n of the intact bonds in tension (0 when none is in tension): how much of the bond load is shear.
+// The intact bonds' forces split by the sign of F_n, so that the ratio of Sec. 4.1.2 ("the mean bond
+// tangent force ... of the mean bond normal tension force"; the paper does not say over which bonds
+// it averages |F_t|) can be read either way. Means are 0 over an empty set.
+struct BondForceStatistics {
+  std::size_t intact = 0, in_tension = 0, in_compression = 0;
+  double mean_shear = 0.0;                 // mean |F_t| of the intact bonds [N]
+  double mean_shear_in_tension = 0.0;      // ... of those in tension
+  double mean_shear_in_compression = 0.0;  // ... of those in compression (F_n >= 0)
+  double mean_tension = 0.0;               // mean -F_n of the bonds in tension [N]
+  double mean_compression = 0.0;           // mean F_n of the bonds in compression [N]
+  // mean |F_t| of all intact bonds over the mean tension (0 when none is in tension).
+  double ShearToTension() const { return mean_tension > 0.0 ? mean_shear / mean_tension : 0.0; }
+  // mean |F_t| of the bonds in tension over their mean tension.
+  double ShearToTensionOfTensionBonds() const { return mean_tension > 0.0 ? mean_shear_in_tension / mean_tension : 0.0; }
+};
+BondForceStatistics MeasureBondForces(const Bonds& bonds);
+// Sec. 4.1.2: MeasureBondForces(bonds).ShearToTension(), how much of the bond load is shear.
 double BondShearToTensionRatio(const Bonds& bonds);
 
 // Contacts deeper than the smaller sphere's radius. Under Eq. 4 at 153 MPa small spheres overlap
