@@ -154,7 +154,7 @@ struct ProgressInfo {
 struct ProtocolOptions {
   using Progress = std::function<void(const ProgressInfo&)>;
   std::string checkpoint_dir;  // empty: no checkpoints
-  bool peak_snapshot = false;  // keep DiametralResult::peak (a copy at every new peak row)
+  bool peak_snapshot = false;  // keep DiametralResult::peak (a Snapshot taken at every new peak row)
   Stage last_stage = Stage::kDiametral;  // stop after this stage (e.g. prepare a relaxed tablet)
   double progress_seconds = 1.0;
   Progress progress;
