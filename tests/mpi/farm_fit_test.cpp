@@ -167,7 +167,7 @@ TEST(MpiFarm, TheTablesSweepOnThreeRanksGivesTheSerialTable) {
                                           {"facts", std::string(AGGLOFIT_SOURCE_DIR) + "/data/paper_facts.json"},
                                           {"grid", {{"E_b_MPa", {100, 400}}, {"sigma_c_MPa", {5, 20}}}}}
                                .dump();
-  for (const std::string& ranks : {"", "3"}) {
+  for (const std::string ranks : {"", "3"}) {
     std::string cmd = kBinary + " table " + config + " --out " + dir + "/out" + ranks + " --cache " + dir + "/tablets";
     if (!ranks.empty()) cmd = kMpiexec + " -n " + ranks + " " + cmd;
     ASSERT_EQ(std::system((cmd + " >/dev/null 2>" + dir + "/table" + ranks + ".log").c_str()), 0)
