@@ -133,7 +133,7 @@ TEST(BondedStage, TheLoadingStepFactorLeavesTheSeatingAlone) {
 }
 
 // The diametral ETA counts the loading only: the seating's steps move dL/D not at all, and timing the
-// travel from the stage's start put a 120,000-particle run's ETA at 13 h when 25 min were left.
+// travel from the stage's start put a 120,000-particle run's ETA at 13 h when 31 min were left.
 TEST(BondedStage, TheDiametralEtaCountsFromTheSeatedGap) {
   const ProtocolCheckpoint relaxed = ReadProtocolCheckpoint(CheckpointPath(shared::ProtocolRunDir(), Stage::kRelaxation));
   nlohmann::json run = shared::ProtocolScenario();
