@@ -36,6 +36,7 @@ struct SynthOptions {
   double E_b_MPa = 220.0, sigma_c_MPa = 12.0;
   int replicates = 3;
   std::uint64_t seed = 1;
+  bool discard_unseated = false;
   std::string config, out = "out/synth", cache = "out/tablets";
   std::vector<std::string> sets;
 };
@@ -49,6 +50,7 @@ void RunSynth(const SynthOptions& o) {
   job.E_b_MPa = o.E_b_MPa, job.sigma_c_MPa = o.sigma_c_MPa;
   job.first_seed = o.seed;
   job.replicates = static_cast<std::size_t>(o.replicates);
+  job.discard_unseated = o.discard_unseated;
   job.cache = o.cache;
   job.preparation = StderrPreparation(o.cache);
   // What each simulated tablet measured (porosity, BCN, r_b, seating checks ...), beside the curves.
@@ -231,6 +233,9 @@ void RegisterSynth(CLI::App& app) {
   cmd->add_option("--sigma-c", o->sigma_c_MPa, "bond strength sigma_c = tau_c [MPa]")->required()->check(CLI::PositiveNumber);
   cmd->add_option("--replicates", o->replicates, "replicates, one packing seed each")->check(CLI::Range(1, 100));
   cmd->add_option("--seed", o->seed, "first packing seed");
+  cmd->add_flag("--discard-unseated", o->discard_unseated,
+                "replace a tablet that slid or rolled between the platens (seating check) by the next seed, as a lab "
+                "discards it (at most 4 x replicates seeds)");
   cmd->add_option("--config", o->config, "scenario JSON (default: the default scenario)")->check(CLI::ExistingFile);
   cmd->add_option("--set", o->sets, "scenario override path=value (repeatable)");
   cmd->add_option("--cache", o->cache, "folder of prepared tablets")->capture_default_str();

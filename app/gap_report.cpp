@@ -21,7 +21,7 @@ void Warn(const std::string& why) {
   if (!why.empty()) StderrProgress().Line("agglofit gap: warning: no PNG: " + why);
 }
 
-// One block per condition (gnuplot's index), separated by two blank lines.
+// One block per condition (gnuplot's index), separated by two blank lines, each named in a comment.
 void WriteCurves(engine::OutputFolder& folder, const std::string& sub, const GapResult& r) {
   std::ostringstream csv, plot;
   csv.precision(9);
@@ -29,7 +29,8 @@ void WriteCurves(engine::OutputFolder& folder, const std::string& sub, const Gap
   for (std::size_t c = 0; c < r.curves.size(); ++c) {
     const GapResult::CurvePlot& p = r.curves[c];
     best = best || !p.best.empty();
-    csv << (c ? "\n\n" : "") << "dLD,data_mean_MPa,data_sd_MPa,base_MPa,best_MPa\n";
+    csv << (c ? "\n\n" : "") << "# condition " << p.condition << (p.held_out ? " (held out)" : "") << '\n'
+        << "dLD,data_mean_MPa,data_sd_MPa,base_MPa,best_MPa\n";
     for (std::size_t k = 0; k < p.dLD.size(); ++k)
       csv << p.dLD[k] << ',' << p.data_mean[k] << ',' << p.data_sd[k] << ',' << p.base[k] << ','
           << (p.best.empty() ? std::string("NaN") : std::to_string(p.best[k])) << '\n';

@@ -137,11 +137,12 @@ agglofit_add_test_executable(agglofit_calibration_tests
   calibration/fit_test.cpp
   calibration/fit_resume_test.cpp
   calibration/gap_harness_test.cpp
+  calibration/twins_test.cpp
   calibration/degenerate_fit_test.cpp
   calibration/command_outputs_test.cpp
 )
 add_dependencies(agglofit_calibration_tests agglofit)  # the resume test runs the command line
-agglofit_discover_tests(agglofit_calibration_tests LABEL fast FILTER "-TwinFit.*:FitResume.*:GapCheck.*" FIXTURE loose_tablets)
+agglofit_discover_tests(agglofit_calibration_tests LABEL fast FILTER "-TwinFit.*:FitResume.*:GapCheck.*:Synth.*" FIXTURE loose_tablets)
 # The twin fits on one tablet: one thread per process (two of them share the two cores under ctest -j2).
 # The across-packing fits run their 16 tablets one per thread on all threads: the one that ends last
 # has the machine to itself.
@@ -152,6 +153,10 @@ agglofit_discover_tests(agglofit_calibration_tests LABEL slow FILTER "FitResume.
 # The small gap-check harness on the shared twin tablets: one thread, beside the other slow tests.
 agglofit_discover_tests(agglofit_calibration_tests LABEL slow FILTER "GapCheck.*" FIXTURE twin_all ENVIRONMENT OMP_NUM_THREADS=1
                         COST 400)
+
+# synth's replacement of tablets that slid, on the shared lab tablets (their bonded stage only).
+agglofit_discover_tests(agglofit_calibration_tests LABEL slow FILTER "Synth.*" FIXTURE twin_all ENVIRONMENT OMP_NUM_THREADS=1
+                        COST 20)
 
 # -- install and package (tests/install/): `agglofit --version`, and a project outside the tree built
 # against a fresh install with find_package(agglofit).

@@ -36,6 +36,42 @@ std::string Error(F f) {
   return "";
 }
 
+// The verdict's rule (diagnosis.h): out of the noise, shrinking the held-out gap, and removing at
+// least min_shrink of the fitted misfit; a refit that stands out of the noise but removes little is
+// named as such, not as the cause.
+TEST(GapVerdictRule, AnEffectMustStandOutOfTheNoiseShrinkTheHeldOutGapAndRemoveEnoughOfTheMisfit) {
+  GapJob job;  // verdict_z 3, min_shrink 0.25
+  const RefitOutcome screened_out{false, 0.0, 0.0, 0.0, true};
+  const RefitOutcome small{true, 10.0, 5.0, 0.04, true};       // far out of the noise, 4 % of the gap
+  const RefitOutcome noisy{true, 2.0, 50.0, 0.60, true};       // a large drop within the noise
+  const RefitOutcome overfit{true, 8.0, 40.0, 0.50, false};    // the held-out gap grows
+  const RefitOutcome cause{true, 6.0, 20.0, 0.70, true};
+  const RefitOutcome weaker_cause{true, 9.0, 10.0, 0.30, true};
+  VerdictChoice c = ChooseVerdict({screened_out, small, noisy, overfit}, job);
+  EXPECT_EQ(c.best, -1);
+  EXPECT_EQ(c.small, 1);
+  c = ChooseVerdict({small, weaker_cause, cause, noisy}, job);
+  EXPECT_EQ(c.best, 2) << "the largest excess drop among those that qualify, not the largest z";
+  EXPECT_EQ(c.small, 0);
+  job.min_shrink = 0.0;
+  EXPECT_EQ(ChooseVerdict({small}, job).best, 0);
+}
+
+// A probe at which the runs fail is weakened halfway towards the effect's off value, on the
+// diagnosed parameters that declare one; the base parameters and the others stay.
+TEST(GapProbe, AFailedProbeIsWeakenedHalfwayTowardsOff) {
+  const protocol::EffectSpec* p = protocol::FindEffect("pressure_dependent_strength");
+  ASSERT_NE(p, nullptr);
+  const std::vector<double> probe{220e6, 12e6, 1.0};  // E_b, sigma_c, then the diagnosed exponent
+  const std::vector<double> once = WeakerProbe(*p, probe, 2);
+  EXPECT_EQ(once, (std::vector<double>{220e6, 12e6, 0.5}));
+  EXPECT_EQ(WeakerProbe(*p, once, 2), (std::vector<double>{220e6, 12e6, 0.25}));
+  const protocol::EffectSpec* seating = protocol::FindEffect("seating");
+  ASSERT_NE(seating, nullptr);
+  EXPECT_TRUE(WeakerProbe(*seating, {220e6, 12e6, 0.005, 5e4}, 2).empty()) << "seating declares no off value";
+  EXPECT_FALSE(Error([&] { WeakerProbe(*p, {220e6, 12e6}, 2); }).empty()) << "a probe without the effect's values";
+}
+
 TEST(GapConditions, ReadsConditionsWithPathsRelativeToTheFileAndTheHeldOutOne) {
   const std::string d = FreshScratchDir("conditions");
   Write(d + "/c.json", R"({"conditions": [

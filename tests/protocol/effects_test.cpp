@@ -6,6 +6,8 @@
 #include <cstring>
 #include <vector>
 
+#include "agglofit/engine/checkpoint.h"
+#include "agglofit/protocol/bonded_stage.h"
 #include "agglofit/protocol/effects/effect.h"
 #include "agglofit/protocol/protocol.h"
 #include "fixtures/shared_tablets.h"
@@ -66,6 +68,32 @@ TEST(Effects, EveryEffectOffGivesTheBaselineBitForBit) {
   EXPECT_EQ(0, std::memcmp(base.curve.data(), r.diametral.curve.data(), base.curve.size() * sizeof(CurveRow)))
       << "the curve differs from the baseline's";
   EXPECT_EQ(base.bonds_broken, r.diametral.bonds_broken);
+}
+
+// An effect switched on with a parameter at its declared off value (EffectParameter::off_value, where
+// the gap diagnosis weakens a failed probe towards) is the baseline: the bonded stage on the shared
+// relaxed tablet gives the curve of the run without the effect, bit for bit.
+TEST(Effects, AnEffectAtItsOffValueGivesTheBaselineBitForBit) {
+  const ProtocolCheckpoint relaxed = ReadProtocolCheckpoint(CheckpointPath(shared::ProtocolRunDir(), Stage::kRelaxation));
+  nlohmann::json run = shared::ProtocolScenario();
+  run["diametral"]["max_dLD"] = 0.02;
+  const ProtocolResult base = RunBondedStage(relaxed, run);
+  ASSERT_GT(base.diametral.bonds_broken, 0u) << "the window should break bonds";
+  int declared = 0;
+  for (const EffectSpec& e : EffectRegistry())
+    for (const EffectParameter& p : e.parameters) {
+      if (!std::isfinite(p.off_value)) continue;
+      ++declared;
+      EXPECT_GE(p.off_value, p.lo) << e.name << "." << p.key;
+      EXPECT_LE(p.off_value, p.hi) << e.name << "." << p.key;
+      nlohmann::json with = run;
+      with["effects"][e.name][p.key] = p.off_value;
+      const ProtocolResult r = RunBondedStage(relaxed, with);
+      ASSERT_EQ(base.diametral.curve.size(), r.diametral.curve.size()) << e.name << "." << p.key;
+      EXPECT_EQ(0, std::memcmp(base.diametral.curve.data(), r.diametral.curve.data(), base.diametral.curve.size() * sizeof(CurveRow)))
+          << e.name << " with " << p.key << " = " << p.off_value << ": the curve differs from the baseline's";
+    }
+  EXPECT_GE(declared, 3) << "pressure_dependent_strength, bond_size_spread and contact_adhesion declare one";
 }
 
 // The engine's hook after the strength is reached: a hook that keeps the bond lets a pulled pair

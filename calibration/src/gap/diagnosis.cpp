@@ -95,6 +95,16 @@ ConditionsFile ReadConditions(const std::string& path, const std::vector<std::st
 
 namespace {
 
+// Numbers as the reports print them.
+std::string Num(double x, int precision = 3) {
+  std::ostringstream s;
+  s.precision(precision);
+  s << x;
+  return s.str();
+}
+
+std::string Percent(const nlohmann::json& x) { return x.is_number() ? Num(100.0 * x.get<double>(), 3) + " %" : "-"; }
+
 // -- data and tablets of each condition
 
 struct Prepared {
@@ -375,7 +385,14 @@ GapResult RunGap(const GapJob& job) {
     run.probe = b;
     for (const protocol::EffectParameter& p : spec->parameters)
       if (p.diagnosed) run.probe.push_back(pv.at(p.key));
-    const Evaluation& ep = run.fitted->Evaluate(run.probe);
+    Evaluation ep = run.fitted->Evaluate(run.probe);
+    for (int retry = 0; !ep.ok && retry < 2; ++retry) {
+      std::vector<double> weaker = WeakerProbe(*spec, run.probe, b.size());
+      if (weaker.empty()) break;
+      Progress(job, "screen " + spec->name + ": infeasible at its probe, halfway towards off: " + ep.failure);
+      run.probe = std::move(weaker);
+      ep = run.fitted->Evaluate(run.probe);
+    }
     if (!ep.ok) {
       run.note = "infeasible at its probe: " + ep.failure;
       Progress(job, "screen " + spec->name + ": " + run.note);
@@ -437,12 +454,14 @@ GapResult RunGap(const GapJob& job) {
   auto excess = [](const CandidateRun& r) {
     return r.drop - static_cast<double>(r.refit.values.size() - 2) * r.noise.mean;
   };
-  const CandidateRun* best = nullptr;
-  for (const CandidateRun& run : runs) {
-    if (!run.refitted || run.drop_z < job.verdict_z) continue;
-    if (any_held && !(run.rms_held < held0)) continue;
-    if (!best || excess(run) > excess(*best)) best = &run;
-  }
+  auto shrink = [](double before, double after) { return before > 0.0 ? 1.0 - after / before : 0.0; };
+  std::vector<RefitOutcome> outcomes;
+  for (const CandidateRun& run : runs)
+    outcomes.push_back({run.refitted, run.drop_z, run.refitted ? excess(run) : 0.0, shrink(rms0, run.rms_fitted),
+                        !any_held || run.rms_held < held0});
+  const VerdictChoice choice = ChooseVerdict(outcomes, job);
+  const CandidateRun* best = choice.best >= 0 ? &runs[static_cast<std::size_t>(choice.best)] : nullptr;
+  const CandidateRun* small = choice.small >= 0 ? &runs[static_cast<std::size_t>(choice.small)] : nullptr;
   // The ranking: the refitted candidates by that excess drop, then the others by their screening z.
   std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t c) {
     if (runs[a].refitted != runs[c].refitted) return runs[a].refitted;
@@ -451,7 +470,6 @@ GapResult RunGap(const GapJob& job) {
 
   GapResult result;
   nlohmann::json& j = result.json;
-  auto shrink = [](double before, double after) { return before > 0.0 ? 1.0 - after / before : 0.0; };
   if (best) {
     j["verdict"] = {{"effect", best->spec->name},
                     {"shrink_fitted", shrink(rms0, best->rms_fitted)},
@@ -459,8 +477,13 @@ GapResult RunGap(const GapJob& job) {
                     {"drop_z", best->drop_z},
                     {"parameters", ValuesJson(best->fitted->space(), best->refit.values, best->refit.sigma)}};
   } else {
-    std::string why = "no effect's refit lowered the misfit by more than " + std::to_string(job.verdict_z) +
-                      " noise sd" + (any_held ? " while also shrinking the held-out gap" : "");
+    std::string why = "no effect's refit lowered the misfit by more than " + Num(job.verdict_z) + " noise sd" +
+                      (any_held ? " while also shrinking the held-out gap" : "") + " and by at least " +
+                      Percent(job.min_shrink) + " of the weighted RMS misfit";
+    if (small)
+      why += " (the best that stood out of the noise, " + small->spec->name + ", shrinks it by " +
+             Percent(shrink(rms0, small->rms_fitted)) + " on the fitted data and by " +
+             (any_held ? Percent(shrink(held0, small->rms_held)) : std::string("-")) + " held out)";
     j["verdict"] = {{"effect", "none"}, {"shrink_fitted", 0.0}, {"shrink_held_out", any_held ? nlohmann::json(0.0) : nlohmann::json(nullptr)},
                     {"reason", why}};
   }
@@ -476,6 +499,7 @@ GapResult RunGap(const GapJob& job) {
                 {"noise_rms_after_base_fit", std::sqrt(std::max(0.0, NoiseLeftByBase(J, S)) / static_cast<double>(n))},
                 {"note", scatter ? "packing scatter of the data replicates and the simulated tablets pooled (objective.h)"
                                  : "one curve on one tablet: no scatter measured, unit noise assumed"}};
+  j["thresholds"] = {{"screen_z", job.screen_z}, {"verdict_z", job.verdict_z}, {"min_shrink", job.min_shrink}};
   j["regions"]["base"] = Localisation(*base, e0);
   if (best) j["regions"]["best"] = Localisation(*best->fitted, best->fitted->Evaluate(best->refit.values));
   nlohmann::json ranking = nlohmann::json::array();
@@ -542,18 +566,29 @@ GapResult RunGap(const GapJob& job) {
 
 // -- gap.md
 
-namespace {
-
-std::string Num(double x, int precision = 3) {
-  std::ostringstream s;
-  s.precision(precision);
-  s << x;
-  return s.str();
+VerdictChoice ChooseVerdict(const std::vector<RefitOutcome>& outcomes, const GapJob& job) {
+  VerdictChoice c;
+  for (std::size_t i = 0; i < outcomes.size(); ++i) {
+    const RefitOutcome& o = outcomes[i];
+    if (!o.refitted || o.drop_z < job.verdict_z || !o.held_out_shrinks) continue;
+    int& slot = o.shrink_fitted >= job.min_shrink ? c.best : c.small;
+    if (slot < 0 || o.excess_drop > outcomes[static_cast<std::size_t>(slot)].excess_drop) slot = static_cast<int>(i);
+  }
+  return c;
 }
 
-std::string Percent(const nlohmann::json& x) { return x.is_number() ? Num(100.0 * x.get<double>(), 3) + " %" : "-"; }
-
-}  // namespace
+std::vector<double> WeakerProbe(const protocol::EffectSpec& spec, const std::vector<double>& probe, std::size_t base_parameters) {
+  std::vector<double> weaker = probe;
+  bool moved = false;
+  std::size_t k = base_parameters;
+  for (const protocol::EffectParameter& p : spec.parameters) {
+    if (!p.diagnosed) continue;
+    if (k >= weaker.size()) throw std::invalid_argument("WeakerProbe: the probe lacks " + spec.name + "." + p.key);
+    if (std::isfinite(p.off_value)) weaker[k] = 0.5 * (weaker[k] + p.off_value), moved = true;
+    ++k;
+  }
+  return moved ? weaker : std::vector<double>{};
+}
 
 GapVerdictText GapVerdict(const nlohmann::json& g) {
   const nlohmann::json& v = g.at("verdict");

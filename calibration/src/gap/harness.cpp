@@ -66,10 +66,6 @@ std::vector<HiddenRange> HiddenRanges(const std::string& effect) {
   throw std::invalid_argument("gap-check has no hidden range for effect '" + effect + "'");
 }
 
-bool Seated(const protocol::ProtocolResult& r) {
-  return r.diametral.seating_check.force_imbalance <= 0.1 && r.diametral.seating_check.pre_peak_drop <= 0.1;
-}
-
 nlohmann::json WithBonds(nlohmann::json scenario) {
   protocol::ApplyOverride(scenario, "engine.bond.E_b_Pa=" + nlohmann::json(kTruthEb).dump());
   protocol::ApplyOverride(scenario, "engine.bond.sigma_c_Pa=" + nlohmann::json(kTruthSigmaC).dump());
@@ -98,7 +94,7 @@ std::vector<LabPacking> LabPackings(const HarnessJob& job, const nlohmann::json&
       continue;
     }
     protocol::ProtocolResult base = protocol::RunBondedStage(t.state, WithBonds(scenario));
-    if (!Seated(base)) {
+    if (!base.diametral.seating_check.Passed()) {
       Say(job, "lab packing seed " + std::to_string(s) + " slid or rolled between the platens, skipped");
       continue;
     }

@@ -57,7 +57,7 @@ EffectSpec BondSizeSpread() {
   return {"bond_size_spread",
           "lognormal spread (unit mean, coefficient of variation area_cv) of each bond's cross-section",
           StageMask::Only(Stage::kDiametral),
-          {{"area_cv", "-", 0.5, 0.0, 2.0, false}},
+          {{"area_cv", "-", 0.5, 0.0, 2.0, false, true, 0.0}},
           [](const EffectValues& v) {
             return std::make_shared<BondHooksEffect>(std::make_shared<LognormalSize>(v.at("area_cv")));
           }};

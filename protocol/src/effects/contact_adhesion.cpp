@@ -48,7 +48,7 @@ EffectSpec ContactAdhesion() {
   return {"contact_adhesion",
           "the contacts' adhesive branch (k_c x kc_factor) kept in the bonded stage, a cohesion beside the bonds",
           StageMask::Only(Stage::kDiametral),
-          {{"kc_factor", "-", 1.0, 0.0, 10.0, false}},
+          {{"kc_factor", "-", 1.0, 0.0, 10.0, false, true, 0.0}},
           [](const EffectValues& v) { return std::make_shared<Adhesion>(v.at("kc_factor")); }};
 }
 

@@ -57,7 +57,7 @@ EffectSpec PressureDependentStrength() {
           "each bond's sigma_c and tau_c times (delta / (f_ref r*))^alpha, delta its pair's overlap at bond "
           "creation",
           StageMask::Only(Stage::kDiametral),
-          {{"exponent", "-", 1.0, 0.0, 3.0, false}, {"reference_overlap_fraction", "-", 0.33, 0.01, 3.0, true, false}},
+          {{"exponent", "-", 1.0, 0.0, 3.0, false, true, 0.0}, {"reference_overlap_fraction", "-", 0.33, 0.01, 3.0, true, false}},
           [](const EffectValues& v) {
             return std::make_shared<BondHooksEffect>(
                 std::make_shared<OverlapStrength>(v.at("exponent"), v.at("reference_overlap_fraction")));

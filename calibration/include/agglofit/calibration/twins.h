@@ -16,6 +16,11 @@ struct TwinJob {
   double E_b_MPa = 220.0, sigma_c_MPa = 12.0;  // sigma_c = tau_c
   std::uint64_t first_seed = 1;
   std::size_t replicates = 3;
+  // A lab discards a tablet that slid or rolled between the platens: with this, a packing whose curve
+  // fails the seating check (SeatingCheck::Passed) is replaced by the next unused seed, trying at most
+  // max_seeds seeds in all.
+  bool discard_unseated = false;
+  std::size_t max_seeds = 0;  // 0: 4 x replicates
   std::string cache = "out/tablets";
   PreparationProgress preparation;
 };
@@ -28,6 +33,8 @@ struct Twin {
 
 // Prepares the packings, then runs each one's bonded stage at the job's bond parameters and hands
 // the twin to `on_twin` as soon as it is done (a long run leaves its finished replicates behind).
+// Throws std::runtime_error when discard_unseated has not found `replicates` seated packings among
+// max_seeds seeds (std::invalid_argument when max_seeds < replicates).
 void SynthesiseTwins(const TwinJob& job, const std::function<void(const Twin&)>& on_twin);
 
 }  // namespace agglofit::calibration

@@ -107,9 +107,11 @@ struct ProfilePoint {
 // sigma_1 >= 10 % of the peak: the largest |F_top - F_bottom| / mean force (a sliding or rolling
 // tablet is accelerated by the difference), and the largest fall of sigma_1 below its running
 // maximum over the peak (dead travel: the curve rising, falling back and only then loading).
+// Passed: both within `tolerance` (10 %, the check the fidelity tests and the README use).
 struct SeatingCheck {
   double force_imbalance = 0.0;
   double pre_peak_drop = 0.0;
+  bool Passed(double tolerance = 0.1) const { return force_imbalance <= tolerance && pre_peak_drop <= tolerance; }
 };
 SeatingCheck CheckSeating(const std::vector<CurveRow>& curve, std::size_t peak_row);
 

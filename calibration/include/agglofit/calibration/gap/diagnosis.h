@@ -17,8 +17,12 @@
 //     effect's diagnosed parameters together (Ceres, from the base fit and the probe).
 //  5. Held-out check: the weighted RMS of the held-out data at the base fit and at each refit.
 //  6. Verdict: the refitted effect with the largest drop z (the refit's drop of the squared residual
-//     against the same noise level), if that z is at least `verdict_z`, its held-out gap shrinks, and it
-//     is not a consequence of noise. Otherwise "none", with the residual pattern.
+//     against the same noise level), if that z is at least `verdict_z`, its held-out gap shrinks, it
+//     removes at least `min_shrink` of the fitted weighted RMS misfit, and it is not a consequence of
+//     noise. Otherwise "none", with the residual pattern (and the best refit's shrink, if it had one).
+// A probe at which the runs fail (a tablet too weak to be seated, say) is retried twice, each time
+// with the effect's parameters halfway towards the values that switch it off
+// (EffectParameter::off_value), where the effect declares them.
 // Every DEM evaluation goes through the evaluation log, so a rerun resumes.
 #include <nlohmann/json.hpp>
 
@@ -29,6 +33,7 @@
 #include <vector>
 
 #include "agglofit/calibration/curves.h"
+#include "agglofit/protocol/effects/effect.h"
 
 namespace agglofit::calibration::gap {
 
@@ -68,6 +73,10 @@ struct GapJob {
   std::size_t refit_evaluations = 12;      // Ceres budget of each refit
   double screen_z = 1.0;                   // screening: refit only above this noise z
   double verdict_z = 3.0;                  // verdict: the refit's drop must lie this far above noise
+  // ... and shrink the fitted weighted RMS misfit by at least this share: with several conditions
+  // the noise is small against a large gap, and an effect removing a few per cent of it stands out
+  // of the noise without explaining the gap (the paper's pressure gap, README).
+  double min_shrink = 0.25;
   std::vector<std::uint64_t> tablet_seeds; // the packings of every condition; empty: 1 .. fitted replicates
   std::string cache = "out/tablets";
   std::string log_path;                    // evaluations.jsonl (all objectives share it); empty: none
@@ -93,6 +102,26 @@ struct GapResult {
 // Throws std::invalid_argument for an unknown effect name (listing the known ones), a condition
 // without curves, a held_out that names no condition.
 GapResult RunGap(const GapJob& job);
+
+// The verdict's rule (step 6), apart from the runs that feed it: among the refits with drop_z >=
+// verdict_z whose held-out misfit shrinks, the one with the largest excess drop, if its fitted
+// shrink reaches min_shrink (`best`); otherwise none, and the best of those below min_shrink is
+// `small` (the report names it). Indices into `outcomes`, -1 for none.
+struct RefitOutcome {
+  bool refitted = false;
+  double drop_z = 0.0;           // the refit's drop of the squared misfit against the noise, in sd
+  double excess_drop = 0.0;      // that drop less what noise would let the added parameters remove
+  double shrink_fitted = 0.0;    // 1 - weighted RMS after / before, on the fitted data
+  bool held_out_shrinks = true;  // the held-out misfit fell (true when nothing is held out)
+};
+struct VerdictChoice {
+  int best = -1, small = -1;
+};
+VerdictChoice ChooseVerdict(const std::vector<RefitOutcome>& outcomes, const GapJob& job);
+
+// A probe point (the base parameters, then the effect's diagnosed ones) one step weaker: each
+// diagnosed parameter that declares an off value halfway towards it. Empty when none declares one.
+std::vector<double> WeakerProbe(const protocol::EffectSpec& spec, const std::vector<double>& probe, std::size_t base_parameters);
 
 // The verdict paragraph of gap.md and report.html, as plain text: a headline (which effect, or none)
 // and the sentences that back it (how far the gap shrinks, the noise, the fitted parameters).

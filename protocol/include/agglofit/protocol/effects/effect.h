@@ -23,6 +23,7 @@
 // essay, its Spec()), one row in protocol/src/effects/registry.cpp, its tests in
 // tests/protocol/effects/<name>_test.cpp (the build picks up both files by themselves), one README row.
 #include <functional>
+#include <limits>
 #include <memory>
 #include <string>
 #include <utility>
@@ -91,6 +92,9 @@ struct EffectParameter {
   // Varied by the gap diagnosis (calibration/gap/diagnosis.h); false for a scale that the base
   // parameters already set (it would make the refit degenerate).
   bool diagnosed = true;
+  // The value at which the effect leaves the curve as the baseline, where one exists in the range
+  // (NaN: none); the gap diagnosis weakens an infeasible probe towards it.
+  double off_value = std::numeric_limits<double>::quiet_NaN();
 };
 
 // What the gap diagnosis knows of the data and the tablet when it switches an effect on to see how
