@@ -35,7 +35,7 @@ void SynthesiseTwins(const TwinJob& job, const std::function<void(const Twin&)>&
       twin.packing_seed = t.state.scenario.at("sample").at("seed").get<std::uint64_t>();
       next = std::max(next, twin.packing_seed + 1);
       twin.result = protocol::RunBondedStage(std::move(t.state), j, options);
-      if (job.discard_unseated && !twin.result.diametral.seating_check.Passed()) {
+      if (job.discard_unseated && !twin.result.diametral.seating_check.Passed(job.seating_tolerance)) {
         if (job.preparation.seed_replaced)
           job.preparation.seed_replaced(twin.packing_seed, "the tablet slid or rolled between the platens (seating check)");
         continue;

@@ -1,9 +1,8 @@
 // Synthetic twins that a lab would keep (calibration/twins.h, `agglofit synth --discard-unseated`): a
-// packing that slid or rolled between the platens is replaced by the next seed. Which of the shared
-// "lab" tablets slid is read from their own curves (the fixture twin_lab ran them at the twin
-// parameters), with the seating check applied here to the rows.
+// packing whose curve fails the seating check is replaced by the next seed. On the shared 1,000-
+// particle "lab" tablets (none of which slides at the default 10 %), the check's tolerance is set
+// between the tablets' own seating figures, measured first without the option, so that some fail.
 #include <algorithm>
-#include <filesystem>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -15,71 +14,66 @@
 namespace agglofit::testing {
 namespace {
 
-namespace fs = std::filesystem;
-
-bool CurvePassesSeating(const std::vector<protocol::CurveRow>& rows) {
-  const auto peak = std::max_element(rows.begin(), rows.end(), [](const auto& a, const auto& b) { return a.sigma1 < b.sigma1; });
-  return protocol::CheckSeating(rows, static_cast<std::size_t>(peak - rows.begin())).Passed();
-}
-
-TEST(Synth, ReplacesATabletThatSlidBetweenThePlatensByTheNextSeatedOne) {
-  const shared::TwinGroup& g = shared::kTwinLab;
-  std::vector<std::uint64_t> seeds;
-  std::vector<bool> seated;
-  for (std::uint64_t s = g.first_seed; s < g.first_seed + 2 * g.count; ++s)
-    if (fs::exists(shared::TwinCurvePath(g, s))) {
-      seeds.push_back(s);
-      seated.push_back(CurvePassesSeating(shared::ReadRows(shared::TwinCurvePath(g, s))));
-    }
-  const auto slid = std::find(seated.begin(), seated.end(), false);
-  ASSERT_NE(slid, seated.end()) << "none of the " << seeds.size() << " shared lab tablets slid: nothing to replace";
-  const std::size_t k = static_cast<std::size_t>(slid - seated.begin());
-  std::vector<std::uint64_t> expected;  // the next two seated tablets from the slid one on
-  for (std::size_t i = k; i < seeds.size() && expected.size() < 2; ++i)
-    if (seated[i]) expected.push_back(seeds[i]);
-  ASSERT_EQ(expected.size(), 2u) << "fewer than two seated shared tablets after seed " << seeds[k];
-
+calibration::TwinJob LabJob(std::size_t replicates) {
   calibration::TwinJob job;
   job.scenario = shared::TwinScenario();
   job.E_b_MPa = shared::kTwinEb;
   job.sigma_c_MPa = shared::kTwinSigmaC;
-  job.first_seed = seeds[k];
-  job.replicates = 2;
+  job.first_seed = shared::kTwinLab.first_seed;
+  job.replicates = replicates;
+  job.cache = shared::kTwinLab.Cache();
+  return job;
+}
+
+double Worst(const protocol::SeatingCheck& c) { return std::max(c.force_imbalance, c.pre_peak_drop); }
+
+TEST(Synth, ReplacesATabletThatFailsTheSeatingCheckByTheNextSeatedOne) {
+  // Six tablets as they come, each with its seating figure.
+  std::vector<std::uint64_t> seeds;
+  std::vector<double> worst;
+  calibration::SynthesiseTwins(LabJob(6), [&](const calibration::Twin& t) {
+    seeds.push_back(t.packing_seed);
+    worst.push_back(Worst(t.result.diametral.seating_check));
+  });
+  ASSERT_EQ(seeds.size(), 6u);
+  std::vector<double> sorted = worst;
+  std::sort(sorted.begin(), sorted.end());
+  ASSERT_LT(sorted[1], sorted[2]) << "two tablets with the same seating figure";
+  const double tolerance = 0.5 * (sorted[1] + sorted[2]);  // two pass, four fail
+  std::vector<std::uint64_t> expected, expected_replaced;
+  for (std::size_t i = 0; i < seeds.size() && expected.size() < 2; ++i)
+    (worst[i] <= tolerance ? expected : expected_replaced).push_back(seeds[i]);
+
+  calibration::TwinJob job = LabJob(2);
   job.discard_unseated = true;
-  job.cache = g.Cache();
-  std::vector<std::uint64_t> replaced, made;
+  job.seating_tolerance = tolerance;
+  job.max_seeds = 6;
+  std::vector<std::uint64_t> made, replaced;
   job.preparation.seed_replaced = [&](std::uint64_t s, const std::string&) { replaced.push_back(s); };
   calibration::SynthesiseTwins(job, [&](const calibration::Twin& t) {
     EXPECT_EQ(t.replicate, made.size());
-    EXPECT_TRUE(t.result.diametral.seating_check.Passed()) << "seed " << t.packing_seed;
+    EXPECT_TRUE(t.result.diametral.seating_check.Passed(tolerance)) << "seed " << t.packing_seed;
     made.push_back(t.packing_seed);
   });
-  EXPECT_EQ(made, expected);
-  ASSERT_FALSE(replaced.empty());
-  EXPECT_EQ(replaced.front(), seeds[k]);
-  for (std::uint64_t s : replaced) EXPECT_EQ(std::count(made.begin(), made.end(), s), 0) << "seed " << s;
+  EXPECT_EQ(made, expected) << "the first two seated tablets, in seed order";
+  EXPECT_EQ(replaced, expected_replaced) << "every tablet before them that failed, and no other";
 
-  // Without the option the slid tablet is kept, as the curves were made.
-  job.discard_unseated = false;
-  job.replicates = 1;
-  made.clear();
-  calibration::SynthesiseTwins(job, [&](const calibration::Twin& t) { made.push_back(t.packing_seed); });
-  EXPECT_EQ(made, std::vector<std::uint64_t>{seeds[k]});
-
-  // Two seeds from the slid one cannot give two seated tablets: the error says how many they gave.
-  ASSERT_LT(k + 1, seeds.size());
-  ASSERT_EQ(seeds[k + 1], seeds[k] + 1) << "the shared tablets skip a seed";
-  const std::string found = "only " + std::to_string(seated[k + 1] ? 1 : 0) + " of 2 packings were seated";
-  job.discard_unseated = true;
-  job.replicates = 2;
+  // Fewer seeds than it takes: the error says how many seated tablets they gave.
   job.max_seeds = 2;
+  const int in_first_two = (worst[0] <= tolerance) + (worst[1] <= tolerance);
   std::string error;
   try {
     calibration::SynthesiseTwins(job, [](const calibration::Twin&) {});
   } catch (const std::runtime_error& e) {
     error = e.what();
   }
-  EXPECT_NE(error.find(found), std::string::npos) << error;
+  if (in_first_two == 2) {
+    EXPECT_EQ(error, "");
+  } else {
+    EXPECT_NE(error.find("only " + std::to_string(in_first_two) + " of 2 packings were seated"), std::string::npos) << error;
+  }
+  job.max_seeds = 1;
+  EXPECT_THROW(calibration::SynthesiseTwins(job, [](const calibration::Twin&) {}), std::invalid_argument);
 }
 
 }  // namespace

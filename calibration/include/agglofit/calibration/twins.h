@@ -20,7 +20,8 @@ struct TwinJob {
   // fails the seating check (SeatingCheck::Passed) is replaced by the next unused seed, trying at most
   // max_seeds seeds in all.
   bool discard_unseated = false;
-  std::size_t max_seeds = 0;  // 0: 4 x replicates
+  double seating_tolerance = 0.1;  // SeatingCheck::Passed's
+  std::size_t max_seeds = 0;       // 0: 4 x replicates
   std::string cache = "out/tablets";
   PreparationProgress preparation;
 };
