@@ -67,6 +67,11 @@ void AddGapJobOptions(CLI::App* cmd, GapJob& job) {
   cmd->add_option("--base-evaluations", job.base_evaluations, "Ceres budget of the base fit")->check(CLI::Range(3, 1000))->capture_default_str();
   cmd->add_option("--refit-candidates", job.refit_candidates, "effects refitted after the screening")->check(CLI::Range(0, 20))->capture_default_str();
   cmd->add_option("--refit-evaluations", job.refit_evaluations, "Ceres budget of each refit")->check(CLI::Range(3, 1000))->capture_default_str();
+  cmd->add_option("--screen-z", job.screen_z, "refit only the candidates whose screening lies this many noise sd out")
+      ->capture_default_str();
+  cmd->add_option("--min-shrink", job.min_shrink, "share of the weighted RMS misfit a verdict's effect must remove")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
   cmd->add_option("--cache", job.cache, "folder of prepared tablets")->capture_default_str();
   AddThreadsOption(cmd);
 }

@@ -78,8 +78,9 @@ void WriteRegions(engine::OutputFolder& folder, const std::string& sub, const nl
                      "set title 'Share of the base fit''s weighted squared misfit, by curve region'\n"
                      + std::string(kClusteredBars) +
                      "set ylabel 'share of the base misfit [-]'\nset xtics rotate by -30\nset yrange [0:*]\n"
-                     "plot 'gap_regions.csv' using 2:xtic(1) lc rgb '#808080' title 'base fit', '' using 3 lc rgb '#c03020' "
-                     "title 'with the verdict''s effect'\n"));
+                     "plot 'gap_regions.csv' using 2:xtic(1) lc rgb '#808080' title 'base fit'" +
+                     // Without a verdict the column is all NaN, which gnuplot refuses as a histogram.
+                     std::string(has_best ? ", '' using 3 lc rgb '#c03020' title 'with the verdict''s effect'" : "") + "\n"));
 }
 
 void WriteRanking(engine::OutputFolder& folder, const std::string& sub, const nlohmann::json& g) {

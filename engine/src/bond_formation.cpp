@@ -73,7 +73,7 @@ BondFormation Simulation::FormBonds() {
     s.tau_c = m.tau_c;
     if (!m.hooks.empty()) {
       const std::int64_t id_i = p.id[b.first[k]], id_j = p.id[b.second[k]];
-      const BondSite site{id_i, id_j, ri, rj, overlap[k], MixSeed(m.seed, id_i, id_j)};
+      const BondSite site{id_i, id_j, ri, rj, overlap[k], MixSeed(m.seed, id_i, id_j), out.mean_overlap, r_mean};
       for (const auto& hook : m.hooks) hook->OnCreate(site, s);
     }
   }

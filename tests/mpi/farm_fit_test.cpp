@@ -269,9 +269,16 @@ TEST(MpiFarm, GapCheckCasesGoRoundTheRanksAndGiveTheSerialFiles) {
   }
   EXPECT_GE(relaxed, 5u) << "two cases' lab packings and the diagnosis's tablet";
 
-  // The screening's probe of pressure-dependent strength fails, and the diagnosis goes on without it.
+  // The screening's probe of pressure-dependent strength fails; it is weakened towards off (the
+  // exponent halved, diagnosis.h) and the diagnosis goes on.
   for (const std::string c : {"machine_compliance_1", "none_1"}) {
-    EXPECT_NE(Bytes(dir + "/serial/gc/" + c + "/gap.json").find("infeasible at its probe"), std::string::npos) << c;
+    const nlohmann::json ranking = nlohmann::json::parse(Bytes(dir + "/serial/gc/" + c + "/gap.json")).at("ranking");
+    double exponent = -1.0;
+    for (const nlohmann::json& r : ranking)
+      if (r.at("effect").get<std::string>() == "pressure_dependent_strength")
+        for (const nlohmann::json& p : r.at("probe"))
+          if (p.at("name").get<std::string>() == "pressure_dependent_strength.exponent") exponent = p.at("value").get<double>();
+    EXPECT_TRUE(exponent == 0.5 || exponent == 0.25) << c << ": the probe's exponent " << exponent << " in " << ranking.dump();
     EXPECT_NE(Bytes(dir + "/serial/gc/" + c + "/evaluations.jsonl").find("\"failure\":\"tablet 1 of 1 (packing seed 1): diametral: "),
               std::string::npos)
         << c;

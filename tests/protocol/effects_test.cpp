@@ -93,7 +93,7 @@ TEST(Effects, AnEffectAtItsOffValueGivesTheBaselineBitForBit) {
       EXPECT_EQ(0, std::memcmp(base.diametral.curve.data(), r.diametral.curve.data(), base.diametral.curve.size() * sizeof(CurveRow)))
           << e.name << " with " << p.key << " = " << p.off_value << ": the curve differs from the baseline's";
     }
-  EXPECT_GE(declared, 3) << "pressure_dependent_strength, bond_size_spread and contact_adhesion declare one";
+  EXPECT_GE(declared, 4) << "pressure_dependent_strength, compaction_dependent_strength, bond_size_spread and contact_adhesion declare one";
 }
 
 // The engine's hook after the strength is reached: a hook that keeps the bond lets a pulled pair

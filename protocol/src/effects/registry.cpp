@@ -12,6 +12,7 @@ EffectSpec BondSizeSpread();
 EffectSpec BondSoftening();
 EffectSpec ViscousBonds();
 EffectSpec PressureDependentStrength();
+EffectSpec CompactionDependentStrength();
 EffectSpec MachineCompliance();
 EffectSpec Seating();
 EffectSpec ContactAdhesion();
@@ -25,6 +26,7 @@ const std::vector<EffectSpec>& EffectRegistry() {
       effects::BondSoftening(),
       effects::ViscousBonds(),
       effects::PressureDependentStrength(),
+      effects::CompactionDependentStrength(),
       effects::MachineCompliance(),
       effects::Seating(),
       effects::ContactAdhesion(),

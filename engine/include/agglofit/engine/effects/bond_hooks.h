@@ -23,13 +23,17 @@
 
 namespace agglofit::engine {
 
-// Where a bond forms: its pair, their radii, the overlap, and a seed for its own random draws
-// (derived from the bond model's seed and the two particle ids).
+// Where a bond forms: its pair, their radii, the overlap, a seed for its own random draws (derived
+// from the bond model's seed and the two particle ids), and the tablet it forms in: the mean overlap
+// of all the pairs bonding with it and the mean particle radius (for properties that follow the
+// tablet's compaction rather than the pair's own).
 struct BondSite {
   std::int64_t id_i = 0, id_j = 0;  // stable particle ids
   double r_i = 0.0, r_j = 0.0;      // [m]
   double overlap = 0.0;             // delta_n at creation [m]
   std::uint64_t seed = 0;
+  double tablet_mean_overlap = 0.0;  // [m]
+  double tablet_mean_radius = 0.0;   // [m]
 };
 
 // How an intact bond moves in this step (conventions of contact_geometry.h).
