@@ -7,6 +7,7 @@
 #include "agglofit/protocol/effects/effect.h"
 #include "agglofit/protocol/protocol.h"
 #include "fixtures/shared_tablets.h"
+#include "protocol/effects/strength_hooks.h"
 #include "test_util.h"
 
 namespace agglofit::testing {
@@ -15,24 +16,14 @@ namespace {
 using namespace agglofit::protocol;
 
 std::shared_ptr<const engine::BondHooks> Hooks(double alpha, double f_ref) {
-  return FindEffect("compaction_dependent_strength")
-      ->make({{{"exponent", alpha}, {"reference_overlap_fraction", f_ref}}})
-      ->BondHooks();
+  return StrengthHooks("compaction_dependent_strength", alpha, f_ref);
 }
 
 // The strengths a bond gets from 12 MPa (tensile) and 20 MPa (shear) in a tablet of the given mean
 // overlap and mean radius.
 std::pair<double, double> Strengths(const engine::BondHooks& h, double r_i, double r_j, double overlap,
                                     double mean_overlap, double mean_radius) {
-  engine::ParallelBondState b;
-  b.rb = 6e-6;
-  b.kn_b = 5.5e12;
-  b.sigma_c = 12e6;
-  b.tau_c = 20e6;
-  h.OnCreate({3, 4, r_i, r_j, overlap, 99, mean_overlap, mean_radius}, b);
-  EXPECT_EQ(6e-6, b.rb);
-  EXPECT_EQ(5.5e12, b.kn_b);
-  return {b.sigma_c, b.tau_c};
+  return StrengthsAt(h, {3, 4, r_i, r_j, overlap, 99, mean_overlap, mean_radius});
 }
 
 // The factor is (delta_mean / (f_ref r_mean))^alpha: the scenario's strengths at the reference, the
@@ -64,13 +55,9 @@ TEST(CompactionDependentStrength, EveryBondOfATabletGetsTheFactorOfItsMeanOverla
 // every bond is weaker by the same factor.
 TEST(CompactionDependentStrength, TheSharedTabletsBondsAllGetTheFactorOfItsOwnCompaction) {
   const double alpha = 1.5;
-  nlohmann::json j = shared::ProtocolScenario();
-  j["effects"] = {{"compaction_dependent_strength", {{"exponent", alpha}}}};
-  ProtocolCheckpoint t = ReadProtocolCheckpoint(CheckpointPath(shared::ProtocolRunDir(), Stage::kRelaxation));
-  Simulation sim(ParseScenario(j).engine.model, std::move(t.state));
-  sim.FormBonds();
-  const Bonds& b = sim.state().bonds;
-  const Particles& p = sim.state().particles;  // where the bonds formed: no step taken since
+  const State s = SharedTabletBonded({{"compaction_dependent_strength", {{"exponent", alpha}}}});
+  const Bonds& b = s.bonds;
+  const Particles& p = s.particles;
   ASSERT_GT(b.size(), 100u);
   double overlap_sum = 0.0, radius_sum = 0.0;
   for (std::size_t k = 0; k < b.size(); ++k)

@@ -6,6 +6,7 @@
 #include "agglofit/protocol/effects/effect.h"
 #include "agglofit/protocol/protocol.h"
 #include "fixtures/shared_tablets.h"
+#include "protocol/effects/strength_hooks.h"
 #include "test_util.h"
 
 namespace agglofit::testing {
@@ -14,22 +15,12 @@ namespace {
 using namespace agglofit::protocol;
 
 std::shared_ptr<const engine::BondHooks> Hooks(double alpha, double f_ref) {
-  return FindEffect("pressure_dependent_strength")
-      ->make({{{"exponent", alpha}, {"reference_overlap_fraction", f_ref}}})
-      ->BondHooks();
+  return StrengthHooks("pressure_dependent_strength", alpha, f_ref);
 }
 
 // The strengths a bond of the given pair and overlap gets from 12 MPa (tensile) and 20 MPa (shear).
 std::pair<double, double> Strengths(const engine::BondHooks& h, double r_i, double r_j, double overlap) {
-  engine::ParallelBondState b;
-  b.rb = 6e-6;
-  b.kn_b = 5.5e12;
-  b.sigma_c = 12e6;
-  b.tau_c = 20e6;
-  h.OnCreate({3, 4, r_i, r_j, overlap, 99}, b);
-  EXPECT_EQ(6e-6, b.rb);
-  EXPECT_EQ(5.5e12, b.kn_b);
-  return {b.sigma_c, b.tau_c};
+  return StrengthsAt(h, {3, 4, r_i, r_j, overlap, 99});
 }
 
 // Between two overlaps of one pair the strengths differ by (d1 / d2)^alpha; at delta = f_ref r* they are
@@ -67,13 +58,9 @@ TEST(PressureDependentStrength, EachBondOfATabletGetsTheFactorOfItsOwnOverlap) {
     if (p.key == "reference_overlap_fraction") f_ref = p.default_value;
   ASSERT_GT(f_ref, 0.0);
   for (double alpha : {1.0, 1.5}) {
-    nlohmann::json j = shared::ProtocolScenario();
-    j["effects"] = {{"pressure_dependent_strength", {{"exponent", alpha}}}};
-    ProtocolCheckpoint t = ReadProtocolCheckpoint(CheckpointPath(shared::ProtocolRunDir(), Stage::kRelaxation));
-    Simulation sim(ParseScenario(j).engine.model, std::move(t.state));
-    sim.FormBonds();
-    const Bonds& b = sim.state().bonds;
-    const Particles& p = sim.state().particles;  // where the bonds formed: no step taken since
+    const State s = SharedTabletBonded({{"pressure_dependent_strength", {{"exponent", alpha}}}});
+    const Bonds& b = s.bonds;
+    const Particles& p = s.particles;
     ASSERT_GT(b.size(), 100u);
     double mean = 0.0;
     for (std::size_t k = 0; k < b.size(); ++k) {
