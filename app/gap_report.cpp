@@ -1,6 +1,7 @@
 #include "gap_report.h"
 
 #include <cmath>
+#include <iterator>
 #include <sstream>
 
 #include "plot.h"
@@ -14,8 +15,10 @@ namespace {
 using calibration::gap::GapResult;
 
 // Both bar charts: clustered histograms of the CSV's columns.
+// Labels are effect and region names: underscores are not subscripts (gnuplot's enhanced text).
 constexpr const char* kClusteredBars =
-    "set style data histograms\nset style histogram clustered gap 1\nset style fill solid 0.8 border -1\n";
+    "set termoption noenhanced\nset style data histograms\nset style histogram clustered gap 1\n"
+    "set style fill solid 0.8 border -1\nset rmargin 6\n";
 
 void Warn(const std::string& why) {
   if (!why.empty()) StderrProgress().Line("agglofit gap: warning: no PNG: " + why);
@@ -38,13 +41,22 @@ void WriteCurves(engine::OutputFolder& folder, const std::string& sub, const Gap
   folder.Write(sub + "gap_curves.csv", csv.str());
   plot << "set title 'Data (mean +- sd), base fit and the best refit'\nset xlabel 'dL/D [-]'\nset ylabel 'sigma_1 [MPa]'\n"
        << "set key top left\nplot ";
+  // One condition: data blue, base fit grey, the effect red. Several: a colour per condition, and the
+  // line style says which curve (data solid, base fit dashed, with the effect dotted).
+  static constexpr const char* kConditionColours[] = {"#2050a0", "#c03020", "#208040", "#a06010", "#7030a0", "#108090"};
+  const bool several = r.curves.size() > 1;
   for (std::size_t c = 0; c < r.curves.size(); ++c) {
     const GapResult::CurvePlot& p = r.curves[c];
     const std::string i = std::to_string(c), name = p.condition + (p.held_out ? " (held out)" : "");
+    const std::string colour = kConditionColours[c % std::size(kConditionColours)];
+    const std::string data = several ? colour : "#2050a0", base = several ? colour : "#808080",
+                      effect = several ? colour : "#c03020";
     plot << (c ? ", " : "") << "'gap_curves.csv' index " << i << " using 1:($2-$3):($2+$3) with filledcurves fc rgb '#c8d8f0' fs transparent solid 0.5 notitle, "
-         << "'' index " << i << " using 1:2 with lines lw 2 lc rgb '#2050a0' title '" << name << ": data', "
-         << "'' index " << i << " using 1:4 with lines lw 2 dt 2 lc rgb '#808080' title '" << name << ": base fit'";
-    if (best) plot << ", '' index " << i << " using 1:5 with lines lw 2 lc rgb '#c03020' title '" << name << ": with the effect'";
+         << "'' index " << i << " using 1:2 with lines lw 2 lc rgb '" << data << "' title '" << name << ": data', "
+         << "'' index " << i << " using 1:4 with lines lw 2 dt 2 lc rgb '" << base << "' title '" << name << ": base fit'";
+    if (best)
+      plot << ", '' index " << i << " using 1:5 with lines lw 2 " << (several ? "dt 3 " : "") << "lc rgb '" << effect << "' title '"
+           << name << ": with the effect'";
   }
   plot << "\n";
   Warn(RenderGnuplot(folder, sub + "gap_curves", plot.str()));
