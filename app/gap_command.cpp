@@ -3,6 +3,7 @@
 // `agglofit gap-check`: the withheld-effect harness (calibration/gap/harness.h).
 #include <cstdio>
 #include <sstream>
+#include <stdexcept>
 
 #include "agglofit/calibration/farm.h"
 #include "agglofit/calibration/gap/diagnosis.h"
@@ -77,7 +78,7 @@ void AddGapJobOptions(CLI::App* cmd, GapJob& job) {
 }
 
 struct GapCheckOptions {
-  std::string config, out = "out/gap_check", cases;
+  std::string config, out = "out/gap_check", cases, conditions;
   std::vector<std::string> sets;
   HarnessJob harness;
 };
@@ -91,6 +92,14 @@ void RunGapCheckCommand(GapCheckOptions o) {
   h.diagnosis.scenario =
       protocol::LoadScenario(o.config, o.sets, protocol::ScenarioFallback{HarnessScenario(), "the harness scenario"}).given;
   h.progress = [](const std::string& line) { StderrProgress().Line("gap-check: " + line); };
+  if (!o.conditions.empty()) {
+    if (!o.cases.empty())
+      throw std::invalid_argument("gap-check: --conditions sets the made cases' conditions; the case folders of --cases carry "
+                                  "their own conditions.json");
+    const ConditionsFile f = ReadConditionSettings(o.conditions);
+    h.conditions = f.conditions;
+    h.held_out = f.held_out;
+  }
   // Over several ranks the cases go round them; a rank other than 0 works in its scratch (its folder
   // is one there: OpenOutputs), and rank 0 files what it sends (calibration/gap/harness.h).
   const nlohmann::json score =
@@ -129,7 +138,10 @@ void RegisterGapCheck(CLI::App& app) {
   cmd->add_option("--case-effects", o->harness.effects, "effects the made cases withhold")->delimiter(',');
   cmd->add_option("--strengths", o->harness.strengths, "hidden strengths per effect")->check(CLI::Range(1, 10))->capture_default_str();
   cmd->add_option("--null-cases", o->harness.null_cases, "effect-free cases")->check(CLI::Range(0, 20))->capture_default_str();
-  cmd->add_option("--replicates", o->harness.replicates, "lab replicates per case")->check(CLI::Range(2, 50))->capture_default_str();
+  cmd->add_option("--conditions", o->conditions,
+                  "the made cases' test conditions: conditions.json without curves (held_out: the one not fitted)")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--replicates", o->harness.replicates, "lab replicates per case (per condition with --conditions)")->check(CLI::Range(2, 50))->capture_default_str();
   cmd->add_option("--seed", o->harness.seed, "seed of the hidden strengths")->capture_default_str();
   AddGapJobOptions(cmd, o->harness.diagnosis);
   cmd->callback([o] { RunGapCheckCommand(*o); });

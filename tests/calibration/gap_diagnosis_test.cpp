@@ -1,5 +1,6 @@
 // The gap diagnosis's inputs (calibration/gap/diagnosis.h, harness.h): the conditions file and its
 // errors, unknown effects, the harness's case folders, and the probe that makes an effect visible.
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
@@ -109,6 +110,51 @@ TEST(GapConditions, ErrorsNameTheFileThePathAndWhatWasExpected) {
   EXPECT_NE(error_of(R"({"conditions": [], "conditions": []})").find("duplicate key"), std::string::npos);
 }
 
+// gap-check's made cases take the conditions without curves (it makes them); a curve listed there is
+// an error, and the settings come back as given.
+TEST(GapConditions, TheHarnessSettingsTakeNamesAndSettingsAndRefuseCurves) {
+  const std::string d = FreshScratchDir("condition_settings");
+  Write(d + "/c.json", R"({"conditions": [{"name": "76MPa", "set": {"compaction.sigma_z_Pa": 76e6}}, {"name": "153MPa"}],
+                           "held_out": "76MPa"})");
+  const ConditionsFile f = ReadConditionSettings(d + "/c.json");
+  ASSERT_EQ(f.conditions.size(), 2u);
+  EXPECT_EQ(f.conditions[0].set["compaction.sigma_z_Pa"], 76e6);
+  EXPECT_TRUE(f.conditions[1].curves.empty());
+  EXPECT_EQ(f.held_out, "76MPa");
+  Write(d + "/c.json", R"({"conditions": [{"name": "76MPa", "curves": ["a.csv"]}]})");
+  const std::string e = Error([&] { ReadConditionSettings(d + "/c.json"); });
+  EXPECT_NE(e.find(d + "/c.json: /conditions/0/curves: gap-check makes each condition's curves itself"), std::string::npos) << e;
+  EXPECT_NE(ConditionScenario(nlohmann::json::object(), f.conditions[0])["compaction"]["sigma_z_Pa"], nullptr);
+  EXPECT_EQ(ConditionScenario(nlohmann::json::object(), f.conditions[0])["compaction"]["sigma_z_Pa"], 76e6);
+}
+
+// A closed form of the harness's visibility: packings that scatter by -s, 0, +s about one line (sample
+// sd s, above the 2 % floor), shifted by a constant delta with the effect, so the shift is delta / s
+// per condition; two conditions at delta = s/2 and s give an RMS of sqrt((1/4 + 1) / 2), and three
+// fitted replicates a noise of sqrt(2/3).
+TEST(GapHarness, TheVisibilityIsTheEffectsMeanShiftOverTheReplicateSdAgainstTheNoiseOfTwoMeans) {
+  const double s = 0.1e6;
+  auto line = [](double offset) {
+    calibration::Curve c;
+    for (int k = 0; k <= 30; ++k) {
+      c.dLD.push_back(0.05 * k / 30.0);
+      c.sigma1.push_back(1e6 * k / 30.0 + offset);
+    }
+    return c;
+  };
+  std::vector<std::vector<calibration::Curve>> with(2), without(2);
+  for (std::size_t c = 0; c < 2; ++c)
+    for (double a : {-s, 0.0, s}) {
+      without[c].push_back(line(a));
+      with[c].push_back(line(a + (c == 0 ? 0.5 : 1.0) * s));
+    }
+  const Visibility v = EffectVisibility(with, without, 3, 40);
+  EXPECT_NEAR(v.shift, std::sqrt((0.25 + 1.0) / 2.0), 1e-9);
+  EXPECT_NEAR(v.noise, std::sqrt(2.0 / 3.0), 1e-12);
+  EXPECT_NEAR(v.ratio, v.shift / v.noise, 1e-12);
+  EXPECT_FALSE(Error([&] { EffectVisibility(with, {without[0]}, 3, 40); }).empty()) << "unpaired conditions";
+}
+
 TEST(GapDiagnosis, AnUnknownEffectIsRefusedBeforeAnyWorkAndTheKnownOnesAreListed) {
   GapJob job;
   job.conditions = {Condition{"all", nlohmann::json::object(), {"/nonexistent.csv"}}};
@@ -133,6 +179,8 @@ TEST(GapHarness, ACaseWithoutCurvesOrWithAMalformedTruthIsAnErrorNamingTheFile) 
   EXPECT_NE(Error([&] { ScoreCases(job, d + "/cases", {}); }).find(d + "/cases/bad/truth.json: $.effect"), std::string::npos);
   Write(d + "/cases/bad/truth.json", R"({"effect": "warp_drive"})");
   EXPECT_NE(Error([&] { ScoreCases(job, d + "/cases", {}); }).find("'warp_drive' is no effect"), std::string::npos);
+  Write(d + "/cases/bad/truth.json", R"({"effect": "seating", "visibility": 3})");
+  EXPECT_NE(Error([&] { ScoreCases(job, d + "/cases", {}); }).find(d + "/cases/bad/truth.json: $.visibility"), std::string::npos);
   fs::remove(d + "/cases/bad/truth.json");
   EXPECT_NE(Error([&] { ScoreCases(job, d + "/cases", {}); }).find("needs its truth.json"), std::string::npos);
 }

@@ -5,10 +5,13 @@
 // effect (on one condition most effects are absorbed by E_b and sigma_c, and "none" is the safe
 // answer), within the evaluation budget. At this size (2 fitted replicates, 2 tablets) the packing
 // noise hides even a seating toe, which the full harness (9 replicates, README) names every time.
+#include <algorithm>
 #include <filesystem>
+#include <fstream>
 
 #include <unistd.h>
 
+#include "agglofit/calibration/curves.h"
 #include "agglofit/calibration/gap/harness.h"
 #include "fixtures/shared_tablets.h"
 #include "test_util.h"
@@ -57,6 +60,46 @@ TEST(GapCheck, ASmallHarnessNamesNoWrongEffectAndNoneOnEffectFreeData) {
     EXPECT_TRUE(verdict == truth || verdict == "none") << row.at("case") << ": a wrong effect, " << verdict;
   }
   EXPECT_LE(t.at("most_evaluations_beyond_base").get<int>(), 60);
+  fs::remove_all(d);
+}
+
+// Made cases under two compaction pressures: a conditions.json that the diagnosis reads with the
+// case's curves, each condition on packings of its own, and the curves of the tablets compacted at
+// 153 MPa stronger than those at 76 MPa (the paper's Fig. 13: sigma_f rises with sigma_z).
+TEST(GapCheck, MadeCasesUnderSeveralConditionsCarryTheirConditionsAndEachItsOwnTablets) {
+  const std::string d = ::testing::TempDir() + "agglofit_gap_conditions_" + std::to_string(getpid());
+  fs::remove_all(d);
+  HarnessJob job;
+  job.diagnosis.scenario = HarnessScenario();
+  job.diagnosis.cache = JoinedCache(d + "/tablets");
+  job.conditions = {Condition{"153MPa", nlohmann::json::object(), {}}, Condition{"76MPa", {{"compaction.sigma_z_Pa", 76e6}}, {}}};
+  job.held_out = "76MPa";
+  job.strengths = 0;  // the effect-free case alone
+  job.null_cases = 1;
+  job.replicates = 2;
+  job.lab_first_seed = shared::kTwinLab.first_seed;
+  job.seeds_per_case = 8;  // 153 MPa from seed 17 on (the shared lab tablets), 76 MPa from 21 on
+  MakeCases(job, d + "/cases");
+  const std::string c = d + "/cases/none_1";
+  std::vector<std::string> curves;
+  for (const auto& f : fs::directory_iterator(c))
+    if (f.path().extension() == ".csv") curves.push_back(f.path().string());
+  ASSERT_EQ(curves.size(), 4u);
+  const ConditionsFile f = ReadConditions(c + "/conditions.json", curves);  // each curve in exactly one condition
+  ASSERT_EQ(f.conditions.size(), 2u);
+  EXPECT_EQ(f.held_out, "76MPa");
+  EXPECT_EQ(f.conditions[1].set["compaction.sigma_z_Pa"], 76e6);
+  const nlohmann::json truth = nlohmann::json::parse(std::ifstream(c + "/truth.json"));
+  for (const auto& s : truth.at("packing_seeds").at("153MPa")) EXPECT_LT(s.get<int>(), 21);
+  for (const auto& s : truth.at("packing_seeds").at("76MPa")) EXPECT_GE(s.get<int>(), 21);
+  double peak[2] = {0.0, 0.0};
+  for (std::size_t k = 0; k < 2; ++k)
+    for (const std::string& file : f.conditions[k].curves) {
+      std::vector<std::string> warnings;
+      for (const calibration::Curve& curve : calibration::ReadCurves(file, {}, warnings))
+        peak[k] += *std::max_element(curve.sigma1.begin(), curve.sigma1.end()) / 2.0;
+    }
+  EXPECT_GT(peak[0], 1.3 * peak[1]) << "mean sigma_f at 153 MPa " << peak[0] << " Pa, at 76 MPa " << peak[1] << " Pa";
   fs::remove_all(d);
 }
 

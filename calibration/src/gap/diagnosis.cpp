@@ -33,13 +33,17 @@ nlohmann::json ReadGapJson(const std::string& path) {
   }
 }
 
-ConditionsFile ReadConditions(const std::string& path, const std::vector<std::string>& curves) {
+namespace {
+
+// conditions.json with each condition's curves (`with_curves`), or without any (gap-check's made cases).
+ConditionsFile ReadConditionsFile(const std::string& path, const std::vector<std::string>& curves, bool with_curves) {
   auto fail = [&](const std::string& where, const std::string& what) {
     throw std::invalid_argument(path + ": " + where + ": " + what);
   };
   const nlohmann::json j = ReadGapJson(path);
   if (!j.is_object() || !j.contains("conditions") || !j["conditions"].is_array() || j["conditions"].empty())
-    fail("/conditions", "expected a non-empty array of {\"name\", \"set\", \"curves\"}");
+    fail("/conditions", with_curves ? "expected a non-empty array of {\"name\", \"set\", \"curves\"}"
+                                    : "expected a non-empty array of {\"name\", \"set\"}");
   const std::filesystem::path dir = std::filesystem::path(path).parent_path();
   auto canonical = [](const std::string& f) {
     std::error_code ec;
@@ -63,6 +67,11 @@ ConditionsFile ReadConditions(const std::string& path, const std::vector<std::st
     if (c.contains("set")) {
       if (!c["set"].is_object()) fail(at + "/set", "expected an object of dotted scenario keys");
       cond.set = c["set"];
+    }
+    if (!with_curves) {
+      if (c.contains("curves")) fail(at + "/curves", "gap-check makes each condition's curves itself; expected none");
+      out.conditions.push_back(std::move(cond));
+      continue;
     }
     if (!c.contains("curves") || !c["curves"].is_array() || c["curves"].empty())
       fail(at + "/curves", "expected a non-empty array of curve files");
@@ -93,6 +102,27 @@ ConditionsFile ReadConditions(const std::string& path, const std::vector<std::st
   return out;
 }
 
+}  // namespace
+
+ConditionsFile ReadConditions(const std::string& path, const std::vector<std::string>& curves) {
+  return ReadConditionsFile(path, curves, true);
+}
+
+ConditionsFile ReadConditionSettings(const std::string& path) { return ReadConditionsFile(path, {}, false); }
+
+nlohmann::json ConditionScenario(const nlohmann::json& base, const Condition& c) {
+  nlohmann::json scenario = base;
+  for (const auto& [key, value] : c.set.items()) protocol::ApplyOverride(scenario, key + "=" + value.dump());
+  return scenario;
+}
+
+std::vector<std::size_t> HeldReplicates(std::size_t R) {
+  std::vector<std::size_t> held;
+  if (R == 2) held.push_back(1);
+  for (std::size_t r = 2; r < R; r += 3) held.push_back(r);
+  return held;
+}
+
 namespace {
 
 // Numbers as the reports print them.
@@ -120,13 +150,6 @@ void Progress(const GapJob& job, const std::string& line) {
   if (job.progress) job.progress(line);
 }
 
-// Every third replicate (the last of each three) is held out; of two, the second; of one, none.
-std::vector<std::size_t> HeldReplicates(std::size_t R) {
-  std::vector<std::size_t> held;
-  if (R == 2) held.push_back(1);
-  for (std::size_t r = 2; r < R; r += 3) held.push_back(r);
-  return held;
-}
 
 std::vector<Prepared> PrepareConditions(const GapJob& job, const std::string& held_condition, nlohmann::json& held_note) {
   std::vector<Prepared> out;
@@ -134,8 +157,7 @@ std::vector<Prepared> PrepareConditions(const GapJob& job, const std::string& he
     if (c.curves.empty()) throw std::invalid_argument("condition '" + c.name + "' has no curves");
     Prepared p;
     p.name = c.name;
-    p.scenario = job.scenario;
-    for (const auto& [key, value] : c.set.items()) protocol::ApplyOverride(p.scenario, key + "=" + value.dump());
+    p.scenario = ConditionScenario(job.scenario, c);
     std::vector<Curve> curves;
     std::vector<std::string> warnings;
     for (const std::string& f : c.curves) {

@@ -79,11 +79,12 @@ struct LabPacking {
   protocol::ProtocolResult baseline;
 };
 
-// `count` packings from `first` on whose baseline curve is seated (see the header).
-std::vector<LabPacking> LabPackings(const HarnessJob& job, const nlohmann::json& scenario, std::uint64_t first, std::size_t count) {
+// `count` packings from `first` on, within `span` seeds, whose baseline curve is seated (see the header).
+std::vector<LabPacking> LabPackings(const HarnessJob& job, const nlohmann::json& scenario, std::uint64_t first, std::size_t count,
+                                    std::uint64_t span) {
   std::vector<LabPacking> out;
   for (std::uint64_t s = first; out.size() < count; ++s) {
-    if (s >= first + std::max<std::uint64_t>(job.seeds_per_case, count + 1))
+    if (s >= first + std::max<std::uint64_t>(span, count + 1))
       throw std::runtime_error("gap-check: only " + std::to_string(out.size()) + " of " + std::to_string(count) +
                                " lab packings from seed " + std::to_string(first) + " on are seated");
     Tablet t;
@@ -115,23 +116,69 @@ bool CaseDone(const std::string& dir) { return fs::exists(dir + "/truth.json"); 
 
 constexpr const char* kCaseLog = "evaluations.jsonl";
 
+Curve AsCurve(const protocol::ProtocolResult& r) {
+  Curve c;
+  for (const protocol::CurveRow& row : r.diametral.curve) {
+    c.dLD.push_back(row.dLD);
+    c.sigma1.push_back(row.sigma1);
+  }
+  return c;
+}
+
+// A made case's lab packings under one test condition (`condition.name` empty: the single one).
+struct LabCondition {
+  Condition condition;
+  nlohmann::json scenario;
+  std::vector<LabPacking> lab;
+};
+
+// The case's curves, one per lab packing and condition ("replicate_k.csv", or "<condition>_replicate_k.csv"
+// with a conditions.json), its scenario and its truth, published as one folder.
 void MakeCase(const HarnessJob& job, const std::string& dir, const std::string& effect, const nlohmann::json& values,
-              const std::vector<LabPacking>& lab, const nlohmann::json& scenario) {
+              const std::vector<LabCondition>& conditions) {
   const std::string tmp = dir + ".partial";
   fs::remove_all(tmp);
   fs::create_directories(tmp);
-  nlohmann::json run = WithBonds(scenario);
-  if (effect != "none") run["effects"][effect] = values;
-  for (std::size_t r = 0; r < lab.size(); ++r) {
-    const protocol::ProtocolResult res = effect == "none" ? lab[r].baseline : protocol::RunBondedStage(lab[r].state, run);
-    WriteCurve(tmp + "/replicate_" + std::to_string(r + 1) + ".csv", res,
-               "packing seed " + std::to_string(lab[r].seed) + "; the truth is in truth.json");
+  const bool several = !conditions.front().condition.name.empty();
+  nlohmann::json listed = nlohmann::json::array(), seeds = several ? nlohmann::json::object() : nlohmann::json::array();
+  std::vector<std::vector<Curve>> with, without;  // of the fitted conditions, for the visibility
+  for (const LabCondition& c : conditions) {
+    const bool fitted = !several || c.condition.name != (job.held_out.empty() ? conditions.back().condition.name : job.held_out);
+    if (fitted) with.emplace_back(), without.emplace_back();
+    nlohmann::json run = WithBonds(c.scenario);
+    if (effect != "none") run["effects"][effect] = values;
+    nlohmann::json curves = nlohmann::json::array(), used = nlohmann::json::array();
+    for (std::size_t r = 0; r < c.lab.size(); ++r) {
+      const protocol::ProtocolResult res = effect == "none" ? c.lab[r].baseline : protocol::RunBondedStage(c.lab[r].state, run);
+      const std::string file = (several ? c.condition.name + "_" : std::string()) + "replicate_" + std::to_string(r + 1) + ".csv";
+      WriteCurve(tmp + "/" + file, res,
+                 (several ? "condition " + c.condition.name + ", " : std::string()) + "packing seed " + std::to_string(c.lab[r].seed) +
+                     "; the truth is in truth.json");
+      curves.push_back(file);
+      used.push_back(c.lab[r].seed);
+      if (fitted) with.back().push_back(AsCurve(res)), without.back().push_back(AsCurve(c.lab[r].baseline));
+    }
+    if (several) {
+      listed.push_back({{"name", c.condition.name}, {"set", c.condition.set}, {"curves", curves}});
+      seeds[c.condition.name] = used;
+    } else {
+      seeds = used;
+    }
+  }
+  if (several) {
+    nlohmann::json file = {{"conditions", listed}};
+    if (!job.held_out.empty()) file["held_out"] = job.held_out;
+    std::ofstream(tmp + "/conditions.json") << file.dump(2) << '\n';
   }
   std::ofstream(tmp + "/scenario.json") << job.diagnosis.scenario.dump(2) << '\n';
-  nlohmann::json seeds = nlohmann::json::array();
-  for (const LabPacking& p : lab) seeds.push_back(p.seed);
-  std::ofstream(tmp + "/truth.json") << nlohmann::json{{"effect", effect}, {"parameters", values}, {"packing_seeds", seeds}}.dump(2)
-                                     << '\n';
+  nlohmann::json truth = {{"effect", effect}, {"parameters", values}, {"packing_seeds", seeds}};
+  if (effect != "none") {
+    const std::size_t R = conditions.front().lab.size();
+    const std::size_t fitted = several ? R : R - HeldReplicates(R).size();
+    const Visibility v = EffectVisibility(with, without, fitted, job.diagnosis.grid_points);
+    truth["visibility"] = {{"shift", v.shift}, {"noise", v.noise}, {"ratio", v.ratio}};
+  }
+  std::ofstream(tmp + "/truth.json") << truth.dump(2) << '\n';
   fs::remove_all(dir);
   fs::rename(tmp, dir);
 }
@@ -193,9 +240,16 @@ std::vector<CaseSpec> MadeSpecs(const HarnessJob& job) {
 
 // The lab data of a case at its hidden strength, in `case_dir` (see the header).
 void MakeCaseFolder(const HarnessJob& job, const std::string& case_dir, const CaseSpec& c) {
-  const nlohmann::json& scenario = job.diagnosis.scenario;
   Say(job, "making case " + c.name);
-  const std::vector<LabPacking> lab = LabPackings(job, scenario, job.lab_first_seed + job.seeds_per_case * c.index, job.replicates);
+  const std::vector<Condition> given = job.conditions.empty() ? std::vector<Condition>{Condition{}} : job.conditions;
+  const std::uint64_t span = job.seeds_per_case / given.size();
+  std::vector<LabCondition> conditions;
+  for (std::size_t k = 0; k < given.size(); ++k) {
+    LabCondition lc{given[k], ConditionScenario(job.diagnosis.scenario, given[k]), {}};
+    lc.lab = LabPackings(job, lc.scenario, job.lab_first_seed + job.seeds_per_case * c.index + span * k, job.replicates, span);
+    conditions.push_back(std::move(lc));
+  }
+  const std::vector<LabPacking>& lab = conditions.front().lab;
   nlohmann::json values = nlohmann::json::object();
   if (c.effect != "none") {
     const protocol::EffectSpec* spec = protocol::FindEffect(c.effect);
@@ -223,7 +277,7 @@ void MakeCaseFolder(const HarnessJob& job, const std::string& case_dir, const Ca
       values[h.key] = v;
     }
   }
-  MakeCase(job, case_dir, c.effect, values, lab, scenario);
+  MakeCase(job, case_dir, c.effect, values, conditions);
 }
 
 // On every rank together: rank 0's folder decides, the ranks make a case together (its runs spread),
@@ -234,6 +288,33 @@ void MakeTogether(const HarnessJob& job, const std::string& case_dir, const Case
 }
 
 }  // namespace
+
+Visibility EffectVisibility(const std::vector<std::vector<Curve>>& with, const std::vector<std::vector<Curve>>& without,
+                            std::size_t fitted_replicates, std::size_t grid_points) {
+  if (with.size() != without.size() || with.empty() || fitted_replicates == 0)
+    throw std::invalid_argument("EffectVisibility: paired curves of at least one condition and a replicate count expected");
+  double sum = 0.0;
+  std::size_t points = 0;
+  for (std::size_t c = 0; c < with.size(); ++c) {
+    if (with[c].size() != without[c].size() || with[c].empty())
+      throw std::invalid_argument("EffectVisibility: condition " + std::to_string(c) + " needs as many curves without the effect as with it");
+    const CurveSet on = Resample(with[c], grid_points);
+    const double floor = 0.02 * *std::max_element(on.mean.begin(), on.mean.end());
+    for (std::size_t k = 0; k < on.grid.size(); ++k) {
+      double d = 0.0;
+      for (std::size_t r = 0; r < with[c].size(); ++r)
+        d += (on.on_grid[r][k] - Interpolate(without[c][r].dLD, without[c][r].sigma1, on.grid[k])) / static_cast<double>(with[c].size());
+      const double z = d / std::max(on.sd[k], floor);
+      sum += z * z;
+      ++points;
+    }
+  }
+  Visibility v;
+  v.shift = std::sqrt(sum / static_cast<double>(points));
+  v.noise = std::sqrt(2.0 / static_cast<double>(fitted_replicates));
+  v.ratio = v.shift / v.noise;
+  return v;
+}
 
 void MakeCases(const HarnessJob& job, const std::string& dir) {
   fs::create_directories(dir);
@@ -252,6 +333,8 @@ nlohmann::json ReadTruth(const std::string& path) {
     throw std::invalid_argument(path + ": $.effect: '" + e + "' is no effect of the library");
   if (t.contains("parameters") && !t["parameters"].is_object())
     throw std::invalid_argument(path + ": $.parameters: expected an object of the effect's parameters");
+  if (t.contains("visibility") && !(t["visibility"].is_object() && t["visibility"].contains("ratio") && t["visibility"]["ratio"].is_number()))
+    throw std::invalid_argument(path + ": $.visibility: expected {\"ratio\": number, ...} (how far the effect moves the curves)");
   return t;
 }
 
@@ -300,6 +383,7 @@ Scored DiagnoseCase(const HarnessJob& job, const fs::path& c, const std::string&
                         {"evaluations_base", r.json.at("evaluations").at("base_fit")},
                         {"evaluations_beyond_base", r.json.at("evaluations").at("beyond_base")}};
   if (effect != "unknown") row["correct"] = verdict == effect;
+  if (truth.contains("visibility")) row["visibility"] = truth["visibility"].at("ratio");
   if (effect != "none" && effect != "unknown") {
     if (const nlohmann::json* refit = RefitOf(r.json, effect)) {
       row["shrink_fitted"] = refit->at("shrink_fitted");
@@ -329,7 +413,7 @@ Scored DiagnoseCase(const HarnessJob& job, const fs::path& c, const std::string&
 
 // Totals against the targets of the issue.
 void AddTotals(nlohmann::json& score, std::chrono::steady_clock::time_point t0) {
-  std::size_t effect_cases = 0, correct = 0, null_cases = 0, null_correct = 0, shrink70 = 0, held50 = 0, recovered = 0, refitted = 0;
+  std::size_t effect_cases = 0, correct = 0, visible = 0, visible_correct = 0, null_cases = 0, null_correct = 0, shrink70 = 0, held50 = 0, recovered = 0, refitted = 0;
   std::size_t most_beyond = 0;
   for (const auto& row : score["cases"]) {
     most_beyond = std::max<std::size_t>(most_beyond, row.at("evaluations_beyond_base").get<std::size_t>());
@@ -341,6 +425,10 @@ void AddTotals(nlohmann::json& score, std::chrono::steady_clock::time_point t0) 
     }
     ++effect_cases;
     correct += row.at("correct").get<bool>();
+    if (row.contains("visibility") && row.at("visibility").get<double>() >= 1.0) {
+      ++visible;
+      visible_correct += row.at("correct").get<bool>();
+    }
     if (row.contains("shrink_fitted")) {
       ++refitted;
       shrink70 += row.at("shrink_fitted").get<double>() >= 0.7;
@@ -348,7 +436,8 @@ void AddTotals(nlohmann::json& score, std::chrono::steady_clock::time_point t0) 
       recovered += row.value("recovered_within_2_sigma", false);
     }
   }
-  score["totals"] = {{"effect_cases", effect_cases}, {"top1_correct", correct}, {"null_cases", null_cases},
+  score["totals"] = {{"effect_cases", effect_cases}, {"top1_correct", correct}, {"visible_cases", visible},
+                     {"top1_correct_visible", visible_correct}, {"null_cases", null_cases},
                      {"none_correct", null_correct}, {"true_effect_refitted", refitted},
                      {"shrink_fitted_at_least_70pc", shrink70}, {"shrink_held_out_at_least_50pc", held50},
                      {"recovered_within_2_sigma", recovered}, {"most_evaluations_beyond_base", most_beyond},
@@ -588,8 +677,8 @@ std::string HarnessMarkdown(const nlohmann::json& score) {
     s << 100.0 * row.at(key).get<double>() << " %";
     return s.str();
   };
-  md << "| case | truth | verdict | correct | shrink fitted | shrink held out | parameter: truth / fitted +- 1 sigma | "
-        "evaluations (base + beyond) | wall s |\n|---|---|---|---|---|---|---|---|---|\n";
+  md << "| case | truth | visibility | verdict | correct | shrink fitted | shrink held out | parameter: truth / fitted +- 1 sigma | "
+        "evaluations (base + beyond) | wall s |\n|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& row : score.at("cases")) {
     std::ostringstream rec;
     rec.precision(3);
@@ -598,7 +687,11 @@ std::string HarnessMarkdown(const nlohmann::json& score) {
         rec << p.at("parameter").get<std::string>() << ": " << p.at("truth").get<double>() << " / " << p.at("value").get<double>()
             << " +- " << p.at("sigma").get<double>() << (p.at("within_2_sigma").get<bool>() ? " (ok) " : " (off) ");
     if (row.contains("note")) rec << row.at("note").get<std::string>();
-    md << "| " << row.at("case").get<std::string>() << " | " << row.at("truth").get<std::string>() << " | "
+    std::ostringstream vis;
+    vis.precision(2);
+    if (row.contains("visibility")) vis << row.at("visibility").get<double>();
+    else vis << "-";
+    md << "| " << row.at("case").get<std::string>() << " | " << row.at("truth").get<std::string>() << " | " << vis.str() << " | "
        << row.at("verdict").get<std::string>() << " | " << (row.contains("correct") ? (row.at("correct").get<bool>() ? "yes" : "no") : "-")
        << " | " << pct(row, "shrink_fitted") << " | " << pct(row, "shrink_held_out") << " | " << rec.str() << " | "
        << row.at("evaluations_base") << " + " << row.at("evaluations_beyond_base") << " | "
@@ -606,7 +699,9 @@ std::string HarnessMarkdown(const nlohmann::json& score) {
   }
   const nlohmann::json& t = score.at("totals");
   md << "\nTop-1 attribution " << t.at("top1_correct") << " of " << t.at("effect_cases") << " (target: 10 of 12); \"none\" "
-     << t.at("none_correct") << " of " << t.at("null_cases") << " (target: 3 of 4). Of the " << t.at("true_effect_refitted")
+     << t.at("none_correct") << " of " << t.at("null_cases") << " (target: 3 of 4). Of the " << t.at("visible_cases")
+     << " effect cases whose hidden effect moves the curves by at least the packing noise (visibility >= 1), "
+     << t.at("top1_correct_visible") << " named. Of the " << t.at("true_effect_refitted")
      << " cases whose true effect was refitted: fitted gap shrinks by >= 70 % in " << t.at("shrink_fitted_at_least_70pc")
      << ", held-out gap by >= 50 % in " << t.at("shrink_held_out_at_least_50pc") << ", parameters within 2 sigma in "
      << t.at("recovered_within_2_sigma") << ". At most " << t.at("most_evaluations_beyond_base")

@@ -56,6 +56,16 @@ struct ConditionsFile {
   std::string held_out;
 };
 ConditionsFile ReadConditions(const std::string& path, const std::vector<std::string>& curves = {});
+// The same file without curves: the conditions of gap-check's made cases (harness.h), each its name
+// and settings. A condition that lists curves is an error.
+ConditionsFile ReadConditionSettings(const std::string& path);
+
+// The base scenario with a condition's settings applied.
+nlohmann::json ConditionScenario(const nlohmann::json& base, const Condition& c);
+
+// With a single condition, the replicates the diagnosis holds out (indices): every third (the last of
+// each three); of two, the second; of one, none.
+std::vector<std::size_t> HeldReplicates(std::size_t R);
 
 // A JSON file of the diagnosis (conditions.json, a case's truth.json or scenario.json), read by the
 // engine's path-precise reader (duplicate keys, depth, syntax named by file and JSON path); its

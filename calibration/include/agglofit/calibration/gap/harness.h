@@ -40,9 +40,32 @@ struct HarnessJob {
   std::uint64_t seed = 1;            // of the hidden strengths
   std::uint64_t lab_first_seed = 101;
   std::uint64_t seeds_per_case = 40;  // case k draws its packings from lab_first_seed + k seeds_per_case on
+  // Test conditions of the made cases, each its name and scenario settings (curves empty; e.g. a
+  // compaction pressure). With them every case gets `replicates` lab curves per condition, on
+  // packings of their own (condition c of n from seeds_per_case / n x c on within the case's seeds),
+  // and a conditions.json: the diagnosis fits every condition but `held_out` (default the last) and
+  // scores on that one. A relative hidden range is relative to the first condition's probe.
+  // Empty: one condition, every third replicate held out.
+  std::vector<Condition> conditions;
+  std::string held_out;
   std::string out;  // ScoreCases: OUT, each case's log in OUT/<case>/ (RunHarness: its folder)
   std::function<void(const std::string&)> progress;
 };
+
+// How far a made case's hidden effect moves its lab curves, in the units of the diagnosis's weighted
+// misfit. Per fitted condition, the mean over packings of (the curve with the effect - the same
+// packing's curve without it) on the diagnosis's grid of the curves with it, over their weight
+// max(replicate sd, 2 % of the mean's peak) (objective.h); `shift` is its RMS over the grid points of
+// every condition. `noise` is what the same units give the difference of two means of R fitted curves
+// of different packings (the data and the diagnosis's tablets), sqrt(2 / R), and `ratio` = shift /
+// noise. Below about 1 the effect moves the curves less than packing noise moves the comparison,
+// before E_b and sigma_c absorb any of it: no diagnosis can name it from these data.
+// `with[c]` and `without[c]` are condition c's curves, paired by packing.
+struct Visibility {
+  double shift = 0.0, noise = 0.0, ratio = 0.0;
+};
+Visibility EffectVisibility(const std::vector<std::vector<Curve>>& with, const std::vector<std::vector<Curve>>& without,
+                            std::size_t fitted_replicates, std::size_t grid_points);
 
 // Makes the case folders in `dir` (a case already made is kept: rerunning resumes).
 void MakeCases(const HarnessJob& job, const std::string& dir);
