@@ -97,6 +97,14 @@ void RunGapCheckCommand(GapCheckOptions o) {
       throw std::invalid_argument("gap-check: --conditions sets the made cases' conditions; the case folders of --cases carry "
                                   "their own conditions.json");
     const ConditionsFile f = ReadConditionSettings(o.conditions);
+    // A setting the scenario does not know fails here, naming the file, not after the first case's work.
+    for (std::size_t i = 0; i < f.conditions.size(); ++i) {
+      try {
+        protocol::ParseScenario(ConditionScenario(h.diagnosis.scenario, f.conditions[i]));
+      } catch (const std::exception& e) {
+        throw std::invalid_argument(o.conditions + ": /conditions/" + std::to_string(i) + "/set: " + e.what());
+      }
+    }
     h.conditions = f.conditions;
     h.held_out = f.held_out;
   }

@@ -63,6 +63,24 @@ TEST(CommandLine, FitParametersAreCheckedBeforeAnyTabletIsPrepared) {
   }
 }
 
+// gap-check's made-case conditions: a setting the scenario does not know, or curves listed (the
+// harness makes them), are refused with the file and the JSON path before any case is made.
+TEST(CommandLine, GapCheckConditionsAreCheckedBeforeAnyCaseIsMade) {
+  struct Case {
+    std::string file, expected;
+  };
+  for (const Case& c : {Case{R"({"conditions": [{"name": "a", "set": {"compaction.sigma_zz_Pa": 7e7}}]})",
+                             "/conditions/0/set: $.compaction.sigma_zz_Pa: unknown key"},
+                        Case{R"({"conditions": [{"name": "a", "curves": ["x.csv"]}]})", "/conditions/0/curves: gap-check makes"}}) {
+    const std::string f = WriteScratchFile("harness_conditions.json", c.file);
+    const CommandResult r = RunAgglofit("gap-check --conditions " + f + " --cache " + ScratchPath("gc_cache") + " --out " +
+                                        ScratchPath("gc_out"));
+    EXPECT_NE(r.status, 0) << r.output;
+    EXPECT_TRUE(Contains(r.output, f + ": " + c.expected)) << r.output;
+    EXPECT_FALSE(std::filesystem::exists(ScratchPath("gc_cache"))) << "a tablet was prepared";
+  }
+}
+
 TEST(CommandLine, ClassifyNeverPrintsNaN) {
   const std::string good = GoodCurve(), falling = FallingCurve();
   const CommandResult one = RunAgglofit("classify " + falling);

@@ -150,7 +150,6 @@ void Progress(const GapJob& job, const std::string& line) {
   if (job.progress) job.progress(line);
 }
 
-
 std::vector<Prepared> PrepareConditions(const GapJob& job, const std::string& held_condition, nlohmann::json& held_note) {
   std::vector<Prepared> out;
   for (const Condition& c : job.conditions) {
