@@ -181,6 +181,8 @@ TEST(GapHarness, ACaseWithoutCurvesOrWithAMalformedTruthIsAnErrorNamingTheFile) 
   EXPECT_NE(Error([&] { ScoreCases(job, d + "/cases", {}); }).find("'warp_drive' is no effect"), std::string::npos);
   Write(d + "/cases/bad/truth.json", R"({"effect": "seating", "visibility": 3})");
   EXPECT_NE(Error([&] { ScoreCases(job, d + "/cases", {}); }).find(d + "/cases/bad/truth.json: $.visibility"), std::string::npos);
+  Write(d + "/cases/bad/truth.json", R"({"effect": "seating", "base": {"E_b_MPa": 220}})");
+  EXPECT_NE(Error([&] { ScoreCases(job, d + "/cases", {}); }).find(d + "/cases/bad/truth.json: $.base"), std::string::npos);
   fs::remove(d + "/cases/bad/truth.json");
   EXPECT_NE(Error([&] { ScoreCases(job, d + "/cases", {}); }).find("needs its truth.json"), std::string::npos);
 }

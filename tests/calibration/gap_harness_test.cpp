@@ -103,5 +103,46 @@ TEST(GapCheck, MadeCasesUnderSeveralConditionsCarryTheirConditionsAndEachItsOwnT
   fs::remove_all(d);
 }
 
+// The scorer's reference, the model that made a case run without a fit (MisfitOfModel): on the very
+// packings of the fitted lab curves it reproduces them, so it leaves no misfit at all (the engine is
+// deterministic); the base model on the same packings, which lacks the case's seating toe, leaves
+// one; and the held-out replicate, another packing, is missed by its packing scatter.
+TEST(GapCheck, TheTrueModelOnTheLabsOwnPackingsLeavesNoMisfitAndTheBaseModelDoes) {
+  const std::string d = ::testing::TempDir() + "agglofit_gap_truth_" + std::to_string(getpid());
+  fs::remove_all(d);
+  HarnessJob job;
+  job.diagnosis.scenario = HarnessScenario();
+  job.diagnosis.cache = JoinedCache(d + "/tablets");
+  job.effects = {"seating"};
+  job.strengths = 1;
+  job.null_cases = 0;
+  job.replicates = 3;  // 2 fitted, 1 held out
+  job.lab_first_seed = shared::kTwinLab.first_seed;
+  job.seeds_per_case = 6;
+  MakeCases(job, d + "/cases");
+  const std::string c = d + "/cases/seating_1";
+  const nlohmann::json truth = nlohmann::json::parse(std::ifstream(c + "/truth.json"));
+  ASSERT_EQ(truth.at("base").at("E_b_MPa"), 220.0);
+  ASSERT_EQ(truth.at("packing_seeds").size(), 3u);
+  GapJob g = job.diagnosis;
+  std::vector<std::string> curves;
+  for (const auto& f : fs::directory_iterator(c))
+    if (f.path().extension() == ".csv") curves.push_back(f.path().string());
+  std::sort(curves.begin(), curves.end());  // replicate_1, _2 fitted, _3 held out (HeldReplicates)
+  g.conditions = {Condition{"all", nlohmann::json::object(), curves}};
+  g.tablet_seeds = {truth["packing_seeds"][0].get<std::uint64_t>(), truth["packing_seeds"][1].get<std::uint64_t>()};
+  const std::vector<double> bonds = {220.0, 12.0};
+  const ModelMisfit with = MisfitOfModel(g, {{"seating", truth.at("parameters")}}, bonds);
+  const ModelMisfit without = MisfitOfModel(g, nlohmann::json::object(), bonds);
+  ASSERT_TRUE(with.ok) << with.failure;
+  ASSERT_TRUE(without.ok) << without.failure;
+  // The curves' CSV holds 9 significant digits: a residual of 1e-9 of the stress over its weight.
+  EXPECT_LT(with.fitted, 1e-6) << "the true model on the lab's own packings";
+  EXPECT_GT(without.fitted, 0.5) << "the base model misses the seating toe by more than half a weight";
+  ASSERT_TRUE(with.held_out.has_value());
+  EXPECT_GT(*with.held_out, 0.05) << "another packing is not reproduced";
+  fs::remove_all(d);
+}
+
 }  // namespace
 }  // namespace agglofit::testing

@@ -340,16 +340,22 @@ struct CandidateRun {
   std::string note;
 };
 
+// The condition the diagnosis holds out: the job's, or the last of several; empty with one.
+std::string HeldCondition(const GapJob& job) {
+  if (job.conditions.empty()) throw std::invalid_argument("the gap diagnosis needs at least one condition");
+  std::string held = job.held_out;
+  if (!held.empty() &&
+      std::none_of(job.conditions.begin(), job.conditions.end(), [&](const Condition& c) { return c.name == held; }))
+    throw std::invalid_argument("held_out '" + held + "' names no condition");
+  if (held.empty() && job.conditions.size() > 1) held = job.conditions.back().name;
+  return held;
+}
+
 }  // namespace
 
 GapResult RunGap(const GapJob& job) {
-  if (job.conditions.empty()) throw std::invalid_argument("the gap diagnosis needs at least one condition");
+  const std::string held_condition = HeldCondition(job);
   const std::vector<const EffectSpec*> candidates = Candidates(job);  // an unknown name fails before any work
-  std::string held_condition = job.held_out;
-  if (!held_condition.empty() &&
-      std::none_of(job.conditions.begin(), job.conditions.end(), [&](const Condition& c) { return c.name == held_condition; }))
-    throw std::invalid_argument("held_out '" + held_condition + "' names no condition");
-  if (held_condition.empty() && job.conditions.size() > 1) held_condition = job.conditions.back().name;
 
   nlohmann::json held_note = {{"kind", held_condition.empty() ? "replicates" : "condition"}};
   if (!held_condition.empty()) held_note["condition"] = held_condition;
@@ -583,6 +589,31 @@ GapResult RunGap(const GapJob& job) {
     result.curves.push_back(std::move(cp));
   }
   return result;
+}
+
+ModelMisfit MisfitOfModel(const GapJob& job, const nlohmann::json& effects, const std::vector<double>& base_values) {
+  const std::string held_condition = HeldCondition(job);
+  if (!effects.is_object()) throw std::invalid_argument("MisfitOfModel: the effects must be a JSON object");
+  nlohmann::json held_note;
+  std::vector<Prepared> conds = PrepareConditions(job, held_condition, held_note);
+  for (Prepared& p : conds)
+    for (const auto& [name, values] : effects.items()) p.scenario["effects"][name] = values;
+  const std::vector<std::string> items = BaseParameters();
+  std::unique_ptr<JointObjective> fitted = MakeObjective(conds, true, nullptr, items, job);
+  const Evaluation& e = fitted->Evaluate(base_values);
+  ModelMisfit m;
+  m.ok = e.ok;
+  m.failure = e.failure;
+  if (!e.ok) return m;
+  m.fitted = Rms(e.residuals);
+  if (!held_condition.empty()) {
+    std::unique_ptr<JointObjective> held = MakeObjective(conds, false, nullptr, items, job);
+    const Evaluation& h = held->Evaluate(base_values);
+    if (h.ok) m.held_out = Rms(h.residuals);
+  } else if (std::any_of(conds.begin(), conds.end(), [](const Prepared& p) { return !p.held.replicates.empty(); })) {
+    m.held_out = HeldReplicateRms(*fitted, conds, base_values);
+  }
+  return m;
 }
 
 // -- gap.md

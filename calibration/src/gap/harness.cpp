@@ -171,7 +171,10 @@ void MakeCase(const HarnessJob& job, const std::string& dir, const std::string& 
     std::ofstream(tmp + "/conditions.json") << file.dump(2) << '\n';
   }
   std::ofstream(tmp + "/scenario.json") << job.diagnosis.scenario.dump(2) << '\n';
-  nlohmann::json truth = {{"effect", effect}, {"parameters", values}, {"packing_seeds", seeds}};
+  nlohmann::json truth = {{"effect", effect},
+                          {"parameters", values},
+                          {"base", {{"E_b_MPa", kTruthEb / 1e6}, {"sigma_c_MPa", kTruthSigmaC / 1e6}}},
+                          {"packing_seeds", seeds}};
   if (effect != "none") {
     const std::size_t R = conditions.front().lab.size();
     const std::size_t fitted = several ? R : R - HeldReplicates(R).size();
@@ -333,6 +336,9 @@ nlohmann::json ReadTruth(const std::string& path) {
     throw std::invalid_argument(path + ": $.effect: '" + e + "' is no effect of the library");
   if (t.contains("parameters") && !t["parameters"].is_object())
     throw std::invalid_argument(path + ": $.parameters: expected an object of the effect's parameters");
+  if (t.contains("base") && !(t["base"].is_object() && t["base"].contains("E_b_MPa") && t["base"]["E_b_MPa"].is_number() &&
+                              t["base"].contains("sigma_c_MPa") && t["base"]["sigma_c_MPa"].is_number()))
+    throw std::invalid_argument(path + ": $.base: expected {\"E_b_MPa\": number, \"sigma_c_MPa\": number} (the bonds that made the case)");
   if (t.contains("visibility") && !(t["visibility"].is_object() && t["visibility"].contains("ratio") && t["visibility"]["ratio"].is_number()))
     throw std::invalid_argument(path + ": $.visibility: expected {\"ratio\": number, ...} (how far the effect moves the curves)");
   return t;
@@ -343,6 +349,24 @@ const nlohmann::json* RefitOf(const nlohmann::json& gap, const std::string& effe
   for (const auto& r : gap.at("ranking"))
     if (r.at("effect") == effect && r.contains("refit")) return &r.at("refit");
   return nullptr;
+}
+
+// What the model that made the case leaves of the gap, evaluated on the diagnosis's data and tablets
+// (MisfitOfModel), beside the base fit's misfit: the shrink the true model itself reaches.
+nlohmann::json TruthModelRow(const GapJob& g, const nlohmann::json& truth, const nlohmann::json& gap) {
+  const std::string effect = truth["effect"];
+  nlohmann::json effects = nlohmann::json::object();
+  if (effect != "none") effects[effect] = truth.value("parameters", nlohmann::json::object());
+  const ModelMisfit m = MisfitOfModel(g, effects, {truth["base"]["E_b_MPa"].get<double>(), truth["base"]["sigma_c_MPa"].get<double>()});
+  if (!m.ok) return {{"failure", m.failure}};
+  const double base = gap.at("base_fit").at("weighted_rms");
+  nlohmann::json row = {{"weighted_rms", m.fitted}, {"shrink_fitted", base > 0.0 ? 1.0 - m.fitted / base : 0.0}};
+  const nlohmann::json& held = gap.at("held_out").at("weighted_rms_base");
+  if (m.held_out && held.is_number() && held.get<double>() > 0.0) {
+    row["weighted_rms_held_out"] = *m.held_out;
+    row["shrink_held_out"] = 1.0 - *m.held_out / held.get<double>();
+  }
+  return row;
 }
 
 struct Scored {
@@ -384,6 +408,7 @@ Scored DiagnoseCase(const HarnessJob& job, const fs::path& c, const std::string&
                         {"evaluations_beyond_base", r.json.at("evaluations").at("beyond_base")}};
   if (effect != "unknown") row["correct"] = verdict == effect;
   if (truth.contains("visibility")) row["visibility"] = truth["visibility"].at("ratio");
+  if (truth.contains("base") && effect != "unknown") row["truth_model"] = TruthModelRow(g, truth, r.json);
   if (effect != "none" && effect != "unknown") {
     if (const nlohmann::json* refit = RefitOf(r.json, effect)) {
       row["shrink_fitted"] = refit->at("shrink_fitted");
@@ -414,10 +439,16 @@ Scored DiagnoseCase(const HarnessJob& job, const fs::path& c, const std::string&
 // Totals against the targets of the issue.
 void AddTotals(nlohmann::json& score, std::chrono::steady_clock::time_point t0) {
   std::size_t effect_cases = 0, correct = 0, visible = 0, visible_correct = 0, null_cases = 0, null_correct = 0, shrink70 = 0, held50 = 0, recovered = 0, refitted = 0;
-  std::size_t most_beyond = 0;
+  std::size_t most_beyond = 0, truth_rows = 0, truth70 = 0, truth50 = 0;
   for (const auto& row : score["cases"]) {
     most_beyond = std::max<std::size_t>(most_beyond, row.at("evaluations_beyond_base").get<std::size_t>());
     if (row.at("truth") == "unknown") continue;
+    if (row.at("truth") != "none" && row.contains("truth_model") && row.at("truth_model").contains("shrink_fitted")) {
+      const nlohmann::json& t = row.at("truth_model");
+      ++truth_rows;
+      truth70 += t.at("shrink_fitted").get<double>() >= 0.7;
+      truth50 += t.value("shrink_held_out", 0.0) >= 0.5;
+    }
     if (row.at("truth") == "none") {
       ++null_cases;
       null_correct += row.at("correct").get<bool>();
@@ -440,7 +471,9 @@ void AddTotals(nlohmann::json& score, std::chrono::steady_clock::time_point t0) 
                      {"top1_correct_visible", visible_correct}, {"null_cases", null_cases},
                      {"none_correct", null_correct}, {"true_effect_refitted", refitted},
                      {"shrink_fitted_at_least_70pc", shrink70}, {"shrink_held_out_at_least_50pc", held50},
-                     {"recovered_within_2_sigma", recovered}, {"most_evaluations_beyond_base", most_beyond},
+                     {"recovered_within_2_sigma", recovered}, {"truth_model_cases", truth_rows},
+                     {"truth_model_shrink_fitted_at_least_70pc", truth70}, {"truth_model_shrink_held_out_at_least_50pc", truth50},
+                     {"most_evaluations_beyond_base", most_beyond},
                      {"wall_seconds", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()}};
 }
 
@@ -677,8 +710,8 @@ std::string HarnessMarkdown(const nlohmann::json& score) {
     s << 100.0 * row.at(key).get<double>() << " %";
     return s.str();
   };
-  md << "| case | truth | visibility | verdict | correct | shrink fitted | shrink held out | parameter: truth / fitted +- 1 sigma | "
-        "evaluations (base + beyond) | wall s |\n|---|---|---|---|---|---|---|---|---|---|\n";
+  md << "| case | truth | visibility | verdict | correct | shrink fitted | shrink held out | the true model's shrink: fitted / held out | "
+        "parameter: truth / fitted +- 1 sigma | evaluations (base + beyond) | wall s |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& row : score.at("cases")) {
     std::ostringstream rec;
     rec.precision(3);
@@ -691,9 +724,13 @@ std::string HarnessMarkdown(const nlohmann::json& score) {
     vis.precision(2);
     if (row.contains("visibility")) vis << row.at("visibility").get<double>();
     else vis << "-";
+    std::ostringstream truth_model;
+    if (!row.contains("truth_model")) truth_model << "-";
+    else if (row.at("truth_model").contains("failure")) truth_model << "its runs failed";
+    else truth_model << pct(row.at("truth_model"), "shrink_fitted") << " / " << pct(row.at("truth_model"), "shrink_held_out");
     md << "| " << row.at("case").get<std::string>() << " | " << row.at("truth").get<std::string>() << " | " << vis.str() << " | "
        << row.at("verdict").get<std::string>() << " | " << (row.contains("correct") ? (row.at("correct").get<bool>() ? "yes" : "no") : "-")
-       << " | " << pct(row, "shrink_fitted") << " | " << pct(row, "shrink_held_out") << " | " << rec.str() << " | "
+       << " | " << pct(row, "shrink_fitted") << " | " << pct(row, "shrink_held_out") << " | " << truth_model.str() << " | " << rec.str() << " | "
        << row.at("evaluations_base") << " + " << row.at("evaluations_beyond_base") << " | "
        << static_cast<long>(std::lround(row.at("seconds").get<double>())) << " |\n";
   }
@@ -704,7 +741,10 @@ std::string HarnessMarkdown(const nlohmann::json& score) {
      << t.at("top1_correct_visible") << " named. Of the " << t.at("true_effect_refitted")
      << " cases whose true effect was refitted: fitted gap shrinks by >= 70 % in " << t.at("shrink_fitted_at_least_70pc")
      << ", held-out gap by >= 50 % in " << t.at("shrink_held_out_at_least_50pc") << ", parameters within 2 sigma in "
-     << t.at("recovered_within_2_sigma") << ". At most " << t.at("most_evaluations_beyond_base")
+     << t.at("recovered_within_2_sigma") << ". The model that made the data, evaluated without a fit on the diagnosis's tablets, "
+     << "shrinks the fitted gap by >= 70 % in " << t.value("truth_model_shrink_fitted_at_least_70pc", 0) << " and the held-out gap by >= 50 % in "
+     << t.value("truth_model_shrink_held_out_at_least_50pc", 0) << " of the " << t.value("truth_model_cases", 0)
+     << " effect cases where it was evaluated. At most " << t.at("most_evaluations_beyond_base")
      << " evaluations beyond the base fit (target: 60). Wall time " << static_cast<long>(std::lround(t.at("wall_seconds").get<double>()))
      << " s.\n";
   return md.str();

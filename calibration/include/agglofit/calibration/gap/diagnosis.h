@@ -29,6 +29,7 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -112,6 +113,21 @@ struct GapResult {
 // Throws std::invalid_argument for an unknown effect name (listing the known ones), a condition
 // without curves, a held_out that names no condition.
 GapResult RunGap(const GapJob& job);
+
+// The weighted RMS misfit that one given model leaves, with no fit, on the data and tablets the
+// diagnosis of `job` uses: on the fitted data and on the held-out data (the diagnosis's weights, so it
+// compares with its base fit and refits). The model is the job's scenario with `effects` as its
+// "effects" object (each effect name -> its settings; empty: the base model) at E_b and sigma_c =
+// tau_c `base_values` [MPa]. The scorer's reference (harness.h: the model that made a case): what
+// the right physics leaves is the packing noise, which no refit can be asked to remove. Its runs go
+// through the job's evaluation log.
+struct ModelMisfit {
+  bool ok = false;
+  std::string failure;              // when a run failed
+  double fitted = 0.0;
+  std::optional<double> held_out;   // none when nothing is held out (or its runs failed)
+};
+ModelMisfit MisfitOfModel(const GapJob& job, const nlohmann::json& effects, const std::vector<double>& base_values);
 
 // The verdict's rule (step 6), apart from the runs that feed it: among the refits with drop_z >=
 // verdict_z whose held-out misfit shrinks, the one with the largest excess drop, if its fitted

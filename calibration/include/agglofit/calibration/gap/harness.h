@@ -5,8 +5,11 @@
 //
 // A case folder (data/README.md, "Gap-check cases"): its curves (*.csv, the format of `fit`), an
 // optional conditions.json (diagnosis.h), an optional scenario.json (the scenario to diagnose with),
-// and truth.json, {"effect": "<registry name>" | "none" | "unknown", "parameters": {"<key>": value}},
-// which only the scorer reads.
+// and truth.json, {"effect": "<registry name>" | "none" | "unknown", "parameters": {"<key>": value},
+// "base": {"E_b_MPa": ..., "sigma_c_MPa": ...}} ("base" optional), which only the scorer reads. With
+// "base" the scorer also evaluates the model that made the data, without a fit, on the diagnosis's
+// tablets (MisfitOfModel, diagnosis.h): the gap that the right physics itself leaves, the packing
+// noise, beside what the diagnosis removed.
 //
 // Made cases: E_b = 220 and sigma_c = tau_c = 12 MPa (the paper's PS fit) on `replicates` packings from
 // seed lab_first_seed on; a packing whose baseline curve fails the seating check (platen forces apart
