@@ -87,7 +87,9 @@ nlohmann::json Summary(const ProtocolResult& r) {
   j["seating"] = {{"steps", d.seating_steps}, {"platen_travel_over_D", d.seating_travel_over_D},
                   {"bonds_broken", d.seating_bonds_broken},
                   {"force_imbalance_before_peak", d.seating_check.force_imbalance},
-                  {"pre_peak_drop_over_peak", d.seating_check.pre_peak_drop}};
+                  {"pre_peak_drop_over_peak", d.seating_check.pre_peak_drop},
+                  {"load_lost_before_peak", d.seating_check.load_lost},
+                  {"passed", d.seating_check.Passed()}};
   j["diametral_stop"] = d.stop;
   j["curve_rows"] = d.curve.size();
   nlohmann::json stages = nlohmann::json::array();

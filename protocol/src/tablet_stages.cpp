@@ -449,6 +449,7 @@ SeatingCheck CheckSeating(const std::vector<CurveRow>& curve, std::size_t peak_r
     const CurveRow& r = curve[k];
     running_max = std::max(running_max, r.sigma1);
     out.pre_peak_drop = std::max(out.pre_peak_drop, (running_max - r.sigma1) / peak);
+    if (running_max >= 0.02 * peak) out.load_lost = std::max(out.load_lost, (running_max - r.sigma1) / running_max);
     const double mean = 0.5 * (r.force_top + r.force_bottom);
     if (r.sigma1 >= 0.1 * peak && mean > 0.0)
       out.force_imbalance = std::max(out.force_imbalance, std::abs(r.force_top - r.force_bottom) / mean);

@@ -240,6 +240,7 @@ TEST(TabletProtocol, ADenseTabletStaysSeatedAndBalancedUpToThePeak) {
   const SeatingCheck check = CheckSeating(d.curve, d.peak_row);
   EXPECT_LT(check.force_imbalance, 0.1);
   EXPECT_LT(check.pre_peak_drop, 0.1);
+  EXPECT_LE(check.load_lost, 0.5);
 }
 
 TEST(SeatingCheck, FindsTheForceDifferenceAndTheFallBeforeThePeak) {
@@ -262,6 +263,28 @@ TEST(SeatingCheck, FindsTheForceDifferenceAndTheFallBeforeThePeak) {
   const SeatingCheck s = CheckSeating(c, 3);
   EXPECT_NEAR(0.4, s.force_imbalance, 1e-12);
   EXPECT_NEAR(0.2, s.pre_peak_drop, 1e-12);
+  EXPECT_NEAR(2.0 / 3.0, s.load_lost, 1e-12);  // 0.3 -> 0.1: two thirds of the load taken
+  EXPECT_FALSE(s.Passed());
+}
+
+TEST(SeatingCheck, AnEarlySlideLosesTheLoadThoughItsFallIsSmallAgainstThePeak) {
+  // The slide of a tablet that lost its seat early: sigma_1 rises to 0.04 of the peak, falls to
+  // 0.002, loads to the peak. The fall is 3.8 % of the peak (within the 10 % tolerance), but 95 % of
+  // the load taken. A first row below 2 % of the peak falling to zero does not count.
+  std::vector<CurveRow> c;
+  for (double sigma : {0.015, 0.0, 0.04, 0.002, 0.5, 1.0}) {
+    CurveRow r{};
+    r.sigma1 = sigma;
+    r.force_top = r.force_bottom = sigma;
+    c.push_back(r);
+  }
+  const SeatingCheck s = CheckSeating(c, 5);
+  EXPECT_NEAR(0.038, s.pre_peak_drop, 1e-12);
+  EXPECT_NEAR(0.95, s.load_lost, 1e-12);
+  EXPECT_FALSE(s.Passed());
+  c[3].sigma1 = c[3].force_top = c[3].force_bottom = 0.03;  // a fall of a quarter of the load: seated
+  EXPECT_NEAR(0.25, CheckSeating(c, 5).load_lost, 1e-12);
+  EXPECT_TRUE(CheckSeating(c, 5).Passed());
 }
 
 TEST(TabletProtocol, ParticlesAndMassAreConservedUntilTheEscapedOnesAreRemoved) {

@@ -107,11 +107,20 @@ struct ProfilePoint {
 // sigma_1 >= 10 % of the peak: the largest |F_top - F_bottom| / mean force (a sliding or rolling
 // tablet is accelerated by the difference), and the largest fall of sigma_1 below its running
 // maximum over the peak (dead travel: the curve rising, falling back and only then loading).
-// Passed: both within `tolerance` (10 %, the check the fidelity tests and the README use).
+// A slide can start early, when the load is a few per cent of the peak and its fall is small against
+// the peak: the curve of a 5,000-particle tablet rose to 0.04 MPa, fell to zero, and loaded only
+// from dL/D 0.019 to a peak of 0.83 MPa at 0.049 (against 0.027 for its neighbours), a fall of 5 % of
+// the peak. So `load_lost` is the largest fall of sigma_1 below its running maximum over that
+// maximum, once the maximum has reached 2 % of the peak: a tablet that gives up more than half of
+// the load it had taken has lost its seat. Passed: force_imbalance and pre_peak_drop within
+// `tolerance` (10 %, the check the fidelity tests and the README use) and load_lost at most 0.5.
 struct SeatingCheck {
   double force_imbalance = 0.0;
   double pre_peak_drop = 0.0;
-  bool Passed(double tolerance = 0.1) const { return force_imbalance <= tolerance && pre_peak_drop <= tolerance; }
+  double load_lost = 0.0;
+  bool Passed(double tolerance = 0.1) const {
+    return force_imbalance <= tolerance && pre_peak_drop <= tolerance && load_lost <= 0.5;
+  }
 };
 SeatingCheck CheckSeating(const std::vector<CurveRow>& curve, std::size_t peak_row);
 
