@@ -320,7 +320,7 @@ class Diametral final : public StageRunner {
     const State& s = sim.state();
     out.bonds_broken = s.bonds.size() - s.bonds.CountIntact();
     for (const BondBreakEvent& e : s.bonds.breaks) (e.mode == BondBreak::kTension ? out.tension_breaks : out.shear_breaks)++;
-    out.seating_check = CheckSeating(out.curve, out.peak_row);
+    out.seating_check = CheckSeating(out.curve, out.peak_row, spec.seating_sigma1);
     out.stop = stop;
     return seated.empty() ? stop : seated + "; " + stop;
   }
@@ -439,17 +439,18 @@ std::unique_ptr<StageRunner> MakeDiametral() { return std::make_unique<Diametral
 
 namespace agglofit::protocol {
 
-SeatingCheck CheckSeating(const std::vector<CurveRow>& curve, std::size_t peak_row) {
+SeatingCheck CheckSeating(const std::vector<CurveRow>& curve, std::size_t peak_row, double preload_sigma1) {
   SeatingCheck out;
   if (curve.empty()) return out;
   const double peak = curve[peak_row].sigma1;
   if (!(peak > 0.0)) return out;
   double running_max = 0.0;
+  const double counted_from = std::max(0.02 * peak, 2.0 * preload_sigma1);
   for (std::size_t k = 0; k <= peak_row; ++k) {
     const CurveRow& r = curve[k];
     running_max = std::max(running_max, r.sigma1);
     out.pre_peak_drop = std::max(out.pre_peak_drop, (running_max - r.sigma1) / peak);
-    if (running_max >= 0.02 * peak) out.load_lost = std::max(out.load_lost, (running_max - r.sigma1) / running_max);
+    if (running_max >= counted_from) out.load_lost = std::max(out.load_lost, (running_max - r.sigma1) / running_max);
     const double mean = 0.5 * (r.force_top + r.force_bottom);
     if (r.sigma1 >= 0.1 * peak && mean > 0.0)
       out.force_imbalance = std::max(out.force_imbalance, std::abs(r.force_top - r.force_bottom) / mean);

@@ -31,9 +31,11 @@ TEST(Synth, ReplacesATabletThatFailsTheSeatingCheckByTheNextSeatedOne) {
   // Six tablets as they come, each with its seating figure.
   std::vector<std::uint64_t> seeds;
   std::vector<double> worst;
+  std::vector<bool> kept_load;  // the check's other half, which no tolerance moves
   calibration::SynthesiseTwins(LabJob(6), [&](const calibration::Twin& t) {
     seeds.push_back(t.packing_seed);
     worst.push_back(Worst(t.result.diametral.seating_check));
+    kept_load.push_back(t.result.diametral.seating_check.load_lost <= 0.5);
   });
   ASSERT_EQ(seeds.size(), 6u);
   std::vector<double> sorted = worst;
@@ -42,7 +44,7 @@ TEST(Synth, ReplacesATabletThatFailsTheSeatingCheckByTheNextSeatedOne) {
   const double tolerance = 0.5 * (sorted[1] + sorted[2]);  // two pass, four fail
   std::vector<std::uint64_t> expected, expected_replaced;
   for (std::size_t i = 0; i < seeds.size() && expected.size() < 2; ++i)
-    (worst[i] <= tolerance ? expected : expected_replaced).push_back(seeds[i]);
+    (worst[i] <= tolerance && kept_load[i] ? expected : expected_replaced).push_back(seeds[i]);
 
   calibration::TwinJob job = LabJob(2);
   job.discard_unseated = true;
@@ -60,7 +62,7 @@ TEST(Synth, ReplacesATabletThatFailsTheSeatingCheckByTheNextSeatedOne) {
 
   // Fewer seeds than it takes: the error says how many seated tablets they gave.
   job.max_seeds = 2;
-  const int in_first_two = (worst[0] <= tolerance) + (worst[1] <= tolerance);
+  const int in_first_two = (worst[0] <= tolerance && kept_load[0]) + (worst[1] <= tolerance && kept_load[1]);
   std::string error;
   try {
     calibration::SynthesiseTwins(job, [](const calibration::Twin&) {});

@@ -282,6 +282,9 @@ TEST(SeatingCheck, AnEarlySlideLosesTheLoadThoughItsFallIsSmallAgainstThePeak) {
   EXPECT_NEAR(0.038, s.pre_peak_drop, 1e-12);
   EXPECT_NEAR(0.95, s.load_lost, 1e-12);
   EXPECT_FALSE(s.Passed());
+  // Below twice the seating preload the fall is the settling under it, not a lost seat: with a
+  // preload of 0.025 the load is counted from 0.05 on, after the fall.
+  EXPECT_NEAR(0.0, CheckSeating(c, 5, 0.025).load_lost, 1e-12);
   c[3].sigma1 = c[3].force_top = c[3].force_bottom = 0.03;  // a fall of a quarter of the load: seated
   EXPECT_NEAR(0.25, CheckSeating(c, 5).load_lost, 1e-12);
   EXPECT_TRUE(CheckSeating(c, 5).Passed());

@@ -111,8 +111,10 @@ struct ProfilePoint {
 // the peak: the curve of a 5,000-particle tablet rose to 0.04 MPa, fell to zero, and loaded only
 // from dL/D 0.019 to a peak of 0.83 MPa at 0.049 (against 0.027 for its neighbours), a fall of 5 % of
 // the peak. So `load_lost` is the largest fall of sigma_1 below its running maximum over that
-// maximum, once the maximum has reached 2 % of the peak: a tablet that gives up more than half of
-// the load it had taken has lost its seat. Passed: force_imbalance and pre_peak_drop within
+// maximum, once the maximum has reached 2 % of the peak and twice the seating preload
+// `preload_sigma1` [Pa] (below that a weak ductile tablet still settles under the preload: one of
+// 0.29 MPa rose to 6.6 kPa and fell back to 2 kPa): a tablet that gives up more than half of the
+// load it had taken has lost its seat. Passed: force_imbalance and pre_peak_drop within
 // `tolerance` (10 %, the check the fidelity tests and the README use) and load_lost at most 0.5.
 struct SeatingCheck {
   double force_imbalance = 0.0;
@@ -122,7 +124,7 @@ struct SeatingCheck {
     return force_imbalance <= tolerance && pre_peak_drop <= tolerance && load_lost <= 0.5;
   }
 };
-SeatingCheck CheckSeating(const std::vector<CurveRow>& curve, std::size_t peak_row);
+SeatingCheck CheckSeating(const std::vector<CurveRow>& curve, std::size_t peak_row, double preload_sigma1 = 0.0);
 
 struct DiametralResult {
   std::vector<CurveRow> curve;
