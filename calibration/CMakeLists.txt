@@ -7,6 +7,7 @@ add_library(agglofit_calibration
   src/breakage_mode.cpp
   src/curve_csv.cpp
   src/fit_run.cpp
+  src/fit_warnings.cpp
   src/mode_map.cpp
   src/paper_table.cpp
   src/twins.cpp

@@ -111,6 +111,7 @@ agglofit_add_test_executable(agglofit_unit_tests
   calibration/gap_diagnosis_test.cpp
   calibration/farm_test.cpp
   calibration/fitters_test.cpp
+  calibration/fit_warnings_test.cpp
   app/bad_input_test.cpp
   app/report_html_test.cpp
   app/plot_layout_test.cpp

@@ -5,6 +5,7 @@
 
 #include "agglofit/calibration/curve_csv.h"
 #include "agglofit/calibration/farm.h"
+#include "agglofit/calibration/fit_warnings.h"
 #include "agglofit/engine/json_reader.h"
 #include "agglofit/protocol/scenario.h"
 
@@ -106,11 +107,17 @@ FitRun RunFitJob(const FitJob& job) {
   run.json["replicates"] = objective.data().replicates.size();
   run.json["tablet_seeds"] = seeds;
   run.json["scenario"] = job.scenario;
-  run.json["warnings"] = warnings;
   run.json["ranks"] = farm::Size();  // the MPI ranks the runs were spread over (farm.h)
   run.data = objective.data();
   run.weights = objective.weights();
   run.fitted_mean = objective.SimulatedMean(objective.Evaluate(run.result.values));
+  std::vector<std::string> about_result = WideSigmaWarnings(run.space, run.result);
+  if (auto w = UnbrokenFitWarning(run.data.grid, run.data.mean, run.fitted_mean)) about_result.push_back(*w);
+  for (const std::string& w : about_result) {
+    warnings.push_back(w);
+    Warn(job.progress, w);
+  }
+  run.json["warnings"] = warnings;
   if (job.full_curve) run.fitted_curve = objective.Curve(run.result.values);
   return run;
 }

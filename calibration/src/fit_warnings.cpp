@@ -1,0 +1,52 @@
+#include "agglofit/calibration/fit_warnings.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+
+namespace agglofit::calibration {
+
+namespace {
+
+std::string Number(double x) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.3g", x);
+  return b;
+}
+
+}  // namespace
+
+std::optional<std::string> UnbrokenFitWarning(const std::vector<double>& grid, const std::vector<double>& data_mean,
+                                              const std::vector<double>& fitted_mean) {
+  if (grid.size() != data_mean.size() || grid.size() != fitted_mean.size())
+    throw std::invalid_argument("UnbrokenFitWarning: the grid, the data and the fit differ in length");
+  if (grid.size() < 3) return std::nullopt;
+  const auto peak = std::max_element(data_mean.begin(), data_mean.end());
+  if (*peak <= 0.0 || peak + 1 == data_mean.end()) return std::nullopt;
+  const double after = *std::min_element(peak + 1, data_mean.end());
+  const double fall = 1.0 - after / *peak;
+  if (fall < kDataBreakFall) return std::nullopt;
+  const auto fit_peak = std::max_element(fitted_mean.begin(), fitted_mean.end());
+  if (fit_peak + 1 != fitted_mean.end()) return std::nullopt;
+  const std::size_t p = static_cast<std::size_t>(peak - data_mean.begin());
+  return "the data peak at dL/D = " + Number(grid[p]) + " and fall by " + Number(100.0 * fall) +
+         " % after it, but the fitted tablets are still rising at the window's end (dL/D = " + Number(grid.back()) +
+         "): the fit sits where the bonds are too strong to break inside the window, a plateau of the cost on "
+         "which sigma_c is not determined and which need not be the best fit; rerun with a larger "
+         "--global-evaluations, or with --parameters bounds that keep sigma_c below the plateau";
+}
+
+std::vector<std::string> WideSigmaWarnings(const ParameterSpace& space, const FitResult& result) {
+  std::vector<std::string> out;
+  for (std::size_t k = 0; k < result.values.size() && k < result.sigma.size(); ++k) {
+    const double v = result.values[k], s = result.sigma[k];
+    if (!std::isfinite(s) || s <= std::abs(v)) continue;
+    const std::string unit = space[k].unit.empty() ? "" : " " + space[k].unit;
+    out.push_back("the 1-sigma of " + space[k].name + " (" + Number(s) + unit + ") exceeds its value (" + Number(v) +
+                  unit + "): the data do not determine it");
+  }
+  return out;
+}
+
+}  // namespace agglofit::calibration
