@@ -8,6 +8,7 @@ add_library(agglofit_calibration
   src/curve_csv.cpp
   src/fit_run.cpp
   src/fit_warnings.cpp
+  src/plateau_restart.cpp
   src/mode_map.cpp
   src/paper_table.cpp
   src/twins.cpp

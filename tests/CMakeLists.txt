@@ -112,6 +112,7 @@ agglofit_add_test_executable(agglofit_unit_tests
   calibration/farm_test.cpp
   calibration/fitters_test.cpp
   calibration/fit_warnings_test.cpp
+  calibration/plateau_restart_test.cpp
   app/bad_input_test.cpp
   app/report_html_test.cpp
   app/plot_layout_test.cpp

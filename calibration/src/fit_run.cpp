@@ -6,6 +6,7 @@
 #include "agglofit/calibration/curve_csv.h"
 #include "agglofit/calibration/farm.h"
 #include "agglofit/calibration/fit_warnings.h"
+#include "agglofit/calibration/plateau_restart.h"
 #include "agglofit/engine/json_reader.h"
 #include "agglofit/protocol/scenario.h"
 
@@ -100,13 +101,20 @@ FitRun RunFitJob(const FitJob& job) {
   if (objective.evaluations() && job.progress.resumed) job.progress.resumed(objective.evaluations(), oo.log_path);
 
   FitRun run;
-  run.result = Fit(objective, job.fit);
+  const auto on_plateau = [&objective](const Evaluation& e) {
+    return OnUnbrokenPlateau(objective.data().mean, objective.SimulatedMean(e));
+  };
+  const FitResult first = Fit(objective, job.fit);
+  PlateauRestart restart = RestartOffThePlateau(objective, job.fit, job.plateau_restart_evaluations, first,
+                                                objective.CachedValues(), on_plateau);
+  run.result = std::move(restart.result);
   run.space = objective.space();
   run.json = run.result.ToJson(run.space);
   run.json["curves"] = job.curves;
   run.json["replicates"] = objective.data().replicates.size();
   run.json["tablet_seeds"] = seeds;
   run.json["scenario"] = job.scenario;
+  run.json["plateau_restart"] = restart.report;
   run.json["ranks"] = farm::Size();  // the MPI ranks the runs were spread over (farm.h)
   run.data = objective.data();
   run.weights = objective.weights();

@@ -15,26 +15,35 @@ std::string Number(double x) {
   return b;
 }
 
+// The fall after the data mean's peak, as a fraction of the peak (0 when the peak is the last point).
+double FallAfterPeak(const std::vector<double>& data_mean) {
+  const auto peak = std::max_element(data_mean.begin(), data_mean.end());
+  if (peak == data_mean.end() || *peak <= 0.0 || peak + 1 == data_mean.end()) return 0.0;
+  return 1.0 - *std::min_element(peak + 1, data_mean.end()) / *peak;
+}
+
 }  // namespace
+
+bool OnUnbrokenPlateau(const std::vector<double>& data_mean, const std::vector<double>& fitted_mean) {
+  if (data_mean.size() != fitted_mean.size())
+    throw std::invalid_argument("OnUnbrokenPlateau: the data and the fit differ in length");
+  if (data_mean.size() < 3 || FallAfterPeak(data_mean) < kDataBreakFall) return false;
+  return std::max_element(fitted_mean.begin(), fitted_mean.end()) + 1 == fitted_mean.end();
+}
 
 std::optional<std::string> UnbrokenFitWarning(const std::vector<double>& grid, const std::vector<double>& data_mean,
                                               const std::vector<double>& fitted_mean) {
   if (grid.size() != data_mean.size() || grid.size() != fitted_mean.size())
     throw std::invalid_argument("UnbrokenFitWarning: the grid, the data and the fit differ in length");
-  if (grid.size() < 3) return std::nullopt;
-  const auto peak = std::max_element(data_mean.begin(), data_mean.end());
-  if (*peak <= 0.0 || peak + 1 == data_mean.end()) return std::nullopt;
-  const double after = *std::min_element(peak + 1, data_mean.end());
-  const double fall = 1.0 - after / *peak;
-  if (fall < kDataBreakFall) return std::nullopt;
-  const auto fit_peak = std::max_element(fitted_mean.begin(), fitted_mean.end());
-  if (fit_peak + 1 != fitted_mean.end()) return std::nullopt;
-  const std::size_t p = static_cast<std::size_t>(peak - data_mean.begin());
+  if (!OnUnbrokenPlateau(data_mean, fitted_mean)) return std::nullopt;
+  const double fall = FallAfterPeak(data_mean);
+  const std::size_t p = static_cast<std::size_t>(std::max_element(data_mean.begin(), data_mean.end()) - data_mean.begin());
   return "the data peak at dL/D = " + Number(grid[p]) + " and fall by " + Number(100.0 * fall) +
          " % after it, but the fitted tablets are still rising at the window's end (dL/D = " + Number(grid.back()) +
          "): the fit sits where the bonds are too strong to break inside the window, a plateau of the cost on "
-         "which sigma_c is not determined and which need not be the best fit; rerun with a larger "
-         "--global-evaluations, or with --parameters bounds that keep sigma_c below the plateau";
+         "which sigma_c is not determined and which need not be the best fit; a larger "
+         "--plateau-restart-evaluations, or --parameters bounds that keep sigma_c below the plateau, may "
+         "find a better one";
 }
 
 std::vector<std::string> WideSigmaWarnings(const ParameterSpace& space, const FitResult& result) {

@@ -18,6 +18,10 @@ namespace agglofit::calibration {
 // The fall after the data's peak that counts as a break: 10 % of the peak.
 inline constexpr double kDataBreakFall = 0.10;
 
+// Whether the data mean falls by kDataBreakFall of its peak after it while the fitted mean takes its
+// largest value at the window's last point (the same grid, any one stress unit).
+bool OnUnbrokenPlateau(const std::vector<double>& data_mean, const std::vector<double>& fitted_mean);
+
 // grid [dL/D], data_mean and fitted_mean [any one stress unit], on the same grid. A warning when the
 // data mean falls by kDataBreakFall of its peak after it, and the fitted mean takes its largest value
 // at the window's last point.
