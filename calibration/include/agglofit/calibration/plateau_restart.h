@@ -6,11 +6,12 @@
 // the best fit lies in a narrow valley among the breaking ones. The blind twin at E_b 330, sigma_c
 // 14.5 MPa (README, "Blind twins"): the centre of the box broke at cost 222, the plateau cost 127-146,
 // the truth 2.8; NLopt's first sweep put its best point on the plateau and BOBYQA stayed there.
-// The valley runs diagonally to the axes (sigma_c ~ E_b^0.7 there), so the restart is a
-// Levenberg-Marquardt descent (Ceres) from the best evaluated point that breaks: its Gauss-Newton
-// step follows the residuals' Jacobian along the valley, where a quadratic model built from steps
-// along the axes sees only the valley's walls (BOBYQA restarted from the same point went to lower
-// E_b, away from the truth). It runs on a budget of its own; the better of the two results is kept.
+// The valley runs diagonally to the axes (sigma_c ~ E_b^0.6 from the centre of the box to the
+// truth), so the restart is a Levenberg-Marquardt descent (Ceres) from the best evaluated point that
+// breaks: its Gauss-Newton step follows the residuals' Jacobian along the valley, where a quadratic
+// model built from steps along the axes sees only the valley's walls (BOBYQA restarted from the same
+// point went to lower E_b, away from the truth; the descent reached 303 / 14.50 MPa, cost 9.1). It
+// runs on a budget of its own; the better of the two results is kept.
 #include <nlohmann/json.hpp>
 
 #include <functional>
