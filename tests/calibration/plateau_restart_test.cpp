@@ -62,15 +62,20 @@ FitOptions Options() {
   return o;
 }
 
+// NLopt from the point u, with no global stage and small first steps.
+FitOptions From(const PlateauObjective& o, std::vector<double> u) {
+  FitOptions f = Options();
+  f.start = o.space().Values(u);
+  f.global_evaluations = 0;
+  f.initial_step = 0.05;
+  return f;
+}
+
 TEST(PlateauRestart, AFitOnThePlateauRestartsFromTheBestBreakingPointAndReachesTheValley) {
   PlateauObjective o;
   const auto trapped = [&o](const Evaluation& e) { return o.Trapped(e); };
   // Started on the plateau, the first fit cannot leave it: every point around it costs the same.
-  FitOptions start_on_plateau = Options();
-  start_on_plateau.start = o.space().Values({0.5, 0.9});
-  start_on_plateau.global_evaluations = 0;
-  start_on_plateau.initial_step = 0.05;
-  const FitResult first = Fit(o, start_on_plateau);
+  const FitResult first = Fit(o, From(o, {0.5, 0.9}));
   ASSERT_TRUE(o.Trapped(o.Evaluate(first.values))) << "the first fit left the plateau by itself";
   // Seed a breaking point, as the global sweep of a real fit does (the centre of the box).
   (void)o.Evaluate(o.space().Values({0.5, 0.5}));
@@ -86,21 +91,13 @@ TEST(PlateauRestart, AFitOnThePlateauRestartsFromTheBestBreakingPointAndReachesT
 TEST(PlateauRestart, NoRestartOffThePlateauOrWithoutABreakingPointOrBudget) {
   PlateauObjective o;
   const auto trapped = [&o](const Evaluation& e) { return o.Trapped(e); };
-  FitOptions in_valley = Options();  // from a point of the valley's floor, with small steps
-  in_valley.start = o.space().Values({0.6, 0.6});
-  in_valley.global_evaluations = 0;
-  in_valley.initial_step = 0.05;
-  const FitResult off = Fit(o, in_valley);
+  const FitResult off = Fit(o, From(o, {0.6, 0.6}));  // from a point of the valley's floor
   ASSERT_FALSE(o.Trapped(o.Evaluate(off.values)));
   EXPECT_TRUE(RestartOffThePlateau(o, Options(), 30, off, o.asked_values(), trapped).report.is_null());
 
   PlateauObjective p;
   const auto trapped_p = [&p](const Evaluation& e) { return p.Trapped(e); };
-  FitOptions on = Options();
-  on.start = p.space().Values({0.5, 0.9});
-  on.global_evaluations = 0;
-  on.initial_step = 0.05;
-  const FitResult first = Fit(p, on);
+  const FitResult first = Fit(p, From(p, {0.5, 0.9}));
   ASSERT_TRUE(p.Trapped(p.Evaluate(first.values)));
   EXPECT_TRUE(RestartOffThePlateau(p, Options(), 0, first, p.asked_values(), trapped_p).report.is_null());
   // Every evaluated point is on the plateau: nowhere to restart from.
