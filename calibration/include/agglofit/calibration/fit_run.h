@@ -51,8 +51,8 @@ struct FitJob {
   std::string cache = "out/tablets";
   std::string log_path;                            // evaluations.jsonl; its folder must exist
   FitOptions fit;
-  // A fit that ends on the plateau of unbroken bonds restarts its local stage from the best point
-  // that breaks, on this many evaluations more (plateau_restart.h); 0: no restart.
+  // A fit that ends on the plateau of unbroken bonds restarts from the best point that breaks with a
+  // Levenberg-Marquardt descent, on this many evaluations more (plateau_restart.h); 0: no restart.
   std::size_t plateau_restart_evaluations = 12;
   bool full_curve = false;                         // also simulate the fitted curve at full resolution
   FitProgress progress;
