@@ -64,6 +64,21 @@ void RestartPeakMemory() {
   std::ofstream("/proc/self/clear_refs") << "5";
 }
 
+// The allocated arrays item by item; the peak resident set above them is the program (code,
+// libraries, thread stacks) and what a step allocates only for a while (a list build's grid).
+void PrintMemoryUse(const std::vector<MemoryItem>& items, std::size_t n) {
+  std::printf("allocated arrays after the timed loop: %.1f MB, %.0f B/particle\n", TotalBytes(items) / 1e6,
+              static_cast<double>(TotalBytes(items)) / n);
+  for (const MemoryItem& m : items) {
+    if (m.bytes == 0) continue;
+    std::printf("  %-46s %8.1f MB %6.0f B/particle", m.name.c_str(), m.bytes / 1e6, static_cast<double>(m.bytes) / n);
+    if (m.per_what > 0 && m.what != "particle")
+      std::printf("  (%.1f B per %s, %.2f per particle)", static_cast<double>(m.bytes) / m.per_what, m.what.c_str(),
+                  static_cast<double>(m.per_what) / n);
+    std::printf("\n");
+  }
+}
+
 Model BenchModel(const BenchOptions& o) {
   nlohmann::json cfg = {{"contact", {{"law", o.law}}}, {"gravity_m_s2", 0.0}};
   Model m = ParseEngineConfig(cfg).model;
@@ -116,6 +131,7 @@ void RunBench(const BenchOptions& o) {
   const double contacts = ContactsPerParticle(sim.state()), pairs = static_cast<double>(sim.state().pairs.size()) / n;
   const std::uint64_t builds = sim.state().list_builds - builds0;
   const std::vector<TeamUse> use = sim.ThreadUse();
+  const std::vector<MemoryItem> memory = sim.MemoryUse();
   if (!o.checkpoint.empty()) {
     RestartPeakMemory();
     const auto c0 = std::chrono::steady_clock::now();
@@ -154,6 +170,7 @@ void RunBench(const BenchOptions& o) {
                 bonds);
   std::printf("peak memory %.1f MB, %.0f B/particle (building the packing: %.1f MB)\n", peak / 1e6,
               static_cast<double>(peak) / n, packing_peak / 1e6);
+  PrintMemoryUse(memory, n);
   if (!o.checkpoint.empty())
     std::printf("checkpoint %.1f MB (%.0f B/particle): written in %.2f s, read back in %.2f s, peak memory "
                 "meanwhile %.1f MB, %.0f B/particle\n",

@@ -24,6 +24,7 @@ add_library(agglofit_engine
   src/model_config.cpp
   src/packing.cpp
   src/contact_forces.cpp
+  src/memory_use.cpp
 )
 add_library(agglofit::engine ALIAS agglofit_engine)
 target_include_directories(agglofit_engine PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)

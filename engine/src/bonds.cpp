@@ -11,8 +11,10 @@ std::size_t Bonds::CountIntact() const {
 
 void Bonds::Reindex(std::size_t n_particles) {
   index.Build(n_particles, first, second);
-  force_on_j.assign(size(), Vec3::Zero());
-  torque_j.assign(size(), Vec3::Zero());
+  if (!force_on_j.empty()) {
+    force_on_j.assign(size(), Vec3::Zero());
+    torque_j.assign(size(), Vec3::Zero());
+  }
   broke_now.assign(size(), 0);
 }
 

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "detail/bond_loads.h"
 #include "detail/pair_geometry.h"
 
 namespace agglofit::engine {
@@ -51,7 +52,9 @@ void VisitBondForces(const State& s, const std::function<void(const PairForce&)>
     if (!b.intact[k]) continue;
     const std::uint32_t i = b.first[k], j = b.second[k];
     const Vec3 d = p.x(j) + shifts[b.image[k]] - p.x(i);
-    visit({i, j, d, Wrapped(s.domain, p.x(i) + 0.5 * d), b.force_on_j[k], b.force_on_j[k].dot(d.normalized())});
+    Vec3 force, torque;
+    detail::BondLoadsOnJ(p, b, k, shifts, force, torque);
+    visit({i, j, d, Wrapped(s.domain, p.x(i) + 0.5 * d), force, force.dot(d.normalized())});
   }
 }
 

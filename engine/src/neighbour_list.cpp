@@ -1,4 +1,5 @@
 #include "agglofit/engine/neighbour_list.h"
+#include "agglofit/engine/memory_use.h"
 #include "agglofit/engine/parallel.h"
 
 #include <omp.h>
@@ -181,13 +182,18 @@ struct Candidate {
   std::uint8_t image;
 };
 
+// A chunk's candidates, i by i, each i's sorted by j (5 bytes a candidate: the list build's
+// largest scratch).
 struct ChunkPairs {
   std::vector<std::uint32_t> count;  // per particle of the chunk
-  std::vector<Candidate> pairs;
-  std::vector<std::uint32_t> live_index;  // index into the live histories, or kNoHistory
+  std::vector<std::uint32_t> j;
+  std::vector<std::uint8_t> image;
 };
 
-constexpr std::uint32_t kNoHistory = std::numeric_limits<std::uint32_t>::max();
+// Per-thread candidate buffers, kept between builds so that their memory is reused.
+// (thread_local: concurrent simulations on other threads have their own; the workers of the
+// parallel loop of a build reach the calling thread's buffers through a reference.)
+thread_local std::vector<ChunkPairs> kept_chunks;
 
 }  // namespace
 
@@ -211,10 +217,6 @@ void BuildPairList(const Particles& p, const Domain& d, double skin, const std::
 
   if (team <= 0) team = omp_get_max_threads();
   const int n_chunks = static_cast<std::int64_t>(np) < kParallelMin ? 1 : std::max(1, team);
-  // Per-thread candidate buffers, kept between builds so that their memory is reused.
-  // (thread_local: concurrent simulations on other threads have their own; the workers of the
-  // parallel loop below reach this thread's buffers through the reference.)
-  thread_local std::vector<ChunkPairs> kept_chunks;
   std::vector<ChunkPairs>& chunks = kept_chunks;
   chunks.resize(n_chunks);
 #pragma omp parallel for num_threads(n_chunks) schedule(static, 1)
@@ -222,8 +224,8 @@ void BuildPairList(const Particles& p, const Domain& d, double skin, const std::
     const std::size_t begin = np * c / n_chunks, end = np * (c + 1) / n_chunks;
     ChunkPairs& out = chunks[c];
     out.count.assign(end - begin, 0);
-    out.pairs.clear();
-    out.live_index.clear();
+    out.j.clear();
+    out.image.clear();
     std::vector<Candidate> local;
     struct StencilCell {
       std::uint32_t cell;
@@ -278,18 +280,15 @@ void BuildPairList(const Particles& p, const Domain& d, double skin, const std::
       }
       std::sort(local.begin(), local.end(), [](const Candidate& a, const Candidate& b) { return a.j < b.j; });
       out.count[i - begin] = static_cast<std::uint32_t>(local.size());
-      // Histories of i's candidates: merge with i's live histories (both sorted by j).
-      std::uint32_t h = live_start[i];
       for (const Candidate& cand : local) {
-        while (h < live_start[i + 1] && live[h].j < cand.j) ++h;
-        out.live_index.push_back(h < live_start[i + 1] && live[h].j == cand.j ? h : kNoHistory);
+        out.j.push_back(cand.j);
+        out.image.push_back(cand.image);
       }
-      out.pairs.insert(out.pairs.end(), local.begin(), local.end());
     }
   }
 
   std::size_t total = 0;
-  for (const ChunkPairs& c : chunks) total += c.pairs.size();
+  for (const ChunkPairs& c : chunks) total += c.j.size();
   list.first.resize(total);
   list.second.resize(total);
   list.image.resize(total);
@@ -298,16 +297,27 @@ void BuildPairList(const Particles& p, const Domain& d, double skin, const std::
   for (const ChunkPairs& c : chunks) {
     std::size_t s = 0;
     for (std::uint32_t cnt : c.count) {
+      // Histories of i's candidates: a merge with i's live histories (both sorted by j).
+      std::uint32_t h = live_start[i];
       for (std::uint32_t q = 0; q < cnt; ++q, ++s, ++k) {
+        const std::uint32_t j = c.j[s];
         list.first[k] = static_cast<std::uint32_t>(i);
-        list.second[k] = c.pairs[s].j;
-        list.image[k] = c.pairs[s].image;
-        list.history[k] = c.live_index[s] == kNoHistory ? ContactHistory{} : live[c.live_index[s]].history;
+        list.second[k] = j;
+        list.image[k] = c.image[s];
+        while (h < live_start[i + 1] && live[h].j < j) ++h;
+        list.history[k] = h < live_start[i + 1] && live[h].j == j ? live[h].history : ContactHistory{};
       }
       ++i;
     }
   }
   Schedule(g, d, list, list.schedule);
+}
+
+std::size_t PairListBuildScratchBytes() {
+  std::size_t bytes = AllocatedBytes(kept_chunks);
+  for (const ChunkPairs& c : kept_chunks)
+    bytes += AllocatedBytes(c.count) + AllocatedBytes(c.j) + AllocatedBytes(c.image);
+  return bytes;
 }
 
 std::vector<std::uint32_t> CellOrder(const Particles& p, const Domain& d, double skin) {

@@ -11,6 +11,7 @@
 
 #include "agglofit/engine/parallel.h"
 #include "agglofit/engine/time_step_guard.h"
+#include "detail/bond_loads.h"
 #include "detail/pair_geometry.h"
 
 namespace agglofit::engine {
@@ -98,22 +99,24 @@ std::uint32_t PairForces(const Law& law, Particles& p, PairList& list, const Vec
 // add loads to an intact bond (bond_hooks.h).
 std::size_t BondForces(const BondModel& model, Particles& p, Bonds& b, const Vec3* shifts, double dt, int team) {
   const auto n = static_cast<std::int64_t>(p.size());
+  const bool store_j = !b.force_on_j.empty();
   std::size_t broken = 0;
 #pragma omp parallel for num_threads(TeamFor(n, team)) schedule(static) reduction(+ : broken)
   for (std::int64_t ii = 0; ii < n; ++ii) {
     const auto i = static_cast<std::uint32_t>(ii);
     const std::uint32_t begin = b.index.start[i], end = b.index.start[i + 1];
     if (begin == end) continue;
-    const Vec3 xi = p.x(i), vi = p.v(i), wi = p.w(i);
+    const Vec3 vi = p.v(i), wi = p.w(i);
     const double ri = p.r(i);
     Vec3 fi = Vec3::Zero(), ti = Vec3::Zero();
     for (std::uint32_t k = begin; k < end; ++k) {
-      b.force_on_j[k].setZero();
-      b.torque_j[k].setZero();
+      if (store_j) {
+        b.force_on_j[k].setZero();
+        b.torque_j[k].setZero();
+      }
       if (!b.intact[k]) continue;
       const std::uint32_t j = b.second[k];
-      const Vec3 d = p.x(j) + shifts[b.image[k]] - xi;
-      const Vec3 n_ij = d.normalized();
+      const Vec3 n_ij = detail::BondNormal(p, b, k, shifts);
       const double rj = p.r(j);
       const Vec3 wj = p.w(j);
       const Vec3 v_rel = p.v(j) - vi - (ri * wi + rj * wj).cross(n_ij);
@@ -140,8 +143,10 @@ std::size_t BondForces(const BondModel& model, Particles& p, Bonds& b, const Vec
       }
       fi -= c.force_on_j;
       ti += c.torque_i;
-      b.force_on_j[k] = c.force_on_j;
-      b.torque_j[k] = c.torque_j;
+      if (store_j) {
+        b.force_on_j[k] = c.force_on_j;
+        b.torque_j[k] = c.torque_j;
+      }
     }
     p.f(i) += fi;
     p.t(i) += ti;
@@ -149,7 +154,8 @@ std::size_t BondForces(const BondModel& model, Particles& p, Bonds& b, const Vec
   return broken;
 }
 
-// Per particle: the j sides of the bonds in fixed order, the walls, gravity, drag; then the closing
+// Per particle: the j sides of the bonds in fixed order (recomputed from their records unless the bond
+// pass stored them), the walls, gravity, drag; then the closing
 // half kick of velocity Verlet (kick = dt/2; 0 for a plain force evaluation).
 template <class WallLaw>
 std::uint32_t ParticleForces(const WallLaw& wall_law, const Model& model, State& s,
@@ -163,6 +169,8 @@ std::uint32_t ParticleForces(const WallLaw& wall_law, const Model& model, State&
     if (s.walls[w].active) active.push_back(w);
   const double dt = model.dt, frac = model.max_overlap_fraction;
   std::uint32_t bad = kNone;
+  Vec3 shifts[27];
+  ImageShifts(s.domain, shifts);
 #pragma omp parallel for num_threads(TeamFor(n, team)) schedule(static) reduction(min : bad)
   for (std::int64_t ii = 0; ii < n; ++ii) {
     const auto i = static_cast<std::uint32_t>(ii);
@@ -170,8 +178,11 @@ std::uint32_t ParticleForces(const WallLaw& wall_law, const Model& model, State&
     if (with_bonds) {
       for (std::uint32_t q = bonds.index.incoming_start[i]; q < bonds.index.incoming_start[i + 1]; ++q) {
         const std::uint32_t k = bonds.index.incoming[q];
-        f += bonds.force_on_j[k];
-        t += bonds.torque_j[k];
+        if (!bonds.intact[k]) continue;
+        Vec3 fk, tk;
+        detail::BondLoadsOnJ(p, bonds, k, shifts, fk, tk);
+        f += fk;
+        t += tk;
       }
     }
     for (std::size_t w : active) {
@@ -341,7 +352,8 @@ std::size_t Simulation::RemoveParticles(const std::vector<std::uint8_t>& remove)
   PermuteWallHistories(order);
   WrapPositions(p, state_.domain);
   BuildPairList(p, state_.domain, model_.skin, live_, state_.pairs);
-  state_.x_at_build = p.Positions();
+  ReleaseLiveHistories();
+  KeepBuildPositions();
   ++state_.list_builds;
   state_.steps_since_build = 0;
   // If the removed particles touched nothing, the others' forces are unchanged and stay valid
@@ -372,9 +384,21 @@ void Simulation::RebuildNeighbours() {
       b.image[k] = static_cast<std::uint8_t>((o[0] + 1) * 9 + (o[1] + 1) * 3 + (o[2] + 1));
     }
   }
-  state_.x_at_build = p.Positions();
+  ReleaseLiveHistories();
+  KeepBuildPositions();
   ++state_.list_builds;
   state_.steps_since_build = 0;
+}
+
+// The live histories are needed only while a list is built; between builds their storage (40 bytes
+// a contact) would be the largest scratch kept.
+void Simulation::ReleaseLiveHistories() { std::vector<KeyedHistory>().swap(live_); }
+
+// In place: a fresh copy would hold two position arrays at once.
+void Simulation::KeepBuildPositions() {
+  const Particles& p = state_.particles;
+  state_.x_at_build.resize(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) state_.x_at_build[i] = p.x(i);
 }
 
 StepStatus Simulation::ComputeForces(double kick) {
@@ -389,6 +413,16 @@ StepStatus Simulation::ComputeForces(double kick) {
       model_.particle_contact);
   if (state_.bonds.formed) {
     Bonds& b = state_.bonds;
+    // The j sides are stored only for extensions whose loads the record does not hold (bond_hooks.h).
+    if (model_.bond.HooksAddLoads()) {
+      if (b.force_on_j.size() != b.size()) {
+        b.force_on_j.assign(b.size(), Vec3::Zero());
+        b.torque_j.assign(b.size(), Vec3::Zero());
+      }
+    } else if (!b.force_on_j.empty()) {
+      b.force_on_j = {};
+      b.torque_j = {};
+    }
     const std::size_t broken =
         BondForces(model_.bond, p, b, shifts, model_.dt, team_);
     if (broken) {
@@ -469,6 +503,17 @@ void Simulation::ChooseTeam() {
 }
 
 std::vector<TeamUse> Simulation::ThreadUse() const { return governor_ ? governor_->Use() : std::vector<TeamUse>{}; }
+
+std::vector<MemoryItem> Simulation::MemoryUse() const {
+  std::vector<MemoryItem> items = StateMemory(state_);
+  std::size_t wall_forces = AllocatedBytes(wall_force_scratch_);
+  for (const auto& w : wall_force_scratch_) wall_forces += AllocatedBytes(w);
+  const std::size_t n = state_.particles.size();
+  items.push_back({"wall forces per particle (scratch)", wall_forces, n, "particle"});
+  items.push_back({"live histories between list builds (scratch)", AllocatedBytes(live_), live_.size(), "history"});
+  items.push_back({"list build's candidate buffers (scratch)", PairListBuildScratchBytes(), state_.pairs.size(), "candidate"});
+  return items;
+}
 
 StepStatus Simulation::Advance() {
   Particles& p = state_.particles;

@@ -22,6 +22,25 @@ TEST(ManyBody, LinearMomentumIsConservedWithoutWallsAndGravity) {
   EXPECT_LT((TotalMomentum(sim.state().particles) - q0).norm(), 1e-12 * scale);
 }
 
+TEST(ManyBody, LinearMomentumIsConservedWithBonds) {
+  // A bond's j side is recomputed from its record in the particle pass: it must be the exact
+  // mirror of the i side the bond pass applied.
+  const Model m = ModelFrom({{"gravity_m_s2", 0.0}});
+  Simulation sim(m, PeriodicCloud(600, 9));
+  { const StepStatus st_ = sim.Run(3000); ASSERT_TRUE(st_.ok()) << st_.message; }
+  ASSERT_GT(sim.FormBonds().bonds, 5u) << "the test needs bonds";
+  Particles& p = sim.mutable_state().particles;
+  Rng rng(4);
+  for (std::size_t i = 0; i < p.size(); ++i)
+    p.w(i) = Vec3(rng.Uniform(-300, 300), rng.Uniform(-300, 300), rng.Uniform(-300, 300));  // load the bonds
+  const Vec3 q0 = TotalMomentum(p);
+  double scale = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) scale += p.m(i) * p.v(i).norm();
+  { const StepStatus st_ = sim.Run(2000); ASSERT_TRUE(st_.ok()) << st_.message; }
+  EXPECT_GT(sim.state().bonds.CountIntact(), 0u);
+  EXPECT_LT((TotalMomentum(sim.state().particles) - q0).norm(), 1e-12 * scale);
+}
+
 // A cloud in open space (no walls, no periodic images) contracting onto its centre with random
 // spins: many collisions with adhesion and friction.
 State ContractingCloud(std::size_t n, std::uint64_t seed) {

@@ -2,6 +2,8 @@
 // the engine's parallel path with the threads asked for.
 #include <omp.h>
 
+#include <memory>
+
 #include "agglofit/engine/observables.h"
 #include "agglofit/engine/parallel.h"
 #include "scenarios.h"
@@ -64,6 +66,41 @@ std::uint64_t PeriodicHash(int threads) {
   { const StepStatus st_ = sim.Run(600); EXPECT_TRUE(st_.ok()) << st_.message; }
   ExpectParallelPath(sim.state(), threads);
   return TrajectoryHash(sim.state().particles);
+}
+
+// Says it adds bond loads and adds none: the bond pass then stores each bond's j side for the
+// particle pass, which otherwise recomputes it from the bond's record.
+class StoredJSides final : public BondHooks {
+ public:
+  bool AddsLoads() const override { return true; }
+};
+
+std::uint64_t BondedDieHash(bool stored_j_sides) {
+  UseThreads(2);
+  DieScenario d = SmallDie(700, 21);
+  Simulation sim(d.model, std::move(d.state));
+  { const StepStatus st_ = sim.Run(1500); EXPECT_TRUE(st_.ok()) << st_.message; }
+  EXPECT_GT(sim.FormBonds().bonds, 300u) << "the particle pass should gather many bonds";
+  if (stored_j_sides) {
+    Model m = sim.model();
+    m.bond.hooks.push_back(std::make_shared<StoredJSides>());
+    sim.SetModel(m);
+  }
+  sim.mutable_state().walls[d.piston].velocity = Vec3(0, 0, -0.1);
+  { const StepStatus st_ = sim.Run(500); EXPECT_TRUE(st_.ok()) << st_.message; }
+  EXPECT_EQ(sim.state().bonds.force_on_j.size(), stored_j_sides ? sim.state().bonds.size() : 0u);
+  EXPECT_GT(sim.state().bonds.CountIntact(), 0u);
+  std::uint64_t h = TrajectoryHash(sim.state().particles);
+  const Vec3 f = sim.state().walls[d.piston].force;
+  return Fnv1a(f.data(), sizeof(Vec3), h);
+}
+
+// The j side recomputed from the record is the load the bond pass applied, mirrored, bit for bit.
+TEST(Determinism, BondedRunIsTheSameWhetherTheBondsJSidesAreStoredOrRecomputed) {
+  const int before = omp_get_max_threads();
+  const std::uint64_t recomputed = BondedDieHash(false), stored = BondedDieHash(true);
+  omp_set_num_threads(before);
+  EXPECT_EQ(recomputed, stored);
 }
 
 TEST(Determinism, DieTrajectoryHashIsTheSameWithOneTwoAndThreeThreads) {

@@ -59,6 +59,7 @@ class Dashpots final : public engine::BondHooks {
     out.torque_j += r.torque_j;
   }
   double DashpotTime() const override { return tau_; }
+  bool AddsLoads() const override { return tau_ > 0.0; }
 
  private:
   double tau_;  // retardation time c / k [s]

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <vector>
 
+#include "agglofit/engine/contact_forces.h"
 #include "agglofit/engine/observables.h"
 #include "agglofit/engine/time_step_guard.h"
 #include "agglofit/protocol/effects/effect.h"
@@ -55,7 +56,9 @@ Stretch StretchAtConstantRate(double tau, double v, int steps) {
       break;
     }
     out.u.push_back(sim.state().particles.x(1).x() - sim.state().particles.x(0).x() - gap0);
-    out.force.push_back(-sim.state().bonds.force_on_j[0].x());  // n = +x: tension pulls j back
+    double on_j = 0.0;
+    engine::VisitBondForces(sim.state(), [&](const engine::PairForce& b) { on_j = b.force_on_j.x(); });
+    out.force.push_back(-on_j);  // n = +x: tension pulls j back
   }
   return out;
 }

@@ -25,7 +25,9 @@ struct Bonds {
   std::vector<std::uint8_t> intact;
   std::vector<std::uint8_t> broke_now;       // BondBreak of this step, gathered into the log in order
   PairIndex index;
-  std::vector<Vec3> force_on_j, torque_j;    // j side of the last evaluation
+  // j side of the last evaluation, stored only while an extension adds loads beside the springs
+  // (BondModel::HooksAddLoads); otherwise empty, and the j side is the record's (detail/bond_loads.h).
+  std::vector<Vec3> force_on_j, torque_j;
   std::vector<BondBreakEvent> breaks;
   bool formed = false;
 

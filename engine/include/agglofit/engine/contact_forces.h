@@ -19,7 +19,8 @@ struct PairForce {
 
 // Every touching particle pair, with the force the law gives for the current positions and velocities.
 void VisitContactForces(const Model& model, const State& state, const std::function<void(const PairForce&)>& visit);
-// Every intact bond, with the force of its last evaluation.
+// Every intact bond, with the force it exerts at the current positions (between steps: that of its
+// last evaluation).
 void VisitBondForces(const State& state, const std::function<void(const PairForce&)>& visit);
 
 }  // namespace agglofit::engine

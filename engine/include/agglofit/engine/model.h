@@ -38,6 +38,12 @@ struct BondModel {
   std::uint64_t seed = 1;
   // Extensions of the bond model (effects/bond_hooks.h), called in this order; none: the paper's bonds.
   std::vector<std::shared_ptr<const BondHooks>> hooks;
+  // Whether an extension adds loads beside the bond's springs (the bond pass then stores the j sides).
+  bool HooksAddLoads() const {
+    for (const auto& h : hooks)
+      if (h->AddsLoads()) return true;
+    return false;
+  }
 };
 
 struct Model {

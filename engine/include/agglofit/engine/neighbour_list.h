@@ -67,6 +67,9 @@ PairList BuildPairList(const Particles& p, const Domain& d, double skin,
 void BuildPairList(const Particles& p, const Domain& d, double skin, const std::vector<KeyedHistory>& live,
                    PairList& out, int team = 0);
 
+// Bytes of the candidate buffers BuildPairList keeps, on the calling thread, for its next build.
+std::size_t PairListBuildScratchBytes();
+
 // Grid-cell order of the particles (stable), for re-sorting particles so that neighbours are close in
 // memory. order[k] is the old index of the particle that goes to index k.
 std::vector<std::uint32_t> CellOrder(const Particles& p, const Domain& d, double skin);

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "agglofit/engine/model.h"
+#include "agglofit/engine/memory_use.h"
 #include "agglofit/engine/state.h"
 #include "agglofit/engine/thread_governor.h"
 
@@ -69,11 +70,16 @@ class Simulation {
   // Steps and their wall time at each team size so far (thread_governor.h), largest team first.
   std::vector<TeamUse> ThreadUse() const;
 
+  // The state's arrays and the scratch this simulation keeps between steps (memory_use.h).
+  std::vector<MemoryItem> MemoryUse() const;
+
  private:
   bool NeedsRebuild(double max_displacement2) const;
   void RebuildNeighbours();
   void ReorderParticles();  // also renames the histories in live_
   void PermuteWallHistories(const std::vector<std::uint32_t>& order);
+  void ReleaseLiveHistories();
+  void KeepBuildPositions();  // x_at_build = the positions now
   // Forces of the current positions, then the closing half kick `kick` [s] (0: none).
   StepStatus ComputeForces(double kick);
   void CheckModel() const;
@@ -83,7 +89,7 @@ class Simulation {
   Model model_;
   State state_;
   std::vector<std::vector<Vec3>> wall_force_scratch_;  // per wall, per particle
-  // The live contact histories between two neighbour lists (storage reused by every rebuild).
+  // The live contact histories between two neighbour lists (released once the new list holds them).
   std::vector<KeyedHistory> live_;
   // The team of the parallel loops, chosen per step from measured step times.
   std::optional<ThreadGovernor> governor_;

@@ -14,7 +14,10 @@
 //                      kinematics: may add loads that are not stored in the record (e.g. a dashpot
 //                      beside the bond's springs). They act on the particles and count in the
 //                      measured stresses, but not in the break criterion of this step. With no
-//                      extension the bond pass does not call it.
+//                      extension the bond pass does not call it. An extension that adds loads says so
+//                      in AddsLoads: the bond pass then stores each bond's j side for the particle
+//                      pass (otherwise the particle pass recomputes it from the record, and the
+//                      velocities it kicks are not what AddLoads saw).
 //   DashpotTime:       the largest time constant c / k of the dashpots that AddLoads puts beside the
 //                      bond's springs [s]: the time-step guard (time_step_guard.h) counts them.
 #include <cstdint>
@@ -51,6 +54,7 @@ class BondHooks {
   virtual void OnCreate(const BondSite& /*site*/, ParallelBondState& /*bond*/) const {}
   virtual bool OnStrengthReached(ParallelBondState& /*bond*/, BondBreak /*mode*/) const { return true; }
   virtual void AddLoads(const BondKinematics& /*k*/, const ParallelBondState& /*bond*/, ContactResult& /*out*/) const {}
+  virtual bool AddsLoads() const { return false; }
   virtual double DashpotTime() const { return 0.0; }
 };
 
