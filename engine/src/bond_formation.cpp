@@ -42,12 +42,30 @@ BondFormation Simulation::FormBonds() {
   const PairList& list = factor > 1.0 ? wider : state_.pairs;
   Vec3 shifts[27];
   ImageShifts(state_.domain, shifts);
-  std::vector<double> overlap;  // of each bonded pair, 0 across a gap [m]
+  // Pair k bonds when its centre distance d is within the contact radius.
+  auto bonds_at = [&](std::size_t k, double& d) {
+    const std::uint32_t i = list.first[k], j = list.second[k];
+    d = (p.x(j) + shifts[list.image[k]] - p.x(i)).norm();
+    const double rs = p.r(i) + p.r(j);
+    return factor > 1.0 ? d < factor * rs : d < rs;
+  };
+  // Counted first: the bond arrays are the bonded stage's largest, and growing them would leave
+  // up to half of each unused.
+  std::size_t count = 0;
   for (std::size_t k = 0; k < list.size(); ++k) {
+    double d;
+    count += bonds_at(k, d) ? 1 : 0;
+  }
+  b.first.reserve(count);
+  b.second.reserve(count);
+  b.image.reserve(count);
+  std::vector<double> overlap;  // of each bonded pair, 0 across a gap [m]
+  overlap.reserve(count);
+  for (std::size_t k = 0; k < list.size(); ++k) {
+    double d;
+    if (!bonds_at(k, d)) continue;
     const std::uint32_t i = list.first[k], j = list.second[k];
     const double rs = p.r(i) + p.r(j);
-    const double d = (p.x(j) + shifts[list.image[k]] - p.x(i)).norm();
-    if (factor > 1.0 ? d >= factor * rs : d >= rs) continue;
     b.first.push_back(i);
     b.second.push_back(j);
     b.image.push_back(list.image[k]);

@@ -116,7 +116,7 @@ std::size_t BondForces(const BondModel& model, Particles& p, Bonds& b, const Vec
       }
       if (!b.intact[k]) continue;
       const std::uint32_t j = b.second[k];
-      const Vec3 n_ij = detail::BondNormal(p, b, k, shifts);
+      const Vec3 n_ij = detail::BondNormal(p, b, k, p.x(j), shifts);
       const double rj = p.r(j);
       const Vec3 wj = p.w(j);
       const Vec3 v_rel = p.v(j) - vi - (ri * wi + rj * wj).cross(n_ij);
@@ -162,7 +162,7 @@ std::uint32_t ParticleForces(const WallLaw& wall_law, const Model& model, State&
                      std::vector<std::vector<Vec3>>& wall_force, double kick, int team) {
   Particles& p = s.particles;
   const Bonds& bonds = s.bonds;
-  const bool with_bonds = bonds.formed;
+  const bool with_bonds = bonds.formed, stored_j_sides = !bonds.force_on_j.empty();
   const auto n = static_cast<std::int64_t>(p.size());
   std::vector<std::size_t> active;
   for (std::size_t w = 0; w < s.walls.size(); ++w)
@@ -176,13 +176,24 @@ std::uint32_t ParticleForces(const WallLaw& wall_law, const Model& model, State&
     const auto i = static_cast<std::uint32_t>(ii);
     Vec3 f = p.f(i), t = p.t(i);
     if (with_bonds) {
-      for (std::uint32_t q = bonds.index.incoming_start[i]; q < bonds.index.incoming_start[i + 1]; ++q) {
-        const std::uint32_t k = bonds.index.incoming[q];
-        if (!bonds.intact[k]) continue;
-        Vec3 fk, tk;
-        detail::BondLoadsOnJ(p, bonds, k, shifts, fk, tk);
-        f += fk;
-        t += tk;
+      const std::uint32_t q_end = bonds.index.incoming_start[i + 1];
+      if (stored_j_sides) {
+        for (std::uint32_t q = bonds.index.incoming_start[i]; q < q_end; ++q) {
+          const std::uint32_t k = bonds.index.incoming[q];
+          f += bonds.force_on_j[k];
+          t += bonds.torque_j[k];
+        }
+      } else {
+        const Vec3 xi = p.x(i);
+        const double ri = p.r(i);
+        for (std::uint32_t q = bonds.index.incoming_start[i]; q < q_end; ++q) {
+          const std::uint32_t k = bonds.index.incoming[q];
+          if (!bonds.intact[k]) continue;
+          Vec3 fk, tk;
+          detail::RecordLoadsOnJ(p, bonds, k, xi, ri, shifts, fk, tk);
+          f += fk;
+          t += tk;
+        }
       }
     }
     for (std::size_t w : active) {
