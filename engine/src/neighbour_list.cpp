@@ -19,12 +19,15 @@ std::vector<KeyedHistory> PairList::LiveHistories() const {
 }
 
 void PairList::LiveHistories(std::vector<KeyedHistory>& live) const {
+  auto is_live = [](const ContactHistory& h) {
+    return h.delta_n0 != 0.0 || h.xi.x() != 0.0 || h.xi.y() != 0.0 || h.xi.z() != 0.0;
+  };
+  // Counted first: at a rebuild these 40 bytes a contact sit beside the whole list, and growing
+  // them by doubling would leave up to half unused.
   live.clear();
-  for (std::size_t k = 0; k < first.size(); ++k) {
-    const ContactHistory& h = history[k];
-    if (h.delta_n0 != 0.0 || h.xi.x() != 0.0 || h.xi.y() != 0.0 || h.xi.z() != 0.0)
-      live.push_back({first[k], second[k], h});
-  }
+  live.reserve(static_cast<std::size_t>(std::count_if(history.begin(), history.end(), is_live)));
+  for (std::size_t k = 0; k < first.size(); ++k)
+    if (is_live(history[k])) live.push_back({first[k], second[k], history[k]});
 }
 
 void WrapPositions(Particles& p, const Domain& d) {

@@ -107,6 +107,7 @@ DiametralSpec ParseDiametral(JsonReader r) {
   // (10 % allowed; 25 % while the seating, too, ran at the factor), so the default stays 1 (README
   // "Protocol speed"). The factor applies to the loading only. The time-step guard checks it.
   d.time_step_factor = r.Number("time_step_factor", "-", {0.0, 100.0, true, false}, 1.0);
+  d.hold_rigid_motion = r.Choice("rigid_motion", {"free", "held"}, "free") == "held";
   r.Finish();
   return d;
 }

@@ -66,14 +66,16 @@ TabletGeometry MeasureTablet(const State& s) {
   return g;
 }
 
-InternalMotion MeasureInternalMotion(const State& s) {
-  const Particles& p = s.particles;
-  const std::vector<std::uint8_t> member = InContact(s);
+namespace {
+
+// The motion of the particles with member[i] set (all of them when member is empty).
+InternalMotion MeasureMotionOf(const Particles& p, const std::vector<std::uint8_t>& member) {
+  auto in = [&](std::size_t i) { return member.empty() || member[i] != 0; };
   InternalMotion out;
   double ke = 0.0;
   Vec3 momentum = Vec3::Zero(), first_moment = Vec3::Zero();
   for (std::size_t i = 0; i < p.size(); ++i) {
-    if (!member[i]) continue;
+    if (!in(i)) continue;
     out.mass += p.m(i);
     momentum += p.m(i) * p.v(i);
     first_moment += p.m(i) * p.x(i);
@@ -86,7 +88,7 @@ InternalMotion MeasureInternalMotion(const State& s) {
   Vec3 L = Vec3::Zero();
   Eigen::Matrix3d J = Eigen::Matrix3d::Zero();
   for (std::size_t i = 0; i < p.size(); ++i) {
-    if (!member[i]) continue;
+    if (!in(i)) continue;
     const Vec3 r = p.x(i) - out.centre;
     const double I = 1.0 / p.inv_I(i);
     L += p.m(i) * r.cross(p.v(i) - out.drift) + I * p.w(i);
@@ -96,6 +98,12 @@ InternalMotion MeasureInternalMotion(const State& s) {
   out.kinetic_energy = std::max(0.0, ke - 0.5 * out.mass * out.drift.squaredNorm() - 0.5 * out.spin.dot(L));
   return out;
 }
+
+}  // namespace
+
+InternalMotion MeasureInternalMotion(const State& s) { return MeasureMotionOf(s.particles, InContact(s)); }
+
+InternalMotion MeasureRigidMotion(const Particles& p) { return MeasureMotionOf(p, {}); }
 
 void RemoveRigidMotion(Particles& p, const InternalMotion& m) {
   for (std::size_t i = 0; i < p.size(); ++i) {

@@ -246,6 +246,7 @@ class Diametral final : public StageRunner {
       Balance(sim.mutable_state(), bottom, top, spec);
       if (!c.scenario.effects.empty()) MovePlatens(c, bottom, top, gap(), gap0, D);
       c.Step("diametral");
+      if (spec.hold_rigid_motion) HoldRigidMotion(sim.mutable_state().particles);
       ++loading_steps;
       const State& s = sim.state();
       f_top += s.walls[top].force.y();
@@ -326,6 +327,14 @@ class Diametral final : public StageRunner {
   }
 
  private:
+  // Removes the tablet's rigid-body motion but its centre-of-mass velocity along the loading axis y,
+  // which the platens' balance lets it have (scenario.h, rigid_motion).
+  static void HoldRigidMotion(Particles& p) {
+    InternalMotion m = MeasureRigidMotion(p);
+    m.drift.y() = 0.0;
+    RemoveRigidMotion(p, m);
+  }
+
   // The effects' platen motion (effects/effect.h), after Balance.
   static void MovePlatens(StageContext& c, std::size_t bottom, std::size_t top, double gap, double gap0, double D) {
     State& s = c.Sim().mutable_state();
@@ -369,6 +378,7 @@ class Diametral final : public StageRunner {
       s.walls[bottom].velocity = Vec3(0, f_bottom < preload ? half : 0.0, 0);
       s.walls[top].velocity = Vec3(0, f_top < preload ? -half : 0.0, 0);
       c.Step("diametral");
+      if (spec.hold_rigid_motion) HoldRigidMotion(sim.mutable_state().particles);
       ++out.seating_steps;
       confirmed = f_top >= reached && f_bottom >= reached ? confirmed + 1 : 0;
       // The centre of mass only once the forces are right (it costs a pass over the particles).

@@ -189,5 +189,28 @@ TEST(TabletMeasures, RigidRotationIsNoInternalMotionAndIsRemovedWhole) {
   EXPECT_LE(L.norm(), 1e-12 * scale * 50e-6);
 }
 
+TEST(TabletMeasures, RigidMotionOfAllParticlesCountsTheOnesTouchingNothing) {
+  // Two touching spheres at rest and a free one moving at u: the drift of all three is
+  // m3 u / (m1 + m2 + m3), which the contact-based measure does not see; removing it leaves no
+  // momentum.
+  State s;
+  s.particles.Add(Vec3(0, 0, 0), 10e-6, 1.54e9, 0);
+  s.particles.Add(Vec3(19e-6, 0, 0), 10e-6, 1.54e9, 1);
+  s.particles.Add(Vec3(0, 200e-6, 0), 12e-6, 1.54e9, 2);
+  const Vec3 u(2e-3, -1e-3, 5e-4);
+  s.particles.v(2) = u;
+  Simulation sim(ModelFrom({}), std::move(s));
+  sim.EvaluateForces();
+  Particles& p = sim.mutable_state().particles;
+  const double m = p.m(0) + p.m(1) + p.m(2);
+  EXPECT_LE((MeasureInternalMotion(sim.state()).drift).norm(), 1e-15) << "the touching pair is at rest";
+  const InternalMotion all = MeasureRigidMotion(p);
+  EXPECT_LE((all.drift - p.m(2) / m * u).norm(), 1e-12 * u.norm());
+  RemoveRigidMotion(p, all);
+  Vec3 P = Vec3::Zero();
+  for (std::size_t i = 0; i < p.size(); ++i) P += p.m(i) * p.v(i);
+  EXPECT_LE(P.norm(), 1e-12 * p.m(2) * u.norm());
+}
+
 }  // namespace
 }  // namespace agglofit::testing

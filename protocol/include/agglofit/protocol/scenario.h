@@ -24,7 +24,7 @@
 //                 "rve_fraction_of_D": 0.1, "profile_points": 19,
 //                 "seating_sigma1_Pa": 5e3, "seating_tolerance": 0.1, "seating_confirm_steps": 300,
 //                 "seating_max_steps": 300000, "seating_max_travel_over_D": 0.1, "platen_balance_gain": 10,
-//                 "time_step_factor": 1},
+//                 "time_step_factor": 1, "rigid_motion": "free"},
 //   "effects": {"<name>": {"enabled": true, <its parameters>}, ...}   (effects/effect.h; none by default)
 // }
 //
@@ -60,6 +60,11 @@
 // platen that pushes harder, at platen_balance_gain x (v/2) x the relative force difference, at
 // most v/2 (one platen at rest, the other at the full closing speed). The gap still closes at the
 // platen speed. 0: both platens at +-v/2.
+// rigid_motion "held": after each step of the seating and the loading, the tablet's centre-of-mass
+// velocity across the loading axis (x and z) and its rigid rotation are removed (as LAMMPS's fix
+// momentum does); relative velocities, and so the bond and contact forces, do not change. A lab
+// tablet is massless at this scale and cannot roll or slide between the platens on its inertia;
+// ours, 1e6 times heavier, can. "free" (the default) leaves the rigid-body motion to the dynamics.
 #include <nlohmann/json.hpp>
 
 #include <cstdint>
@@ -130,6 +135,7 @@ struct DiametralSpec {
   double seating_max_travel = 0.1;     // the platens may close by this x D while seating [-]
   double platen_balance_gain = 10.0;   // common platen motion per relative force difference [-]
   double time_step_factor = 1.0;       // the loading step over engine.time_step_s (seating runs at 1) [-]
+  bool hold_rigid_motion = false;      // rigid_motion "held": no sliding, rolling or spinning (above)
 };
 
 struct Scenario {

@@ -39,6 +39,8 @@ struct InternalMotion {
   double RmsSpeed() const { return mass > 0.0 ? std::sqrt(2.0 * kinetic_energy / mass) : 0.0; }
 };
 InternalMotion MeasureInternalMotion(const State& s);
+// The same over every particle, without the contact test (cheap enough for every step).
+InternalMotion MeasureRigidMotion(const Particles& p);
 // Subtracts the rigid-body motion of `m` from every particle (v -= drift + spin x (x - centre),
 // w -= spin). Relative velocities at the contacts do not change: the lever arms of a contact add up
 // to the centre distance, so a rigid rotation moves both contact points alike.
