@@ -86,6 +86,7 @@ nlohmann::json Summary(const ProtocolResult& r) {
                               {"shear_to_tension_of_bonds_in_tension", bf.ShearToTensionOfTensionBonds()}};
   j["seating"] = {{"steps", d.seating_steps}, {"platen_travel_over_D", d.seating_travel_over_D},
                   {"bonds_broken", d.seating_bonds_broken},
+                  {"most_spheres_on_each_platen", {d.seating_spheres_bottom, d.seating_spheres_top}},
                   {"force_imbalance_before_peak", d.seating_check.force_imbalance},
                   {"pre_peak_drop_over_peak", d.seating_check.pre_peak_drop},
                   {"load_lost_before_peak", d.seating_check.load_lost},

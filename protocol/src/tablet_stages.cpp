@@ -327,6 +327,16 @@ class Diametral final : public StageRunner {
   }
 
  private:
+  // The spheres a wall overlaps.
+  static std::int64_t SpheresTouching(const State& s, std::size_t wall) {
+    std::int64_t n = 0;
+    double delta;
+    Vec3 normal;
+    for (std::size_t i = 0; i < s.particles.size(); ++i)
+      n += WallOverlap(s.walls[wall], s.particles.x(i), s.particles.r(i), delta, normal) ? 1 : 0;
+    return n;
+  }
+
   // Removes the tablet's rigid-body motion but its centre-of-mass velocity along the loading axis y,
   // which the platens' balance lets it have (scenario.h, rigid_motion).
   static void HoldRigidMotion(Particles& p) {
@@ -371,16 +381,30 @@ class Diametral final : public StageRunner {
     const double half = 0.5 * spec.platen_speed, reached = (1.0 - spec.seating_tolerance) * preload;
     std::int64_t confirmed = 0;
     double f_top = 0.0, f_bottom = 0.0;
+    // A platen keeps closing until it has touched seating_min_contacts spheres at once (scenario.h);
+    // once it has, that count is not asked again (a sphere at the edge of the contact zone touches
+    // and leaves as the platen stands still).
+    const std::int64_t min_contacts = spec.seating_min_contacts;
+    auto enough_on = [&](std::size_t wall) {
+      if (min_contacts <= 1) return true;
+      const std::int64_t on = SpheresTouching(sim.state(), wall);
+      std::int64_t& most = wall == top ? out.seating_spheres_top : out.seating_spheres_bottom;
+      most = std::max(most, on);
+      return on >= min_contacts;
+    };
+    bool top_on = enough_on(top), bottom_on = enough_on(bottom);
     while (confirmed < spec.seating_confirm) {
       State& s = sim.mutable_state();
       f_top = s.walls[top].force.y();
       f_bottom = -s.walls[bottom].force.y();
-      s.walls[bottom].velocity = Vec3(0, f_bottom < preload ? half : 0.0, 0);
-      s.walls[top].velocity = Vec3(0, f_top < preload ? -half : 0.0, 0);
+      s.walls[bottom].velocity = Vec3(0, f_bottom < preload || !bottom_on ? half : 0.0, 0);
+      s.walls[top].velocity = Vec3(0, f_top < preload || !top_on ? -half : 0.0, 0);
       c.Step("diametral");
       if (spec.hold_rigid_motion) HoldRigidMotion(sim.mutable_state().particles);
       ++out.seating_steps;
-      confirmed = f_top >= reached && f_bottom >= reached ? confirmed + 1 : 0;
+      top_on = enough_on(top) || top_on;  // counted on every step, for the most it touched
+      bottom_on = enough_on(bottom) || bottom_on;
+      confirmed = f_top >= reached && f_bottom >= reached && top_on && bottom_on ? confirmed + 1 : 0;
       // The centre of mass only once the forces are right (it costs a pass over the particles).
       if (confirmed == spec.seating_confirm && TotalMomentum(s.particles).norm() / s.particles.TotalMass() > 0.01 * half)
         confirmed = 0;

@@ -132,6 +132,26 @@ TEST(BondedStage, TheLoadingStepFactorLeavesTheSeatingAlone) {
     ExpectRelNear(4e-3 * row.time / D, row.dLD, 1e-9, "dL/D of a row at factor 2");
 }
 
+// seating_min_contacts k: the platens seat only once each has touched k spheres at once (the most
+// each touched is reported), and a k the tablet cannot offer stops the seating at its travel limit.
+TEST(BondedStage, SeatingWaitsUntilEachPlatenTouchesTheSpheresAsked) {
+  const ProtocolCheckpoint relaxed = ReadProtocolCheckpoint(CheckpointPath(shared::ProtocolRunDir(), Stage::kRelaxation));
+  nlohmann::json run = shared::ProtocolScenario();
+  run["diametral"]["max_dLD"] = 0.002;
+  run["diametral"]["seating_min_contacts"] = 4;
+  const ProtocolResult four = RunBondedStage(relaxed, run);
+  EXPECT_GE(four.diametral.seating_spheres_top, 4);
+  EXPECT_GE(four.diametral.seating_spheres_bottom, 4);
+  EXPECT_LT(four.diametral.seating_spheres_top, static_cast<std::int64_t>(relaxed.state.particles.size()) / 4);
+  run["diametral"]["seating_min_contacts"] = 100000;  // more spheres than the tablet has
+  try {
+    RunBondedStage(relaxed, run);
+    ADD_FAILURE() << "a platen cannot touch 100,000 spheres of this tablet";
+  } catch (const ProtocolError& e) {
+    EXPECT_NE(std::string(e.what()).find("did not seat"), std::string::npos) << e.what();
+  }
+}
+
 // The diametral ETA counts the loading only: the seating's steps move dL/D not at all, and timing the
 // travel from the stage's start put a 120,000-particle run's ETA at 13 h when 31 min were left.
 TEST(BondedStage, TheDiametralEtaCountsFromTheSeatedGap) {

@@ -142,6 +142,9 @@ struct DiametralResult {
   std::int64_t seating_steps = 0;
   double seating_travel_over_D = 0.0;
   std::size_t seating_bonds_broken = 0;
+  // The most spheres each platen touched at once while seating (counted only when
+  // diametral.seating_min_contacts > 1; 0 otherwise).
+  std::int64_t seating_spheres_top = 0, seating_spheres_bottom = 0;
   SeatingCheck seating_check;  // of the recorded curve
   std::string stop;
   // The tablet at the peak row (the crack-pattern VTK), taken when ProtocolOptions::peak_snapshot.

@@ -24,7 +24,7 @@
 //                 "rve_fraction_of_D": 0.1, "profile_points": 19,
 //                 "seating_sigma1_Pa": 5e3, "seating_tolerance": 0.1, "seating_confirm_steps": 300,
 //                 "seating_max_steps": 300000, "seating_max_travel_over_D": 0.1, "platen_balance_gain": 10,
-//                 "time_step_factor": 1, "rigid_motion": "free"},
+//                 "seating_min_contacts": 1, "time_step_factor": 1, "rigid_motion": "free"},
 //   "effects": {"<name>": {"enabled": true, <its parameters>}, ...}   (effects/effect.h; none by default)
 // }
 //
@@ -52,6 +52,8 @@
 // and the tablet's centre of mass is at rest (below 1 % of the platen speed) for
 // seating_confirm_steps. The test then runs at the platen speed, and dL/D counts from that seated
 // gap. seating_sigma1_Pa = 0 skips seating (dL/D then counts from the tablet's extent).
+// seating_min_contacts k > 1: a platen also keeps closing, whatever its force, until it touches k
+// spheres, so that a protruding sphere or cluster gives way during the seating, not in the test.
 // Balance: for the same reason a tablet whose two sides yield differently would need a force to move
 // its heavy centre of mass where the compliances put it, and the two platen forces would differ
 // (by 24 % before the peak on one 2,000-particle tablet, in a rigid-body oscillation whose period
@@ -135,6 +137,7 @@ struct DiametralSpec {
   double seating_max_travel = 0.1;     // the platens may close by this x D while seating [-]
   double platen_balance_gain = 10.0;   // common platen motion per relative force difference [-]
   double time_step_factor = 1.0;       // the loading step over engine.time_step_s (seating runs at 1) [-]
+  std::int64_t seating_min_contacts = 1;  // spheres each platen must touch to count as seated
   bool hold_rigid_motion = false;      // rigid_motion "held": no sliding, rolling or spinning (above)
 };
 
