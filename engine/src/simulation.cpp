@@ -154,9 +154,9 @@ std::size_t BondForces(const BondModel& model, Particles& p, Bonds& b, const Vec
   return broken;
 }
 
-// Per particle: the j sides of the bonds in fixed order (recomputed from their records unless the bond
-// pass stored them), the walls, gravity, drag; then the closing
-// half kick of velocity Verlet (kick = dt/2; 0 for a plain force evaluation).
+// Per particle: the j sides of the bonds in fixed order (recomputed from their records unless the
+// bond pass stored them), the walls, gravity, drag; then the closing half kick of velocity Verlet
+// (kick = dt/2; 0 for a plain force evaluation).
 template <class WallLaw>
 std::uint32_t ParticleForces(const WallLaw& wall_law, const Model& model, State& s,
                      std::vector<std::vector<Vec3>>& wall_force, double kick, int team) {
