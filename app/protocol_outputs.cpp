@@ -87,6 +87,7 @@ nlohmann::json Summary(const ProtocolResult& r) {
   j["seating"] = {{"steps", d.seating_steps}, {"platen_travel_over_D", d.seating_travel_over_D},
                   {"bonds_broken", d.seating_bonds_broken},
                   {"most_spheres_on_each_platen", {d.seating_spheres_bottom, d.seating_spheres_top}},
+                  {"times_stopped", d.seating_stops},
                   {"force_imbalance_before_peak", d.seating_check.force_imbalance},
                   {"pre_peak_drop_over_peak", d.seating_check.pre_peak_drop},
                   {"load_lost_before_peak", d.seating_check.load_lost},

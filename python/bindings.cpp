@@ -154,10 +154,11 @@ py::array_t<T> Array(const std::vector<T>& v) {
 }
 
 template <class Row, class Field>
-py::array_t<double> Column(const std::vector<Row>& rows, Field field, double scale = 1.0) {
+py::array_t<double> Column(const std::vector<Row>& rows, Field field, double unit = 1.0) {
   std::vector<double> v;
   v.reserve(rows.size());
-  for (const Row& r : rows) v.push_back(static_cast<double>(field(r)) * scale);
+  // Divided, as the summary's scalars are (sigma_f_MPa = sigma1 / 1e6): x * 1e-6 can differ by an ulp.
+  for (const Row& r : rows) v.push_back(static_cast<double>(field(r)) / unit);
   return Array(v);
 }
 
@@ -173,7 +174,7 @@ py::array_t<std::int64_t> Counts(const std::vector<Row>& rows, Field field) {
 py::dict CurveArrays(const std::vector<CurveRow>& c) {
   py::dict d;
   d["dLD"] = Column(c, [](const CurveRow& r) { return r.dLD; });
-  d["sigma1_MPa"] = Column(c, [](const CurveRow& r) { return r.sigma1; }, 1e-6);
+  d["sigma1_MPa"] = Column(c, [](const CurveRow& r) { return r.sigma1; }, 1e6);
   d["force_top_N"] = Column(c, [](const CurveRow& r) { return r.force_top; });
   d["force_bottom_N"] = Column(c, [](const CurveRow& r) { return r.force_bottom; });
   d["bonds_intact"] = Counts(c, [](const CurveRow& r) { return r.bonds_intact; });
@@ -200,7 +201,7 @@ py::dict CompactionArrays(const std::vector<CompactionRow>& c) {
   d["step"] = Counts(c, [](const CompactionRow& r) { return r.step; });
   d["time_s"] = Column(c, [](const CompactionRow& r) { return r.time; });
   d["piston_z_m"] = Column(c, [](const CompactionRow& r) { return r.piston_z; });
-  d["sigma_z_MPa"] = Column(c, [](const CompactionRow& r) { return r.sigma_z; }, 1e-6);
+  d["sigma_z_MPa"] = Column(c, [](const CompactionRow& r) { return r.sigma_z; }, 1e6);
   d["porosity"] = Column(c, [](const CompactionRow& r) { return r.porosity; });
   d["contacts_per_particle"] = Column(c, [](const CompactionRow& r) { return r.coordination; });
   return d;
@@ -209,7 +210,7 @@ py::dict CompactionArrays(const std::vector<CompactionRow>& c) {
 py::dict ProfileArrays(const std::vector<ProfilePoint>& p) {
   py::dict d;
   d["y_over_D"] = Column(p, [](const ProfilePoint& x) { return x.y_over_D; });
-  d["sigma_x_MPa"] = Column(p, [](const ProfilePoint& x) { return x.sigma_x; }, 1e-6);
+  d["sigma_x_MPa"] = Column(p, [](const ProfilePoint& x) { return x.sigma_x; }, 1e6);
   d["sigma_x_over_max"] = Column(p, [](const ProfilePoint& x) { return x.normalised; });
   return d;
 }

@@ -1,6 +1,7 @@
 // Relaxation and diametral compression: the tablet out of the die (Sec. 3, Fig. 3d-e).
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <type_traits>
 #include <variant>
@@ -246,7 +247,7 @@ class Diametral final : public StageRunner {
       Balance(sim.mutable_state(), bottom, top, spec);
       if (!c.scenario.effects.empty()) MovePlatens(c, bottom, top, gap(), gap0, D);
       c.Step("diametral");
-      if (spec.hold_rigid_motion) HoldRigidMotion(sim.mutable_state().particles);
+      if (spec.rigid_motion == DiametralSpec::RigidMotion::kHeld) HoldRigidMotion(sim.mutable_state().particles);
       ++loading_steps;
       const State& s = sim.state();
       f_top += s.walls[top].force.y();
@@ -381,6 +382,7 @@ class Diametral final : public StageRunner {
     const double half = 0.5 * spec.platen_speed, reached = (1.0 - spec.seating_tolerance) * preload;
     std::int64_t confirmed = 0;
     double f_top = 0.0, f_bottom = 0.0;
+    bool touched = false;
     // A platen keeps closing until it has touched seating_min_contacts spheres at once (scenario.h);
     // once it has, that count is not asked again (a sphere at the edge of the contact zone touches
     // and leaves as the platen stands still).
@@ -393,35 +395,70 @@ class Diametral final : public StageRunner {
       return on >= min_contacts;
     };
     bool top_on = enough_on(top), bottom_on = enough_on(bottom);
+    auto SpheresAsked = [&]() -> std::string {
+      if (min_contacts <= 1) return "";
+      return "; the most spheres each platen touched at once: " + std::to_string(out.seating_spheres_top) + " (top) and " +
+             std::to_string(out.seating_spheres_bottom) + " (bottom) of the diametral.seating_min_contacts = " +
+             std::to_string(min_contacts) + " asked";
+    };
+    // Closing onto k spheres drives a platen's force far past the preload (8-11x on a 5,000-particle
+    // tablet): once both platens have their k spheres (one backing off while the other still closes
+    // would carry the tablet along at a constant gap), each backs off until its force is at most
+    // kBackOffBelow x the preload, so the test starts near the preload. On the spheres' stiff
+    // unloading springs one step of travel at v/2 can move the force by more than the band
+    // [preload, kBackOffBelow x preload]; so a platen that turns back halves its speed (the
+    // speed of each platen only ever falls, and only in this trimming).
+    constexpr double kBackOffBelow = 2.0;
+    const double most = min_contacts > 1 ? kBackOffBelow * preload : std::numeric_limits<double>::infinity();
+    struct Trim {
+      double speed, last = 0.0;
+    };
+    Trim trim_top{half}, trim_bottom{half};
+    auto speed = [&](double f, bool on, Trim& t) {
+      if (!on) return half;
+      const double want = f < preload ? 1.0 : f > most && top_on && bottom_on ? -1.0 : 0.0;
+      if (want != 0.0 && t.last != 0.0 && want != t.last) t.speed *= 0.5;
+      if (want != 0.0) t.last = want;
+      return want * t.speed;
+    };
     while (confirmed < spec.seating_confirm) {
       State& s = sim.mutable_state();
       f_top = s.walls[top].force.y();
       f_bottom = -s.walls[bottom].force.y();
-      s.walls[bottom].velocity = Vec3(0, f_bottom < preload || !bottom_on ? half : 0.0, 0);
-      s.walls[top].velocity = Vec3(0, f_top < preload || !top_on ? -half : 0.0, 0);
+      s.walls[bottom].velocity = Vec3(0, speed(f_bottom, bottom_on, trim_bottom), 0);
+      s.walls[top].velocity = Vec3(0, -speed(f_top, top_on, trim_top), 0);
       c.Step("diametral");
-      if (spec.hold_rigid_motion) HoldRigidMotion(sim.mutable_state().particles);
+      if (spec.rigid_motion == DiametralSpec::RigidMotion::kHeld) HoldRigidMotion(sim.mutable_state().particles);
       ++out.seating_steps;
       top_on = enough_on(top) || top_on;  // counted on every step, for the most it touched
       bottom_on = enough_on(bottom) || bottom_on;
-      confirmed = f_top >= reached && f_bottom >= reached && top_on && bottom_on ? confirmed + 1 : 0;
+      const bool forces_right = f_top >= reached && f_bottom >= reached && f_top <= most && f_bottom <= most;
+      confirmed = forces_right && top_on && bottom_on ? confirmed + 1 : 0;
       // The centre of mass only once the forces are right (it costs a pass over the particles).
-      if (confirmed == spec.seating_confirm && TotalMomentum(s.particles).norm() / s.particles.TotalMass() > 0.01 * half)
+      if (confirmed == spec.seating_confirm && TotalMomentum(s.particles).norm() / s.particles.TotalMass() > 0.01 * half) {
+        // Still sliding or rolling on its platens: "seating" stops it there, as a hand would.
+        if (spec.rigid_motion == DiametralSpec::RigidMotion::kStoppedWhenSeated) {
+          Particles& p = sim.mutable_state().particles;
+          RemoveRigidMotion(p, MeasureRigidMotion(p));
+          ++out.seating_stops;
+        }
         confirmed = 0;
+      }
       const double gap = s.walls[top].point.y() - s.walls[bottom].point.y();
-      if (gap <= min_gap && f_top <= 0.0 && f_bottom <= 0.0)
+      touched = touched || f_top > 0.0 || f_bottom > 0.0;
+      if (gap <= min_gap && !touched)
         throw ProtocolError("diametral: the platens never touched the tablet (no platen force while they closed by "
                             "diametral.seating_max_travel_over_D x D; diametral.initial_gap_m = " + Num(spec.initial_gap) + " m)");
       if (gap <= min_gap)
         throw ProtocolError("diametral: the platens did not seat the tablet before they had closed by "
                             "diametral.seating_max_travel_over_D x D "
                             "(platen forces " + Num(f_top) + " and " + Num(f_bottom) + " N against the preload " +
-                            Num(preload) + " N, diametral.seating_sigma1_Pa = " + Num(spec.seating_sigma1) + ")");
+                            Num(preload) + " N, diametral.seating_sigma1_Pa = " + Num(spec.seating_sigma1) + SpheresAsked() + ")");
       if (out.seating_steps >= spec.seating_max_steps)
         throw ProtocolError("diametral: the platens did not seat the tablet within diametral.seating_max_steps = " +
                             std::to_string(spec.seating_max_steps) + " steps (platen forces " + Num(f_top) + " and " +
                             Num(f_bottom) + " N against the preload " + Num(preload) + " N, diametral.seating_sigma1_Pa = " +
-                            Num(spec.seating_sigma1) + ")");
+                            Num(spec.seating_sigma1) + SpheresAsked() + ")");
       c.Progress("diametral", [&](ProgressInfo& p) {
         p.quantity = "seating: platen forces " + Num(f_top / preload, 3) + " and " + Num(f_bottom / preload, 3) + " of the preload";
       });

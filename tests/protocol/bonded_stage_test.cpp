@@ -152,6 +152,37 @@ TEST(BondedStage, SeatingWaitsUntilEachPlatenTouchesTheSpheresAsked) {
   }
 }
 
+// rigid_motion "seating": a tablet still sliding on its platens once their forces are right is
+// stopped there, as a hand would set it down. Given a slide that the platens' friction cannot stop
+// within the seating's step limit (the friction decelerates the tablet by at most
+// mu_w (F_top + F_bottom) / M, with each force under 10x the preload), the free tablet never seats,
+// and the stopped one does.
+TEST(BondedStage, TheSeatingStopsATabletStillSlidingOnItsPlatens) {
+  ProtocolCheckpoint sliding = ReadProtocolCheckpoint(CheckpointPath(shared::ProtocolRunDir(), Stage::kRelaxation));
+  nlohmann::json run = shared::ProtocolScenario();
+  run["diametral"]["max_dLD"] = 0.002;
+  run["diametral"]["seating_max_steps"] = 20000;
+  run["diametral"]["rigid_motion"] = "free";
+  const protocol::Scenario sc = protocol::ParseScenario(run);
+  const double mu = sc.resolved["engine"]["contact"]["wall_friction"].get<double>();
+  const double dt = sc.resolved["engine"]["time_step_s"].get<double>();
+  const double preload = sc.diametral.seating_sigma1 * kPi * sliding.record.tablet_radius * sliding.record.tablet_thickness;
+  const double mass = sliding.state.particles.TotalMass();
+  const double slide = 2.0 * mu * 10.0 * preload / mass * dt * 20000.0;  // what friction could stop
+  ASSERT_GT(slide, 0.0);
+  for (std::size_t i = 0; i < sliding.state.particles.size(); ++i) sliding.state.particles.v(i) += Vec3(3.0 * slide, 0, 0);
+  try {
+    RunBondedStage(sliding, run);
+    ADD_FAILURE() << "a tablet sliding at " << 3.0 * slide << " m/s across its platens seated on its own";
+  } catch (const ProtocolError& e) {
+    EXPECT_NE(std::string(e.what()).find("did not seat"), std::string::npos) << e.what();
+  }
+  run["diametral"]["rigid_motion"] = "seating";
+  const ProtocolResult stopped = RunBondedStage(sliding, run);
+  EXPECT_GE(stopped.diametral.seating_stops, 1);
+  EXPECT_GT(stopped.diametral.curve.size(), 1u);
+}
+
 // The diametral ETA counts the loading only: the seating's steps move dL/D not at all, and timing the
 // travel from the stage's start put a 120,000-particle run's ETA at 13 h when 31 min were left.
 TEST(BondedStage, TheDiametralEtaCountsFromTheSeatedGap) {

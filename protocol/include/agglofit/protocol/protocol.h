@@ -145,6 +145,8 @@ struct DiametralResult {
   // The most spheres each platen touched at once while seating (counted only when
   // diametral.seating_min_contacts > 1; 0 otherwise).
   std::int64_t seating_spheres_top = 0, seating_spheres_bottom = 0;
+  // Times the tablet was stopped while seated but still moving (diametral.rigid_motion "seating").
+  std::int64_t seating_stops = 0;
   SeatingCheck seating_check;  // of the recorded curve
   std::string stop;
   // The tablet at the peak row (the crack-pattern VTK), taken when ProtocolOptions::peak_snapshot.

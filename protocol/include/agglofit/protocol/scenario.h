@@ -24,7 +24,7 @@
 //                 "rve_fraction_of_D": 0.1, "profile_points": 19,
 //                 "seating_sigma1_Pa": 5e3, "seating_tolerance": 0.1, "seating_confirm_steps": 300,
 //                 "seating_max_steps": 300000, "seating_max_travel_over_D": 0.1, "platen_balance_gain": 10,
-//                 "seating_min_contacts": 1, "time_step_factor": 1, "rigid_motion": "free"},
+//                 "seating_min_contacts": 6, "time_step_factor": 1, "rigid_motion": "seating"},
 //   "effects": {"<name>": {"enabled": true, <its parameters>}, ...}   (effects/effect.h; none by default)
 // }
 //
@@ -52,8 +52,11 @@
 // and the tablet's centre of mass is at rest (below 1 % of the platen speed) for
 // seating_confirm_steps. The test then runs at the platen speed, and dL/D counts from that seated
 // gap. seating_sigma1_Pa = 0 skips seating (dL/D then counts from the tablet's extent).
-// seating_min_contacts k > 1: a platen also keeps closing, whatever its force, until it touches k
-// spheres, so that a protruding sphere or cluster gives way during the seating, not in the test.
+// seating_min_contacts k (default 6): a platen also keeps closing, whatever its force, until it has
+// touched k spheres at once, so that a protruding sphere or cluster gives way during the seating,
+// not in the test (seated on its first sphere, a 5,000-particle tablet lost all its load when that
+// sphere's bonds broke under one platen, and its peak moved from dL/D 0.025 to 0.049; README
+// "Seating"). 1: the platen stops on the first sphere that carries the preload.
 // Balance: for the same reason a tablet whose two sides yield differently would need a force to move
 // its heavy centre of mass where the compliances put it, and the two platen forces would differ
 // (by 24 % before the peak on one 2,000-particle tablet, in a rigid-body oscillation whose period
@@ -62,11 +65,15 @@
 // platen that pushes harder, at platen_balance_gain x (v/2) x the relative force difference, at
 // most v/2 (one platen at rest, the other at the full closing speed). The gap still closes at the
 // platen speed. 0: both platens at +-v/2.
-// rigid_motion "held": after each step of the seating and the loading, the tablet's centre-of-mass
-// velocity across the loading axis (x and z) and its rigid rotation are removed (as LAMMPS's fix
-// momentum does); relative velocities, and so the bond and contact forces, do not change. A lab
-// tablet is massless at this scale and cannot roll or slide between the platens on its inertia;
-// ours, 1e6 times heavier, can. "free" (the default) leaves the rigid-body motion to the dynamics.
+// rigid_motion: a lab tablet is massless at this scale and cannot roll or slide between the platens
+// on its inertia; ours, 1e6 times heavier, can, and on platens of friction 0.1 a seated 1,000-particle
+// tablet slid at 10 % of the platen speed for 10,000 steps and more. "seating" (the default): when the
+// forces are right but the centre of mass is not at rest, the tablet's rigid-body motion (its
+// centre-of-mass velocity and rigid rotation) is removed there, as a hand sets the tablet down, and
+// the confirmation starts again; the test itself runs free. "held": after each step of the seating
+// and the loading, the centre-of-mass velocity across the loading axis (x and z) and the rigid
+// rotation are removed (as LAMMPS's fix momentum does). "free": neither. Relative velocities, and so
+// the bond and contact forces, do not change.
 #include <nlohmann/json.hpp>
 
 #include <cstdint>
@@ -137,8 +144,10 @@ struct DiametralSpec {
   double seating_max_travel = 0.1;     // the platens may close by this x D while seating [-]
   double platen_balance_gain = 10.0;   // common platen motion per relative force difference [-]
   double time_step_factor = 1.0;       // the loading step over engine.time_step_s (seating runs at 1) [-]
-  std::int64_t seating_min_contacts = 1;  // spheres each platen must touch to count as seated
-  bool hold_rigid_motion = false;      // rigid_motion "held": no sliding, rolling or spinning (above)
+  std::int64_t seating_min_contacts = 6;  // spheres each platen must touch to count as seated
+  // rigid_motion: when the tablet's sliding, rolling and spinning are removed (above).
+  enum class RigidMotion { kFree, kStoppedWhenSeated, kHeld };
+  RigidMotion rigid_motion = RigidMotion::kStoppedWhenSeated;
 };
 
 struct Scenario {
