@@ -99,7 +99,7 @@ DiametralSpec ParseDiametral(JsonReader r) {
   d.seating_confirm = r.Integer("seating_confirm_steps", 1, 100000000, 300);
   d.seating_max_travel = r.Number("seating_max_travel_over_D", "-", {0.0, 1.0, true, true}, 0.1);
   d.platen_balance_gain = r.Number("platen_balance_gain", "-", Range::NonNegative(), 10.0);
-  d.seating_min_contacts = r.Integer("seating_min_contacts", 1, 100000, 6);
+  d.seating_min_contacts = r.Integer("seating_min_contacts", 1, 100000, 1);
   d.seating_max_steps = r.Integer("seating_max_steps", 1, std::numeric_limits<std::int64_t>::max(), 300000);
   // The bonded stage may step faster than the die stages: without the die's 153 MPa the stability
   // bound of the bonded tablet is ~3.5x engine.time_step_s. On three 5,000-particle packings a factor
@@ -108,7 +108,7 @@ DiametralSpec ParseDiametral(JsonReader r) {
   // (10 % allowed; 25 % while the seating, too, ran at the factor), so the default stays 1 (README
   // "Protocol speed"). The factor applies to the loading only. The time-step guard checks it.
   d.time_step_factor = r.Number("time_step_factor", "-", {0.0, 100.0, true, false}, 1.0);
-  const std::string rigid = r.Choice("rigid_motion", {"free", "seating", "held"}, "seating");
+  const std::string rigid = r.Choice("rigid_motion", {"free", "seating", "held"}, "free");
   d.rigid_motion = rigid == "held"      ? DiametralSpec::RigidMotion::kHeld
                    : rigid == "seating" ? DiametralSpec::RigidMotion::kStoppedWhenSeated
                                         : DiametralSpec::RigidMotion::kFree;

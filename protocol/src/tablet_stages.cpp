@@ -369,11 +369,13 @@ class Diametral final : public StageRunner {
     s.walls[top].velocity = Vec3(0, -half + u, 0);
   }
 
-  // Each platen closes at half the platen speed while its force is below the preload and stands
-  // still once it has reached it (it never backs off: a proportional force control chatters on
-  // the first stiff sphere it meets, whose unloading spring turns one step of travel into more than
-  // the preload). Seated: both forces at least (1 - tolerance) x the preload and the tablet's centre
-  // of mass at rest, for seating_confirm steps in a row. A tablet that rolls or slides off a platen
+  // Each platen closes at half the platen speed while its force is below the preload (or it has
+  // not yet touched its seating_min_contacts spheres) and stands still once it has reached it.
+  // Seated on one sphere it never backs off: a proportional force control chatters on the first
+  // stiff sphere it meets, whose unloading spring turns one step of travel into more than the
+  // preload; on k > 1 spheres it backs off at a trimmed speed (below). Seated: both forces at least
+  // (1 - tolerance) x the preload (and at most the back-off band's top), and the tablet's centre of
+  // mass at rest, for seating_confirm steps in a row. A tablet that rolls or slides off a platen
   // lets that platen's force fall, and the platen closes again.
   static std::string Seat(StageContext& c, std::size_t bottom, std::size_t top, double preload, double min_gap) {
     const DiametralSpec& spec = c.scenario.diametral;
@@ -406,8 +408,9 @@ class Diametral final : public StageRunner {
     // would carry the tablet along at a constant gap), each backs off until its force is at most
     // kBackOffBelow x the preload, so the test starts near the preload. On the spheres' stiff
     // unloading springs one step of travel at v/2 can move the force by more than the band
-    // [preload, kBackOffBelow x preload]; so a platen that turns back halves its speed (the
-    // speed of each platen only ever falls, and only in this trimming).
+    // [preload, kBackOffBelow x preload] and make the platen chatter; so a platen halves its
+    // trimming speed each time it turns back, and regains it by 1 % a step while it keeps its way
+    // (a tablet that gives way later is followed at up to v/2 again).
     constexpr double kBackOffBelow = 2.0;
     const double most = min_contacts > 1 ? kBackOffBelow * preload : std::numeric_limits<double>::infinity();
     struct Trim {
@@ -417,7 +420,7 @@ class Diametral final : public StageRunner {
     auto speed = [&](double f, bool on, Trim& t) {
       if (!on) return half;
       const double want = f < preload ? 1.0 : f > most && top_on && bottom_on ? -1.0 : 0.0;
-      if (want != 0.0 && t.last != 0.0 && want != t.last) t.speed *= 0.5;
+      if (want != 0.0 && t.last != 0.0) t.speed = want != t.last ? 0.5 * t.speed : std::min(half, 1.01 * t.speed);
       if (want != 0.0) t.last = want;
       return want * t.speed;
     };
@@ -463,6 +466,9 @@ class Diametral final : public StageRunner {
         p.quantity = "seating: platen forces " + Num(f_top / preload, 3) + " and " + Num(f_bottom / preload, 3) + " of the preload";
       });
     }
+    out.seated_force_top = f_top;
+    out.seated_force_bottom = f_bottom;
+    out.seating_preload = preload;
     return "seated in " + std::to_string(out.seating_steps) + " steps at a preload of " + Num(preload, 3) + " N";
   }
 

@@ -139,10 +139,18 @@ TEST(BondedStage, SeatingWaitsUntilEachPlatenTouchesTheSpheresAsked) {
   nlohmann::json run = shared::ProtocolScenario();
   run["diametral"]["max_dLD"] = 0.002;
   run["diametral"]["seating_min_contacts"] = 4;
+  run["diametral"]["rigid_motion"] = "seating";  // pressed on 4 spheres, this tablet slides on them
   const ProtocolResult four = RunBondedStage(relaxed, run);
   EXPECT_GE(four.diametral.seating_spheres_top, 4);
   EXPECT_GE(four.diametral.seating_spheres_bottom, 4);
   EXPECT_LT(four.diametral.seating_spheres_top, static_cast<std::int64_t>(relaxed.state.particles.size()) / 4);
+  // ... and backed off again: the test starts between (1 - tolerance) and 2x the preload
+  // (sigma_1 = F / (pi R t) at diametral.seating_sigma1_Pa).
+  const double preload = 5e3 * kPi * four.record.tablet_radius * four.record.tablet_thickness;
+  for (const double f : {four.diametral.seated_force_top, four.diametral.seated_force_bottom}) {
+    EXPECT_GE(f, 0.9 * preload);
+    EXPECT_LE(f, 2.0 * preload);
+  }
   run["diametral"]["seating_min_contacts"] = 100000;  // more spheres than the tablet has
   try {
     RunBondedStage(relaxed, run);
@@ -162,7 +170,6 @@ TEST(BondedStage, TheSeatingStopsATabletStillSlidingOnItsPlatens) {
   nlohmann::json run = shared::ProtocolScenario();
   run["diametral"]["max_dLD"] = 0.002;
   run["diametral"]["seating_max_steps"] = 20000;
-  run["diametral"]["rigid_motion"] = "free";
   const protocol::Scenario sc = protocol::ParseScenario(run);
   const double mu = sc.resolved["engine"]["contact"]["wall_friction"].get<double>();
   const double dt = sc.resolved["engine"]["time_step_s"].get<double>();

@@ -147,6 +147,8 @@ struct DiametralResult {
   std::int64_t seating_spheres_top = 0, seating_spheres_bottom = 0;
   // Times the tablet was stopped while seated but still moving (diametral.rigid_motion "seating").
   std::int64_t seating_stops = 0;
+  // The platen forces when the seating was confirmed, and the preload they were held to [N].
+  double seated_force_top = 0.0, seated_force_bottom = 0.0, seating_preload = 0.0;
   SeatingCheck seating_check;  // of the recorded curve
   std::string stop;
   // The tablet at the peak row (the crack-pattern VTK), taken when ProtocolOptions::peak_snapshot.

@@ -24,7 +24,7 @@
 //                 "rve_fraction_of_D": 0.1, "profile_points": 19,
 //                 "seating_sigma1_Pa": 5e3, "seating_tolerance": 0.1, "seating_confirm_steps": 300,
 //                 "seating_max_steps": 300000, "seating_max_travel_over_D": 0.1, "platen_balance_gain": 10,
-//                 "seating_min_contacts": 6, "time_step_factor": 1, "rigid_motion": "seating"},
+//                 "seating_min_contacts": 1, "time_step_factor": 1, "rigid_motion": "free"},
 //   "effects": {"<name>": {"enabled": true, <its parameters>}, ...}   (effects/effect.h; none by default)
 // }
 //
@@ -52,11 +52,13 @@
 // and the tablet's centre of mass is at rest (below 1 % of the platen speed) for
 // seating_confirm_steps. The test then runs at the platen speed, and dL/D counts from that seated
 // gap. seating_sigma1_Pa = 0 skips seating (dL/D then counts from the tablet's extent).
-// seating_min_contacts k (default 6): a platen also keeps closing, whatever its force, until it has
-// touched k spheres at once, so that a protruding sphere or cluster gives way during the seating,
-// not in the test (seated on its first sphere, a 5,000-particle tablet lost all its load when that
-// sphere's bonds broke under one platen, and its peak moved from dL/D 0.025 to 0.049; README
-// "Seating"). 1: the platen stops on the first sphere that carries the preload.
+// seating_min_contacts k (default 1: the platen stops on the first sphere that carries the
+// preload): with k > 1 a platen also keeps closing, whatever its force, until it has touched k
+// spheres at once, so that a protruding sphere or cluster gives way during the seating, not in the
+// test (seated on its first sphere, a 5,000-particle tablet lost all its load when that sphere's
+// bonds broke under one platen, and its peak moved from dL/D 0.027 to 0.049), and then backs off to
+// at most twice the preload. Not the default: the seated state then depends on the bonds, and on
+// the twin tablets a fit on the packing that made the data missed E_b by 18 % (README "Seating").
 // Balance: for the same reason a tablet whose two sides yield differently would need a force to move
 // its heavy centre of mass where the compliances put it, and the two platen forces would differ
 // (by 24 % before the peak on one 2,000-particle tablet, in a rigid-body oscillation whose period
@@ -67,13 +69,13 @@
 // platen speed. 0: both platens at +-v/2.
 // rigid_motion: a lab tablet is massless at this scale and cannot roll or slide between the platens
 // on its inertia; ours, 1e6 times heavier, can, and on platens of friction 0.1 a seated 1,000-particle
-// tablet slid at 10 % of the platen speed for 10,000 steps and more. "seating" (the default): when the
+// tablet slid at 10 % of the platen speed for 10,000 steps and more. "seating": when the
 // forces are right but the centre of mass is not at rest, the tablet's rigid-body motion (its
 // centre-of-mass velocity and rigid rotation) is removed there, as a hand sets the tablet down, and
 // the confirmation starts again; the test itself runs free. "held": after each step of the seating
 // and the loading, the centre-of-mass velocity across the loading axis (x and z) and the rigid
-// rotation are removed (as LAMMPS's fix momentum does). "free": neither. Relative velocities, and so
-// the bond and contact forces, do not change.
+// rotation are removed (as LAMMPS's fix momentum does). "free" (the default): neither. Relative
+// velocities, and so the bond and contact forces, do not change.
 #include <nlohmann/json.hpp>
 
 #include <cstdint>
@@ -144,10 +146,10 @@ struct DiametralSpec {
   double seating_max_travel = 0.1;     // the platens may close by this x D while seating [-]
   double platen_balance_gain = 10.0;   // common platen motion per relative force difference [-]
   double time_step_factor = 1.0;       // the loading step over engine.time_step_s (seating runs at 1) [-]
-  std::int64_t seating_min_contacts = 6;  // spheres each platen must touch to count as seated
+  std::int64_t seating_min_contacts = 1;  // spheres each platen must touch to count as seated
   // rigid_motion: when the tablet's sliding, rolling and spinning are removed (above).
   enum class RigidMotion { kFree, kStoppedWhenSeated, kHeld };
-  RigidMotion rigid_motion = RigidMotion::kStoppedWhenSeated;
+  RigidMotion rigid_motion = RigidMotion::kFree;
 };
 
 struct Scenario {
