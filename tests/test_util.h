@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -60,11 +61,25 @@ inline ContactGeometry RestingGeometry(double delta, double r_i, double r_j, dou
   return g;
 }
 
-// A path of this test process in the temporary folder: ctest runs test processes side by side,
-// so two processes never share a name.
-inline std::string ScratchPath(const std::string& name) {
-  return ::testing::TempDir() + "agglofit_" + std::to_string(getpid()) + "_" + name;
+// This test process's folder in the temporary folder (ctest runs test processes side by side, so two
+// never share it), made on first use. It goes with everything in it when the process ends, unless
+// a test failed: then it stays for a look.
+inline const std::string& ScratchRoot() {
+  struct Root {
+    std::string path = ::testing::TempDir() + "agglofit_" + std::to_string(getpid());
+    Root() { std::filesystem::create_directories(path); }
+    ~Root() {
+      if (!::testing::UnitTest::GetInstance()->Passed()) return;
+      std::error_code ignored;
+      std::filesystem::remove_all(path, ignored);
+    }
+  };
+  static const Root root;
+  return root.path;
 }
+
+// A path of this test process in its scratch folder.
+inline std::string ScratchPath(const std::string& name) { return ScratchRoot() + "/" + name; }
 
 // A file of this test process in the temporary folder (ScratchPath) holding `text`; returns its path.
 inline std::string WriteScratchFile(const std::string& name, const std::string& text) {

@@ -4,7 +4,6 @@
 #include <filesystem>
 #include <fstream>
 
-#include <unistd.h>
 
 #include "agglofit/calibration/gap/diagnosis.h"
 #include "agglofit/calibration/gap/harness.h"
@@ -18,7 +17,7 @@ namespace fs = std::filesystem;
 using namespace agglofit::calibration::gap;
 
 std::string FreshScratchDir(const std::string& name) {
-  const std::string d = ::testing::TempDir() + "agglofit_gap_" + name + "_" + std::to_string(getpid());
+  const std::string d = ScratchPath("gap_" + name);
   fs::remove_all(d);
   fs::create_directories(d);
   return d;

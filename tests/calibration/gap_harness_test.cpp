@@ -9,7 +9,6 @@
 #include <filesystem>
 #include <fstream>
 
-#include <unistd.h>
 
 #include "agglofit/calibration/curves.h"
 #include "agglofit/calibration/gap/harness.h"
@@ -33,7 +32,7 @@ std::string JoinedCache(const std::string& dir) {
 }
 
 TEST(GapCheck, ASmallHarnessNamesNoWrongEffectAndNoneOnEffectFreeData) {
-  const std::string d = ::testing::TempDir() + "agglofit_gap_check_" + std::to_string(getpid());
+  const std::string d = ScratchPath("gap_check");
   fs::remove_all(d);
   HarnessJob job;
   job.diagnosis.scenario = HarnessScenario();
@@ -67,7 +66,7 @@ TEST(GapCheck, ASmallHarnessNamesNoWrongEffectAndNoneOnEffectFreeData) {
 // case's curves, each condition on packings of its own, and the curves of the tablets compacted at
 // 153 MPa stronger than those at 76 MPa (the paper's Fig. 13: sigma_f rises with sigma_z).
 TEST(GapCheck, MadeCasesUnderSeveralConditionsCarryTheirConditionsAndEachItsOwnTablets) {
-  const std::string d = ::testing::TempDir() + "agglofit_gap_conditions_" + std::to_string(getpid());
+  const std::string d = ScratchPath("gap_conditions");
   fs::remove_all(d);
   HarnessJob job;
   job.diagnosis.scenario = HarnessScenario();
@@ -108,7 +107,7 @@ TEST(GapCheck, MadeCasesUnderSeveralConditionsCarryTheirConditionsAndEachItsOwnT
 // deterministic); the base model on the same packings, which lacks the case's seating toe, leaves
 // one; and the held-out replicate, another packing, is missed by its packing scatter.
 TEST(GapCheck, TheTrueModelOnTheLabsOwnPackingsLeavesNoMisfitAndTheBaseModelDoes) {
-  const std::string d = ::testing::TempDir() + "agglofit_gap_truth_" + std::to_string(getpid());
+  const std::string d = ScratchPath("gap_truth");
   fs::remove_all(d);
   HarnessJob job;
   job.diagnosis.scenario = HarnessScenario();
