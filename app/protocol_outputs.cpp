@@ -95,6 +95,10 @@ nlohmann::json Summary(const ProtocolResult& r) {
                   {"pre_peak_drop_over_peak", d.seating_check.pre_peak_drop},
                   {"load_lost_before_peak", d.seating_check.load_lost},
                   {"passed", d.seating_check.Passed()}};
+  if (r.scenario.at("diametral").value("seating_bonds", "test") == "reference")
+    j["seating"]["on_reference_bonds"] = {{"steps", d.seating_reference_steps},
+                                          {"bonds_broken", d.seating_reference_bonds_broken},
+                                          {"reused", d.seating_reused}};
   j["diametral_stop"] = d.stop;
   j["curve_rows"] = d.curve.size();
   nlohmann::json stages = nlohmann::json::array();

@@ -11,6 +11,7 @@ add_library(agglofit_protocol
   src/die_stages.cpp
   src/tablet_stages.cpp
   src/protocol.cpp
+  src/seated_states.cpp
 )
 add_library(agglofit::protocol ALIAS agglofit_protocol)
 target_include_directories(agglofit_protocol PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)

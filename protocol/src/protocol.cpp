@@ -238,6 +238,7 @@ void CheckResumable(const nlohmann::json& from, int completed, const nlohmann::j
 
 ProtocolResult RunProtocol(const Scenario& scenario, const ProtocolOptions& options, std::optional<ProtocolCheckpoint> from) {
   detail::StageContext c(scenario, options);
+  c.seated = from && from->seated ? from->seated : NewSeatedStates();
   if (from) {
     CheckResumable(from->scenario, from->record.completed, scenario.resolved);
     c.record = std::move(from->record);

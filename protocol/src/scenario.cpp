@@ -112,6 +112,11 @@ DiametralSpec ParseDiametral(JsonReader r) {
   d.rigid_motion = rigid == "held"      ? DiametralSpec::RigidMotion::kHeld
                    : rigid == "seating" ? DiametralSpec::RigidMotion::kStoppedWhenSeated
                                         : DiametralSpec::RigidMotion::kFree;
+  d.seating_bonds = r.Choice("seating_bonds", {"test", "reference"}, "test") == "reference"
+                        ? DiametralSpec::SeatingBonds::kReference
+                        : DiametralSpec::SeatingBonds::kTest;
+  d.seating_reference_E_b = r.Number("seating_reference_E_b_Pa", "Pa", Range::Positive(), 220e6);
+  d.seating_reference_sigma_c = r.Number("seating_reference_sigma_c_Pa", "Pa", Range::Positive(), 12e6);
   r.Finish();
   return d;
 }

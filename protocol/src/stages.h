@@ -18,6 +18,7 @@ struct StageContext {
   std::optional<Simulation> sim;
   ProtocolRecord record;
   DiametralResult diametral;
+  std::shared_ptr<SeatedStates> seated;  // the checkpoint's (protocol.h)
 
   // Advances one step; a failed step ends the stage with a ProtocolError naming it.
   void Step(const char* stage);

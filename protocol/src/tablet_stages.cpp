@@ -4,10 +4,14 @@
 #include <limits>
 #include <sstream>
 #include <type_traits>
+#include <unordered_map>
 #include <variant>
+
+#include <cstring>
 
 #include "agglofit/engine/observables.h"
 #include "agglofit/protocol/tablet_measures.h"
+#include "seated_states.h"
 #include "stages.h"
 
 namespace agglofit::protocol::detail {
@@ -187,22 +191,12 @@ class Diametral final : public StageRunner {
     const DiametralSpec& spec = c.scenario.diametral;
     const ProtocolRecord& rec = c.record;
     DiametralResult& out = c.diametral;
+    const bool on_reference = spec.seating_sigma1 > 0.0 && spec.seating_bonds == DiametralSpec::SeatingBonds::kReference;
+    std::optional<Simulation> relaxed;  // the tablet before bonds, for the seating on reference bonds
+    if (on_reference) relaxed.emplace(c.Sim().model(), c.Sim().state());
     Simulation& sim = c.Sim();
     const std::size_t n = sim.state().particles.size();
-    out.formation = sim.FormBonds();
-    {
-      // The bonded stage's contact laws: the paper's switches the adhesion off (SPEC "Parallel bonds")
-      // and keeps the wall law of stages 1-4 for the platens; effects may change both (effects/effect.h).
-      Model bonded = sim.model();
-      bonded.particle_contact = WithoutAdhesion(sim.model().particle_contact);
-      // Seating runs at the die stages' step (the platens settle on a few surface spheres); the loading
-      // at time_step_factor times it (set once seated, below).
-      for (const ActiveEffect& e : c.scenario.effects) {
-        e.effect->BondedContactLaw(sim.model().particle_contact, bonded.particle_contact);
-        e.effect->BondedWallLaw(sim.model().wall_contact, bonded.wall_contact);
-      }
-      NamingTimeStep(kBondedTimeStepSetting, [&] { sim.SetModel(std::move(bonded)); });
-    }
+    out.formation = FormBondsOf(c.scenario, sim);
     const double n0 = static_cast<double>(out.formation.bonds);
     out.bond_coordination_initial = 2.0 * n0 / static_cast<double>(n);
     out.mean_overlap_over_r = out.formation.mean_overlap / rec.mean_radius;
@@ -221,7 +215,9 @@ class Diametral final : public StageRunner {
     auto gap = [&] { return sim.state().walls[top].point.y() - sim.state().walls[bottom].point.y(); };
     const double gap_placed = gap() - 2.0 * spec.initial_gap;  // the tablet's extent
     std::string seated;
-    if (spec.seating_sigma1 > 0.0) seated = Seat(c, bottom, top, spec.seating_sigma1 * area, gap_placed - spec.seating_max_travel * D);
+    const double preload = spec.seating_sigma1 * area, min_gap = gap_placed - spec.seating_max_travel * D;
+    if (on_reference) seated = SeatOnReferenceBonds(c, std::move(*relaxed), bottom, top, preload, min_gap);
+    else if (spec.seating_sigma1 > 0.0) seated = Seat(c, bottom, top, preload, min_gap, spec.seating_min_contacts);
     if (spec.time_step_factor != 1.0) {
       Model loading = sim.model();
       loading.dt *= spec.time_step_factor;
@@ -328,6 +324,129 @@ class Diametral final : public StageRunner {
   }
 
  private:
+  // Forms the bonds on the relaxed tablet and sets the bonded stage's contact laws: the paper's
+  // switches the adhesion off (SPEC "Parallel bonds") and keeps the wall law of stages 1-4 for the
+  // platens; effects may change both (effects/effect.h). Seating runs at the die stages' step (the
+  // platens settle on a few surface spheres); the loading at time_step_factor times it (set once seated).
+  static BondFormation FormBondsOf(const Scenario& scenario, Simulation& sim) {
+    const BondFormation formed = sim.FormBonds();
+    Model bonded = sim.model();
+    bonded.particle_contact = WithoutAdhesion(sim.model().particle_contact);
+    for (const ActiveEffect& e : scenario.effects) {
+      e.effect->BondedContactLaw(sim.model().particle_contact, bonded.particle_contact);
+      e.effect->BondedWallLaw(sim.model().wall_contact, bonded.wall_contact);
+    }
+    NamingTimeStep(kBondedTimeStepSetting, [&] { sim.SetModel(std::move(bonded)); });
+    return formed;
+  }
+
+  // What makes the seated state on reference bonds: the tablet (its particles' positions and radii)
+  // and the resolved scenario but the settings that do not act before the loading (the test's bond
+  // parameters, the loading's stop and output).
+  static std::string SeatingKey(const Scenario& scenario, const State& relaxed) {
+    nlohmann::json j = scenario.resolved;
+    for (const char* k : {"E_b_Pa", "sigma_c_Pa", "tau_c_Pa"}) j["engine"]["bond"].erase(k);
+    for (const char* k : {"stop_fraction_of_peak", "min_dLD_for_stop", "min_broken_fraction", "max_dLD", "output_every_dLD",
+                          "rve_fraction_of_D", "profile_points", "time_step_factor", "platen_balance_gain"})
+      j["diametral"].erase(k);
+    std::uint64_t h = 1469598103934665603ull;  // FNV-1a over the positions and radii
+    auto mix = [&](double v) {
+      unsigned char b[sizeof v];
+      std::memcpy(b, &v, sizeof v);
+      for (unsigned char x : b) h = (h ^ x) * 1099511628211ull;
+    };
+    const Particles& p = relaxed.particles;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const Vec3 x = p.x(i);
+      mix(x.x()), mix(x.y()), mix(x.z()), mix(p.r(i));
+    }
+    return std::to_string(p.size()) + ":" + std::to_string(h) + ":" + j.dump();
+  }
+
+  // diametral.seating_bonds "reference" (scenario.h). `relaxed` is the tablet before bonds; c's
+  // simulation holds it with the test's bonds and the two platens placed. The tablet seated on the
+  // reference bonds (made here once per tablet and settings, else taken from the checkpoint's
+  // copies) replaces it, its bonds replaced by the test's on the same pairs; the platens then seat
+  // again on their first spheres.
+  static std::string SeatOnReferenceBonds(StageContext& c, Simulation relaxed, std::size_t bottom, std::size_t top,
+                                          double preload, double min_gap) {
+    const DiametralSpec& spec = c.scenario.diametral;
+    DiametralResult& out = c.diametral;
+    const std::string key = SeatingKey(c.scenario, relaxed.state());
+    Model test_model = c.Sim().model();
+    State test = std::move(*c.sim).ReleaseState();
+    bool made_here = false;
+    const std::shared_ptr<const SeatedTablet> seated = c.seated->Get(key, [&] {
+      made_here = true;
+      Model reference = relaxed.model();
+      reference.bond.E_b = spec.seating_reference_E_b;
+      reference.bond.sigma_c = reference.bond.tau_c = spec.seating_reference_sigma_c;
+      reference.bond.hooks.clear();  // the effects' per-bond properties belong to the test
+      NamingTimeStep(kBondedTimeStepSetting, [&] { relaxed.SetModel(std::move(reference)); });
+      FormBondsOf(c.scenario, relaxed);
+      for (std::size_t w : {bottom, top}) {
+        Wall platen = test.walls[w];
+        platen.history.clear();
+        if (relaxed.AddWall(std::move(platen)) != w) throw std::logic_error("the platens' walls moved");
+      }
+      c.sim.emplace(std::move(relaxed));
+      Seat(c, bottom, top, preload, min_gap, spec.seating_min_contacts);
+      SeatedTablet t;
+      t.state = std::move(*c.sim).ReleaseState();
+      t.bottom = bottom;
+      t.top = top;
+      t.steps = out.seating_steps;
+      t.stops = out.seating_stops;
+      t.spheres_top = out.seating_spheres_top;
+      t.spheres_bottom = out.seating_spheres_bottom;
+      t.bonds_broken = t.state.bonds.size() - t.state.bonds.CountIntact();
+      return t;
+    });
+    if (seated->bottom != bottom || seated->top != top) throw std::logic_error("the seated tablet's platens moved");
+    // The test's bonds, formed on the relaxed tablet, renamed to the seated tablet's particle order.
+    State s = seated->state;
+    std::vector<std::uint32_t> at(s.particles.size());
+    {
+      std::unordered_map<std::int64_t, std::uint32_t> index_of_id;
+      for (std::size_t i = 0; i < s.particles.size(); ++i) index_of_id[s.particles.id[i]] = static_cast<std::uint32_t>(i);
+      for (std::size_t i = 0; i < test.particles.size(); ++i) at[i] = index_of_id.at(test.particles.id[i]);
+    }
+    Bonds bonds = std::move(test.bonds);
+    bonds.Remap(at, s.particles.size());
+    // Each keeps its own stiffness and strength and takes the state of its reference bond there: its
+    // loads (the tablet stays in equilibrium) and whether the seating broke it. So the seated tablet,
+    // the damage at the platens included, is the same for every test.
+    const Bonds& held = s.bonds;
+    if (held.first != bonds.first || held.second != bonds.second)
+      throw std::logic_error("the seated tablet's bonds are not the test's pairs");
+    for (std::size_t k = 0; k < bonds.size(); ++k) {
+      ParallelBondState& b = bonds.state[k];
+      const ParallelBondState& r = held.state[k];
+      b.fn = r.fn;
+      b.ft = r.ft;
+      b.mn = r.mn;
+      b.mt = r.mt;
+    }
+    bonds.intact = held.intact;
+    bonds.breaks = held.breaks;
+    s.bonds = std::move(bonds);
+    s.forces_valid = false;
+    NamingTimeStep(kBondedTimeStepSetting, [&] { c.sim.emplace(std::move(test_model), std::move(s)); });
+    const std::int64_t made_steps = made_here ? out.seating_steps : 0;
+    out.seating_steps = 0;
+    out.seating_stops = 0;
+    std::string again = Seat(c, bottom, top, preload, min_gap, 1);
+    out.seating_reference_steps = seated->steps;
+    out.seating_reference_bonds_broken = seated->bonds_broken;
+    out.seating_reused = !made_here;
+    out.seating_steps += made_steps;
+    out.seating_stops += seated->stops;
+    out.seating_spheres_top = seated->spheres_top;
+    out.seating_spheres_bottom = seated->spheres_bottom;
+    return (made_here ? "seated on the reference bonds in " + std::to_string(seated->steps) + " steps, then "
+                      : "from the tablet seated on the reference bonds, ") + again;
+  }
+
   // The spheres a wall overlaps.
   static std::int64_t SpheresTouching(const State& s, std::size_t wall) {
     std::int64_t n = 0;
@@ -377,7 +496,8 @@ class Diametral final : public StageRunner {
   // (1 - tolerance) x the preload (and at most the back-off band's top), and the tablet's centre of
   // mass at rest, for seating_confirm steps in a row. A tablet that rolls or slides off a platen
   // lets that platen's force fall, and the platen closes again.
-  static std::string Seat(StageContext& c, std::size_t bottom, std::size_t top, double preload, double min_gap) {
+  static std::string Seat(StageContext& c, std::size_t bottom, std::size_t top, double preload, double min_gap,
+                          std::int64_t min_contacts) {
     const DiametralSpec& spec = c.scenario.diametral;
     DiametralResult& out = c.diametral;
     Simulation& sim = c.Sim();
@@ -388,7 +508,6 @@ class Diametral final : public StageRunner {
     // A platen keeps closing until it has touched seating_min_contacts spheres at once (scenario.h);
     // once it has, that count is not asked again (a sphere at the edge of the contact zone touches
     // and leaves as the platen stands still).
-    const std::int64_t min_contacts = spec.seating_min_contacts;
     auto enough_on = [&](std::size_t wall) {
       if (min_contacts <= 1) return true;
       const std::int64_t on = SpheresTouching(sim.state(), wall);

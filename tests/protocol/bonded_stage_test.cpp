@@ -190,6 +190,70 @@ TEST(BondedStage, TheSeatingStopsATabletStillSlidingOnItsPlatens) {
   EXPECT_GT(stopped.diametral.curve.size(), 1u);
 }
 
+// seating_bonds "reference": the tablet is seated on the reference bonds, whatever the test's bonds.
+// Two tests on bonds four times apart, each from its own reading of the checkpoint, seat alike (on
+// their own bonds they do not), and the stiffer bonds then carry more. A third from a copy of the
+// first's checkpoint reuses the seated state and gives the second's curve bit for bit. The tablet is
+// handed over in equilibrium (its bonds keep the reference bonds' loads), so the platens' second
+// seating leaves them where they were; and the bonds the seating broke (reference bonds made weaker
+// than the test's, for that) stay broken.
+TEST(BondedStage, OnReferenceBondsEveryTestStartsFromTheSameSeatedTablet) {
+  const std::string path = CheckpointPath(shared::ProtocolRunDir(), Stage::kRelaxation);
+  nlohmann::json run = shared::ProtocolScenario();
+  run["diametral"]["max_dLD"] = 0.003;
+  run["diametral"]["seating_min_contacts"] = 4;
+  run["diametral"]["rigid_motion"] = "seating";
+  nlohmann::json soft = run, stiff = run;
+  soft["engine"]["bond"]["E_b_Pa"] = 100e6;
+  stiff["engine"]["bond"]["E_b_Pa"] = 400e6;
+  // On the test's bonds the seating follows them.
+  const ProtocolResult soft_own = RunBondedStage(ReadProtocolCheckpoint(path), soft);
+  const ProtocolResult stiff_own = RunBondedStage(ReadProtocolCheckpoint(path), stiff);
+  EXPECT_NE(soft_own.diametral.seating_steps, stiff_own.diametral.seating_steps);
+
+  for (nlohmann::json* j : {&soft, &stiff}) {
+    (*j)["diametral"]["seating_bonds"] = "reference";
+    (*j)["diametral"]["seating_reference_sigma_c_Pa"] = 8e6;
+  }
+  const ProtocolCheckpoint first = ReadProtocolCheckpoint(path);
+  const ProtocolResult a = RunBondedStage(first, soft);
+  const ProtocolResult b = RunBondedStage(ReadProtocolCheckpoint(path), stiff);
+  const DiametralResult &da = a.diametral, &db = b.diametral;
+  EXPECT_FALSE(da.seating_reused);
+  EXPECT_FALSE(db.seating_reused);
+  EXPECT_GT(da.seating_reference_steps, 0);
+  EXPECT_EQ(da.seating_reference_steps, db.seating_reference_steps);
+  EXPECT_EQ(da.seating_spheres_top, db.seating_spheres_top);
+  EXPECT_EQ(da.seating_spheres_bottom, db.seating_spheres_bottom);
+  EXPECT_GE(std::min(da.seating_spheres_top, da.seating_spheres_bottom), 4);
+  ASSERT_FALSE(da.curve.empty());
+  ASSERT_FALSE(db.curve.empty());
+  EXPECT_GT(db.curve.back().sigma1, da.curve.back().sigma1) << "the test's own bonds carry the load";
+
+  const ProtocolResult c = RunBondedStage(first, stiff);  // a copy: the seated state is shared
+  const DiametralResult& dc = c.diametral;
+  EXPECT_TRUE(dc.seating_reused);
+  // In equilibrium, the tablet handed over leaves the platens where the reference seating left them,
+  // whatever the test's bonds (re-formed stress-free, the platens closed by 1.3 % of D more on the
+  // softer bonds than on the stiffer, a quarter of a mean radius).
+  EXPECT_NEAR(da.seating_travel_over_D, db.seating_travel_over_D, 1e-3 * a.record.mean_radius / (2.0 * a.record.tablet_radius));
+  EXPECT_EQ(db.seating_steps, dc.seating_steps + db.seating_reference_steps);
+  ASSERT_EQ(db.curve.size(), dc.curve.size());
+  for (std::size_t k = 0; k < db.curve.size(); ++k) {
+    EXPECT_EQ(db.curve[k].sigma1, dc.curve[k].sigma1) << "row " << k;
+    EXPECT_EQ(db.curve[k].bonds_broken, dc.curve[k].bonds_broken) << "row " << k;
+  }
+
+  // The test's bonds are the relaxed tablet's pairs, less those the seating broke.
+  engine::Simulation plain(ParseScenario(stiff).engine.model, first.state);
+  const std::size_t pairs = plain.FormBonds().bonds;
+  EXPECT_EQ(pairs, db.formation.bonds);
+  EXPECT_GT(db.seating_reference_bonds_broken, 0u);
+  EXPECT_EQ(da.seating_reference_bonds_broken, db.seating_reference_bonds_broken);
+  EXPECT_GE(db.seating_bonds_broken, db.seating_reference_bonds_broken);
+  EXPECT_EQ(pairs, db.curve.front().bonds_intact + db.curve.front().bonds_broken);
+}
+
 // The diametral ETA counts the loading only: the seating's steps move dL/D not at all, and timing the
 // travel from the stage's start put a 120,000-particle run's ETA at 13 h when 31 min were left.
 TEST(BondedStage, TheDiametralEtaCountsFromTheSeatedGap) {

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include <functional>
+#include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -147,6 +148,12 @@ struct DiametralResult {
   std::int64_t seating_spheres_top = 0, seating_spheres_bottom = 0;
   // Times the tablet was stopped while seated but still moving (diametral.rigid_motion "seating").
   std::int64_t seating_stops = 0;
+  // diametral.seating_bonds "reference": the seating on the reference bonds, its steps (counted in
+  // seating_steps only by the run that made it) and the reference bonds it broke; whether this run
+  // started from a seated state an earlier run made.
+  std::int64_t seating_reference_steps = 0;
+  std::size_t seating_reference_bonds_broken = 0;
+  bool seating_reused = false;
   // The platen forces when the seating was confirmed, and the preload they were held to [N].
   double seated_force_top = 0.0, seated_force_bottom = 0.0, seating_preload = 0.0;
   SeatingCheck seating_check;  // of the recorded curve
@@ -188,10 +195,17 @@ struct ProtocolOptions {
 // The checkpoint a stage leaves: <dir>/<k>_<stage>.ckpt, k = 1..5.
 std::string CheckpointPath(const std::string& dir, Stage s);
 
+// The tablet seated on the reference bonds (diametral.seating_bonds "reference", scenario.h), by
+// the settings that shape it. Copies of a checkpoint share it, so the runs of a fit that all start
+// from one relaxed tablet seat it once. Safe to share between threads.
+class SeatedStates;
+std::shared_ptr<SeatedStates> NewSeatedStates();
+
 struct ProtocolCheckpoint {
   nlohmann::json scenario;  // the resolved scenario of the run that wrote it
   ProtocolRecord record;
   State state;
+  std::shared_ptr<SeatedStates> seated = NewSeatedStates();
 };
 // Throws CheckpointError (damaged file) or ProtocolError (not a protocol checkpoint).
 ProtocolCheckpoint ReadProtocolCheckpoint(const std::string& path);

@@ -24,7 +24,9 @@
 //                 "rve_fraction_of_D": 0.1, "profile_points": 19,
 //                 "seating_sigma1_Pa": 5e3, "seating_tolerance": 0.1, "seating_confirm_steps": 300,
 //                 "seating_max_steps": 300000, "seating_max_travel_over_D": 0.1, "platen_balance_gain": 10,
-//                 "seating_min_contacts": 1, "time_step_factor": 1, "rigid_motion": "free"},
+//                 "seating_min_contacts": 1, "time_step_factor": 1, "rigid_motion": "free",
+//                 "seating_bonds": "test", "seating_reference_E_b_Pa": 220e6,
+//                 "seating_reference_sigma_c_Pa": 12e6},
 //   "effects": {"<name>": {"enabled": true, <its parameters>}, ...}   (effects/effect.h; none by default)
 // }
 //
@@ -59,6 +61,14 @@
 // bonds broke under one platen, and its peak moved from dL/D 0.027 to 0.049), and then backs off to
 // at most twice the preload. Not the default: the seated state then depends on the bonds, and on
 // the twin tablets a fit on the packing that made the data missed E_b by 18 % (README "Seating").
+// seating_bonds "reference" takes that dependence away: the tablet is seated once on bonds of the
+// reference modulus and strength (seating_reference_E_b_Pa, _sigma_c_Pa, tau_c = sigma_c, no
+// effect's bond extensions), and each test then starts from that seated state with its own bonds on
+// the same pairs (radii from the relaxed tablet, as always), each with the state of its reference
+// bond there: its loads and whether the seating broke it (re-formed stress-free and all intact, the
+// tablet lost 10-44 % of its load before the peak on 8 of 20 1,000-particle tablets), the platens seated
+// again on their first spheres (k = 1). Copies of the relaxed checkpoint share the seated state
+// (protocol.h), so a fit seats each tablet once. "test" (the default): seated on the test's bonds.
 // Balance: for the same reason a tablet whose two sides yield differently would need a force to move
 // its heavy centre of mass where the compliances put it, and the two platen forces would differ
 // (by 24 % before the peak on one 2,000-particle tablet, in a rigid-body oscillation whose period
@@ -150,6 +160,11 @@ struct DiametralSpec {
   // rigid_motion: when the tablet's sliding, rolling and spinning are removed (above).
   enum class RigidMotion { kFree, kStoppedWhenSeated, kHeld };
   RigidMotion rigid_motion = RigidMotion::kFree;
+  // seating_bonds: which bonds the tablet is seated on (above).
+  enum class SeatingBonds { kTest, kReference };
+  SeatingBonds seating_bonds = SeatingBonds::kTest;
+  double seating_reference_E_b = 220e6;     // [Pa]
+  double seating_reference_sigma_c = 12e6;  // [Pa], also the reference tau_c
 };
 
 struct Scenario {
