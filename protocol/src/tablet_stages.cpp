@@ -1,13 +1,12 @@
 // Relaxation and diametral compression: the tablet out of the die (Sec. 3, Fig. 3d-e).
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <sstream>
 #include <type_traits>
 #include <unordered_map>
 #include <variant>
-
-#include <cstring>
 
 #include "agglofit/engine/observables.h"
 #include "agglofit/protocol/tablet_measures.h"
