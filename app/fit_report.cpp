@@ -13,8 +13,11 @@ using namespace agglofit::calibration;
 
 PreparationProgress StderrPreparation(const std::string& cache) {
   PreparationProgress p;
-  p.one_per_thread = [cache](std::size_t count) {
-    StderrProgress().Line(Printf("preparing %zu tablets (or reusing them from %s), one per thread", count, cache.c_str()));
+  p.one_per_thread = [cache](std::size_t count, std::size_t side) {
+    StderrProgress().Line(side == count
+                              ? Printf("preparing %zu tablets (or reusing them from %s), one per thread", count, cache.c_str())
+                              : Printf("preparing %zu tablets (or reusing them from %s), %zu side by side, one per thread, then the rest on all threads",
+                                       count, cache.c_str(), side));
   };
   p.seed_replaced = [](std::uint64_t seed, const std::string& why) {
     StderrProgress().Line(Printf("  packing seed %llu failed, the next seed replaces it: %s",

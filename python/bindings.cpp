@@ -128,8 +128,9 @@ class Reporter {
 
 PreparationProgress Preparation(Reporter& r) {
   PreparationProgress p;
-  p.one_per_thread = [&r](std::size_t n) {
-    r.Message("message", "preparing " + std::to_string(n) + " tablets, one per thread");
+  p.one_per_thread = [&r](std::size_t n, std::size_t side) {
+    r.Message("message", "preparing " + std::to_string(n) + " tablets, " +
+                             (side == n ? std::string("one per thread") : std::to_string(side) + " of them one per thread"));
   };
   p.seed_replaced = [&r](std::uint64_t seed, const std::string& why) {
     r.Message("warning", "packing seed " + std::to_string(seed) + " replaced: " + why);

@@ -14,7 +14,8 @@ namespace agglofit::calibration {
 
 std::vector<Tablet> PreparePackings(const nlohmann::json& scenario, std::uint64_t first_seed, std::size_t count,
                                     const std::string& cache_dir, const PreparationProgress& progress) {
-  if (WholeTabletsPerThread(count) && progress.one_per_thread) progress.one_per_thread(count);
+  const std::size_t side = RunsOnePerThread(count);
+  if (side > 1 && progress.one_per_thread) progress.one_per_thread(count, side);
   return PrepareTablets(scenario, first_seed, count, cache_dir, progress.seed_replaced, progress.stage,
                         progress.interrupted);
 }

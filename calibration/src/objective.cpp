@@ -178,36 +178,43 @@ std::vector<std::variant<Tablet, std::string>> PrepareSeeds(const nlohmann::json
   const farm::Runner run = [&](const std::vector<std::size_t>& mine) {
     std::vector<std::string> out(mine.size());
     std::vector<std::exception_ptr> errors(mine.size());  // anything else: no exception may leave an OpenMP region
-    const bool parallel = WholeTabletsPerThread(mine.size());
-    std::atomic<std::size_t> finished{0};
-#pragma omp parallel if (parallel)
-    {
-      // The calling thread is the team's thread 0: it alone asks `interrupted` (a Python interpreter
-      // answers only there); the others read the flag it raises.
-      const bool caller = omp_get_thread_num() == 0;
-      const std::function<bool()> stopped = caller ? std::function<bool()>([&] { return stop.Poll(); })
-                                                   : std::function<bool()>([&] { return stop.raised(); });
-#pragma omp for schedule(dynamic, 1) nowait
-      for (std::size_t j = 0; j < mine.size(); ++j) {
+    const auto prepare = [&](std::size_t j, const std::function<bool()>& stopped, const ProtocolOptions::Progress& report) {
+      try {
         try {
-          try {
-            if (stopped()) throw Interrupted(what + " interrupted");
-            const std::string ckpt =
-                PrepareIn(scenario, seeds[mine[j]], dir, parallel ? ProtocolOptions::Progress{} : progress, stopped);
-            out[j] = Cbor({{"checkpoint", nlohmann::json::binary(ReadBytes(ckpt))}});
-          } catch (const ProtocolError& e) {
-            out[j] = Cbor({{"failure", e.what()}});
-          }
-        } catch (...) {
-          errors[j] = std::current_exception();
+          if (stopped()) throw Interrupted(what + " interrupted");
+          const std::string ckpt = PrepareIn(scenario, seeds[mine[j]], dir, report, stopped);
+          out[j] = Cbor({{"checkpoint", nlohmann::json::binary(ReadBytes(ckpt))}});
+        } catch (const ProtocolError& e) {
+          out[j] = Cbor({{"failure", e.what()}});
         }
-        ++finished;
+      } catch (...) {
+        errors[j] = std::current_exception();
       }
-      // With no tablet left to start, the calling thread goes on asking until the others are done:
-      // an interruption does not wait for their tablets.
-      if (caller)
-        while (finished.load() < mine.size() && !stop.Poll()) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    };
+    const std::size_t side = RunsOnePerThread(mine.size());
+    if (side > 1) {
+      std::atomic<std::size_t> finished{0};
+#pragma omp parallel
+      {
+        // The calling thread is the team's thread 0: it alone asks `interrupted` (a Python interpreter
+        // answers only there); the others read the flag it raises.
+        const bool caller = omp_get_thread_num() == 0;
+        const std::function<bool()> stopped = caller ? std::function<bool()>([&] { return stop.Poll(); })
+                                                     : std::function<bool()>([&] { return stop.raised(); });
+#pragma omp for schedule(dynamic, 1) nowait
+        for (std::size_t j = 0; j < side; ++j) {
+          prepare(j, stopped, {});
+          ++finished;
+        }
+        // With no tablet left to start, the calling thread goes on asking until the others are done:
+        // an interruption does not wait for their tablets.
+        if (caller)
+          while (finished.load() < side && !stop.Poll()) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      }
     }
+    // The rest one after the other on all threads, with their progress.
+    const std::function<bool()> poll = [&] { return stop.Poll(); };
+    for (std::size_t j = side; j < mine.size(); ++j) prepare(j, poll, progress);
     stop.Rethrow(what);
     for (const std::exception_ptr& e : errors)
       if (e) std::rethrow_exception(e);
@@ -314,10 +321,14 @@ void FileTablet(const std::string& cache_dir, const CachedTablet& tablet) {
   PublishFile(dir + "/tablet.json", tablet.key);
 }
 
-bool WholeTabletsPerThread(std::size_t tablets) {
+std::size_t RunsOnePerThread(std::size_t runs) {
   const auto threads = static_cast<std::size_t>(std::max(1, omp_get_max_threads()));
-  return tablets > 1 && (tablets % threads == 0 || tablets >= 2 * threads);
+  if (runs < 2) return 0;
+  if (runs % threads == 0 || runs >= 2 * threads) return runs;
+  return runs / threads * threads;
 }
+
+bool WholeTabletsPerThread(std::size_t tablets) { return tablets > 1 && RunsOnePerThread(tablets) == tablets; }
 
 CurveObjective::CurveObjective(nlohmann::json scenario, std::vector<Tablet> tablets, CurveSet data, ParameterSpace space,
                                ObjectiveOptions options)
@@ -463,14 +474,17 @@ std::vector<const Evaluation*> CurveObjective::EvaluateMany(const std::vector<st
     // Run i: tablet i mod T at point i / T. Its curve on the grid, or why it failed.
     const farm::Runner run = [&](const std::vector<std::size_t>& mine) {
       std::vector<std::string> out(mine.size());
-#pragma omp parallel for schedule(dynamic, 1) if (WholeTabletsPerThread(mine.size()))
-      for (std::size_t j = 0; j < mine.size(); ++j) {
+      const auto one = [&](std::size_t j) {
         try {
           out[j] = Cbor({{"grid", SimulateOnGrid(fresh[mine[j] / T], mine[j] % T)}});
         } catch (const std::exception& ex) {
           out[j] = Cbor({{"failure", ex.what()}});
         }
-      }
+      };
+      const std::size_t side = RunsOnePerThread(mine.size());
+#pragma omp parallel for schedule(dynamic, 1) if (side > 1)
+      for (std::size_t j = 0; j < side; ++j) one(j);
+      for (std::size_t j = side; j < mine.size(); ++j) one(j);  // on all threads
       return out;
     };
     const std::vector<int> owner = farm::RoundRobin(runs);

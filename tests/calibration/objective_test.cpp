@@ -76,6 +76,24 @@ TEST(PrepareTablets, TakesTheFirstSeedsThatCompleteAndGivesUpAfterAsManySpares) 
   EXPECT_EQ(skipped, (std::vector<std::uint64_t>{5, 6, 7, 8}));
 }
 
+// Three runs on two threads: two side by side, one thread each, then the third on both threads
+// (rather than all three one after the other on both); an even share or twice the threads go all
+// one per thread; a single run takes all threads.
+TEST(RunsOnePerThread, SplitsTheRunsThatShareTheThreadsEvenlyFromTheRest) {
+  const int before = omp_get_max_threads();
+  omp_set_num_threads(2);
+  const std::vector<std::size_t> got{RunsOnePerThread(1), RunsOnePerThread(2), RunsOnePerThread(3), RunsOnePerThread(5)};
+  omp_set_num_threads(4);
+  const std::vector<std::size_t> on_four{RunsOnePerThread(3), RunsOnePerThread(6), RunsOnePerThread(9)};
+  omp_set_num_threads(before);
+  EXPECT_EQ(got, (std::vector<std::size_t>{0, 2, 2, 5}));
+  EXPECT_EQ(on_four, (std::vector<std::size_t>{0, 4, 9}));
+  omp_set_num_threads(2);
+  const bool whole = WholeTabletsPerThread(2) && !WholeTabletsPerThread(3);
+  omp_set_num_threads(before);
+  EXPECT_TRUE(whole);
+}
+
 // Tablets prepared one per thread report no progress, but an interruption asked on the calling thread
 // (every 50 ms) stops them all: the call throws Interrupted (not a failed seed, which would be
 // replaced) and leaves in the cache neither a tablet nor a half-written file.

@@ -19,7 +19,7 @@ namespace agglofit::calibration {
 
 // What preparing several packings reports (each callback may be empty).
 struct PreparationProgress {
-  std::function<void(std::size_t count)> one_per_thread;  // the tablets are prepared one per thread
+  std::function<void(std::size_t count, std::size_t side)> one_per_thread;  // `side` of the `count` tablets are prepared one per thread
   std::function<void(std::uint64_t seed, const std::string& why)> seed_replaced;
   protocol::ProtocolOptions::Progress stage;              // stages 1-4 of one tablet
   std::function<bool()> interrupted;                      // stop it (PrepareTablets; synth's runs too)

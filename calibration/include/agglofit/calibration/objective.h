@@ -91,11 +91,16 @@ CachedTablet ReadCachedTablet(const std::string& cache_dir, const std::string& e
 // Files the tablet into cache_dir under its entry's lock, unless the entry holds one already.
 void FileTablet(const std::string& cache_dir, const CachedTablet& tablet);
 
-// Whether `tablets` independent runs go one per thread (each single-threaded) rather than one after the
-// other on all threads: when they share the threads evenly or are at least twice as many. A small
-// tablet's particles split over the threads less well than whole tablets do. The engine's results do
-// not depend on the thread count (tests/engine/determinism_test.cpp), so only the time changes.
-// With whole tablets per thread, PrepareTablets does not report progress (the lines would interleave).
+// How many of `runs` independent runs (tablets, or tablets at several points) go one per thread, each
+// single-threaded; the rest then run one after the other on all threads. All of them when they share
+// the threads evenly or are at least twice as many; otherwise the largest multiple of the thread
+// count (three on two threads: two side by side, then the third on both). A tablet's particles split
+// over the threads less well than whole tablets do: a 5,000-particle diametral run takes 1.36x less
+// time on two threads than on one, not 2x. The engine's results do not depend on the thread count
+// (tests/engine/determinism_test.cpp), so only the time changes.
+std::size_t RunsOnePerThread(std::size_t runs);
+// Whether all `tablets` go one per thread. Then PrepareTablets reports no progress for them (the
+// lines would interleave).
 bool WholeTabletsPerThread(std::size_t tablets);
 
 // What a fitter needs of an objective: weighted residuals at parameter values (cached, so a point
