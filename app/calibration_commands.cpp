@@ -252,7 +252,7 @@ void AddFitOptions(CLI::App* cmd, FitCommandOptions& o) {
   cmd->add_option("--out", o.out, "output folder")
       ->capture_default_str()
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
-  cmd->add_option("--method", job.fit.method, "nlopt or ceres")->check(CLI::IsMember({"nlopt", "ceres"}))->capture_default_str();
+  cmd->add_option("--method", job.fit.method, "ceres or nlopt")->check(CLI::IsMember({"nlopt", "ceres"}))->capture_default_str();
   cmd->add_option("--parameters", job.parameters, "parameters to fit, NAME[:LO:HI[:log|lin]]: E_b, sigma_c (tau_c follows it unless fitted), tau_c, "
                   "bond_radius, <effect>.<parameter>, or any dotted scenario key with bounds")->delimiter(',');
   // Checked as text: a negative count would wrap round to an unlimited budget in the unsigned option.
@@ -286,7 +286,7 @@ void AddFitOptions(CLI::App* cmd, FitCommandOptions& o) {
 
 void RegisterFit(CLI::App& app) {
   auto o = std::make_shared<FitCommandOptions>();
-  CLI::App* cmd = app.add_subcommand("fit", "fit bond parameters to sigma_1(dL/D) curves (NLopt or Ceres)");
+  CLI::App* cmd = app.add_subcommand("fit", "fit bond parameters to sigma_1(dL/D) curves (Ceres or NLopt)");
   cmd->add_option("config", o->config, "scenario JSON (default: the default scenario)")->check(CLI::ExistingFile);
   cmd->add_option("--curves", o->job.curves, "curve CSV files (dLD,sigma1_MPa or displacement_m,force_N)")
       ->required()->check(CLI::ExistingFile);
@@ -297,7 +297,6 @@ void RegisterFit(CLI::App& app) {
 void RegisterCharacterise(CLI::App& app) {
   auto o = std::make_shared<CharacteriseOptions>();
   o->fit.out = "out/characterise";
-  o->fit.job.fit.method = "ceres";
   CLI::App* cmd = app.add_subcommand(
       "characterise", "fit, classify and place a material on the paper's mode map (sigma_c/E_b, E_b/E)");
   cmd->add_option("curves", o->fit.job.curves, "curve CSV files of one material (replicates)")->required()->check(CLI::ExistingFile);

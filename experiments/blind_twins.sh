@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Blind twins at bond parameters that no test or README names. For each pair E_b:sigma_c [MPa],
 # `agglofit synth` makes three replicate curves on the default scenario (5,000 particles, 153 MPa,
-# packing seeds from 201 on) and `agglofit fit` recovers them with its defaults (NLopt, as many tablets
+# packing seeds from 201 on) and `agglofit fit` recovers them with its defaults (Ceres, as many tablets
 # as curves: packing seeds 1-3, a budget of 20). A lab packing that loses its seat between the platens
 # is replaced by the next seed (`--discard-unseated`, as a lab discards such a test; seed 201 does, at
 # every pair). The speed issue's target: E_b within 20 %, sigma_c within 10 %. The table is printed

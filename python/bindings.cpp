@@ -294,7 +294,7 @@ struct FitArgs {
   std::vector<std::string> curves;
   py::object scenario = py::none();
   std::vector<std::string> sets;
-  std::string method = "nlopt";
+  std::string method = FitOptions{}.method;
   std::vector<std::string> parameters{"E_b", "sigma_c"};
   std::size_t max_evaluations = FitOptions{}.max_evaluations, global_evaluations = FitOptions{}.global_evaluations;
   std::size_t tablets = 0, grid_points = 60;

@@ -57,7 +57,7 @@ def classify(curves, *, radius_m=0.0, thickness_m=0.0):
     return _core.classify(_curve_list(curves), radius_m, thickness_m)
 
 
-def fit(curves, scenario=None, *, set=(), method="nlopt", parameters=("E_b", "sigma_c"), max_evaluations=20,
+def fit(curves, scenario=None, *, set=(), method="ceres", parameters=("E_b", "sigma_c"), max_evaluations=20,
         global_evaluations=5, tablets=0, tablet_seeds=(), grid_points=60, radius_m=0.0, thickness_m=0.0,
         cache="out/tablets", log_path="", full_curve=False, progress=None):
     """Fits `parameters` to the curves (fit): files, or arrays (dicts with dLD and sigma1_MPa, or

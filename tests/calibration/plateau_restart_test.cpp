@@ -65,6 +65,7 @@ FitOptions Options() {
 // NLopt from the point u, with no global stage and small first steps.
 FitOptions From(const PlateauObjective& o, std::vector<double> u) {
   FitOptions f = Options();
+  f.method = "nlopt";
   f.start = o.space().Values(u);
   f.global_evaluations = 0;
   f.initial_step = 0.05;

@@ -21,7 +21,11 @@
 namespace agglofit::calibration {
 
 struct FitOptions {
-  std::string method = "nlopt";        // "nlopt" | "ceres"
+  // Ceres by default: the cost is a narrow valley oblique to the axes (sigma_c rises with E_b along
+  // it), which Levenberg-Marquardt follows from the residuals' slopes, while BOBYQA's first model, built
+  // from steps along the axes, does not see it (README, "Calibration": the same-packing and blind-twin
+  // fits with both).
+  std::string method = "ceres";        // "ceres" | "nlopt"
   // Distinct parameter points, each counted when the fit first asks for it, whether it runs or comes
   // from the log: a fit rerun on its log takes the same steps, with no run for what the log holds.
   std::size_t max_evaluations = 20;
