@@ -1,5 +1,6 @@
 #include "fit_report.h"
 
+#include <cmath>
 #include <cstdio>
 #include <sstream>
 
@@ -54,12 +55,21 @@ FitProgress StderrFitProgress(const std::string& cache) {
   return p;
 }
 
+namespace {
+
+// "name = value +- sigma unit", or without the 1-sigma when it is unavailable (NaN).
+std::string Fitted(const FitRun& run, std::size_t k) {
+  const double v = run.result.values[k], s = run.result.sigma[k];
+  const std::string& unit = run.space[k].unit;
+  return run.space[k].name + " = " + (std::isnan(s) ? Printf("%.4g %s (1-sigma unavailable)", v, unit.c_str())
+                                                    : Printf("%.4g +- %.2g %s", v, s, unit.c_str()));
+}
+
+}  // namespace
+
 void WriteFitPlot(engine::OutputFolder& folder, const std::string& sub, const FitRun& run) {
   std::ostringstream title;
-  title.precision(4);
-  for (std::size_t k = 0; k < run.result.values.size(); ++k)
-    title << (k ? ", " : "") << run.space[k].name << " = " << run.result.values[k] << " +- " << run.result.sigma[k] << " "
-          << run.space[k].unit;
+  for (std::size_t k = 0; k < run.result.values.size(); ++k) title << (k ? ", " : "") << Fitted(run, k);
   const std::string why = RenderGnuplot(
       folder, sub + "fit",
       "set title '" + title.str() + "'\nset xlabel 'dL/D [-]'\nset ylabel 'sigma_1 [MPa]'\n"
@@ -71,8 +81,7 @@ void WriteFitPlot(engine::OutputFolder& folder, const std::string& sub, const Fi
 
 void PrintFit(const FitRun& run, const std::string& out) {
   const FitResult& r = run.result;
-  for (std::size_t k = 0; k < r.values.size(); ++k)
-    std::printf("%s = %.4g +- %.2g %s\n", run.space[k].name.c_str(), r.values[k], r.sigma[k], run.space[k].unit.c_str());
+  for (std::size_t k = 0; k < r.values.size(); ++k) std::printf("%s\n", Fitted(run, k).c_str());
   if (!r.sigma_unavailable.empty()) std::printf("1-sigma unavailable: %s\n", r.sigma_unavailable.c_str());
   std::printf("%zu evaluations (%zu DEM runs, %zu infeasible) in %.1f s; %s; residual RMS %.3f (pre-peak %.3f, post-peak %.3f)\n",
               r.evaluations, r.simulations, r.infeasible, r.seconds, r.termination.c_str(), r.rms, r.rms_pre_peak,

@@ -148,6 +148,29 @@ Eigen::MatrixXd CovarianceU(const Objective& o, const Evaluation& best, const Ei
   return A * (m > n ? best.cost / static_cast<double>(m - n) : 1.0);
 }
 
+// A parameter along which no residual changes at the best point is not determined by the data: on
+// the plateau of bonds too strong to break inside the window, every larger sigma_c gives the same
+// curve bit for bit. The pseudo-inverse gives such a direction zero variance, which would read as
+// perfect precision. Its 1-sigma is unavailable instead (NaN, null in fit.json; its covariance row
+// and column too), and the others keep theirs: with a zero column the pseudo-inverse is the inverse
+// over the determined parameters. "Changes": a column norm above 1e-7 of the largest, i.e. J^T J's
+// eigenvalue above 1e-14 of the largest, where Ceres's covariance drops it.
+void MarkUndetermined(const ParameterSpace& s, const Eigen::MatrixXd& J, FitResult& r) {
+  if (r.covariance.empty()) return;
+  const double largest = J.colwise().norm().maxCoeff();
+  std::string names;
+  for (Eigen::Index k = 0; k < J.cols(); ++k) {
+    if (J.col(k).norm() > 1e-7 * largest && largest > 0.0) continue;
+    const auto kk = static_cast<std::size_t>(k);
+    for (std::size_t a = 0; a < r.covariance.size(); ++a)
+      r.covariance[a][kk] = r.covariance[kk][a] = std::numeric_limits<double>::quiet_NaN();
+    names += (names.empty() ? "" : ", ") + s[kk].name;
+  }
+  if (!names.empty())
+    r.sigma_unavailable = "not determined by the data: " + names +
+                          " (no residual changes along it at the best point, e.g. bonds too strong to break inside the window)";
+}
+
 Eigen::MatrixXd NormalInverse(const Eigen::MatrixXd& J) {
   return (J.transpose() * J).completeOrthogonalDecomposition().pseudoInverse();
 }
@@ -169,7 +192,8 @@ void Summarise(const Objective& o, const Evaluation& best, FitResult& r) {
   // reads as perfect precision; sigma_unavailable says why.
   r.sigma.resize(r.values.size());
   for (std::size_t k = 0; k < r.values.size(); ++k)
-    r.sigma[k] = r.covariance.empty() ? std::numeric_limits<double>::quiet_NaN() : std::sqrt(std::max(0.0, r.covariance[k][k]));
+    r.sigma[k] = r.covariance.empty() || std::isnan(r.covariance[k][k]) ? std::numeric_limits<double>::quiet_NaN()
+                                                                        : std::sqrt(std::max(0.0, r.covariance[k][k]));
   if (r.covariance.empty() && r.sigma_unavailable.empty()) r.sigma_unavailable = "no covariance was computed";
 }
 
@@ -239,8 +263,10 @@ FitResult FitWithNlopt(Objective& o, const FitOptions& opt) {
   Eigen::MatrixXd J;
   const std::vector<double> ub = o.space().Normalised(best.values);
   r.sigma_unavailable = Jacobian(extra, ub, best.residuals, opt.step, J);
-  if (r.sigma_unavailable.empty())
+  if (r.sigma_unavailable.empty()) {
     r.covariance = FiniteCovariance(o.space(), ub, CovarianceU(o, best, J, NormalInverse(J)), r.sigma_unavailable);
+    MarkUndetermined(o.space(), J, r);
+  }
   r.infeasible = budget.infeasible() + extra.infeasible();
   Summarise(o, best, r);
   return r;
@@ -353,6 +379,7 @@ FitResult FitWithCeres(Objective& o, const FitOptions& opt) {
       Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> A(n, n);
       covariance.GetCovarianceBlock(u.data(), u.data(), A.data());
       r.covariance = FiniteCovariance(o.space(), ub, CovarianceU(o, best, J, A), r.sigma_unavailable);
+      MarkUndetermined(o.space(), J, r);
     } else {
       r.sigma_unavailable = "Ceres could not compute the covariance at the best point";
     }

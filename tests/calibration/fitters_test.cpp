@@ -17,9 +17,10 @@ using namespace agglofit::calibration;
 
 // r_i = a_i ln(E_b / 220 MPa) + b_i ln(sigma_c / 12 MPa) + c_i: linear in u (E_b and sigma_c are log
 // parameters), with its least-squares minimum where the fitted logs solve the 2x2 normal equations.
+// With all b_i = 0, sigma_c changes nothing, as on the plateau of unbroken bonds.
 class LinearObjective final : public Objective {
  public:
-  LinearObjective() : space_(ParameterSpace::Default()) {}
+  explicit LinearObjective(std::vector<double> b = kB) : space_(ParameterSpace::Default()), b_(std::move(b)) {}
   const Evaluation& Evaluate(const std::vector<double>& values) override {
     auto it = cache_.find(values);
     if (it != cache_.end()) return it->second;
@@ -28,7 +29,7 @@ class LinearObjective final : public Objective {
     e.ok = true;
     const double x = std::log(values[0] / 220.0), y = std::log(values[1] / 12.0);
     for (std::size_t i = 0; i < kA.size(); ++i) {
-      e.residuals.push_back(kA[i] * x + kB[i] * y + kC[i]);
+      e.residuals.push_back(kA[i] * x + b_[i] * y + kC[i]);
       e.cost += e.residuals.back() * e.residuals.back();
     }
     return cache_.emplace(values, e).first->second;
@@ -47,6 +48,7 @@ class LinearObjective final : public Objective {
 
  private:
   ParameterSpace space_;
+  std::vector<double> b_;
   std::map<std::vector<double>, Evaluation> cache_;
 };
 
@@ -92,6 +94,34 @@ TEST(CeresFit, ABudgetEndingInsideAJacobianStopsWithItsReasonAndNothingOnStderr)
   const std::string err = ::testing::internal::GetCapturedStderr();
   EXPECT_EQ("", err) << "Ceres's own lines reached stderr";
   EXPECT_NE(std::string::npos, r.termination.find("evaluation budget reached")) << r.termination;
+}
+
+// A parameter that no residual depends on gets no 1-sigma (null), not the zero the pseudo-inverse
+// gives it, which would read as perfect precision; the other keeps the textbook one, here from the
+// one-parameter problem r_i = a_i x + c_i: sigma_x^2 = s^2 / sum a_i^2 with s^2 = cost / (m - 2),
+// and sigma_E_b = E_b sigma_x (x = ln E_b / 220 MPa).
+TEST(Fit, AParameterNoResidualDependsOnHasNoOneSigmaAndTheOtherKeepsItsOwn) {
+  for (const std::string method : {"ceres", "nlopt"}) {
+    LinearObjective o(std::vector<double>(LinearObjective::kA.size(), 0.0));
+    FitOptions opt;
+    opt.method = method;
+    opt.max_evaluations = 30;
+    const FitResult r = Fit(o, opt);
+    double aa = 0, ac = 0;
+    for (std::size_t i = 0; i < LinearObjective::kA.size(); ++i) {
+      aa += LinearObjective::kA[i] * LinearObjective::kA[i];
+      ac += LinearObjective::kA[i] * LinearObjective::kC[i];
+    }
+    const double x = -ac / aa;
+    ASSERT_NEAR(x, std::log(r.values[0] / 220.0), 0.02 * std::log(3000.0 / 10.0)) << method << ": " << r.termination;
+    const double s2 = r.cost / static_cast<double>(LinearObjective::kA.size() - 2);
+    EXPECT_NEAR(r.sigma[0], r.values[0] * std::sqrt(s2 / aa), 1e-3 * r.sigma[0]) << method;
+    EXPECT_TRUE(std::isnan(r.sigma[1])) << method << ": sigma_c's 1-sigma is " << r.sigma[1];
+    EXPECT_NE(std::string::npos, r.sigma_unavailable.find("sigma_c")) << method << ": " << r.sigma_unavailable;
+    const nlohmann::json j = r.ToJson(o.space());
+    EXPECT_TRUE(j.at("sigma_c_MPa_sigma").is_null()) << method;
+    EXPECT_TRUE(j.at("E_b_MPa_sigma").is_number()) << method;
+  }
 }
 
 }  // namespace

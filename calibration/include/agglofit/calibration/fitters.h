@@ -43,7 +43,7 @@ struct FitOptions {
 struct FitResult {
   std::vector<double> values, sigma;   // [unit], 1-sigma; NaN (null in JSON) when unavailable
   std::vector<std::vector<double>> covariance;  // [unit^2]; empty when unavailable
-  std::string sigma_unavailable;       // why there is no covariance ("" when there is)
+  std::string sigma_unavailable;       // why there is no covariance, or no 1-sigma for some parameters ("" when all have one)
   double cost = 0.0;                   // sum of squared weighted residuals
   double rms = 0.0;                    // RMS of the weighted residuals
   double rms_pre_peak = 0.0, rms_post_peak = 0.0;  // split at the data's peak
