@@ -80,14 +80,15 @@ struct FitRun {
   std::string out, cache, log;
 };
 
-// The fit of the three lab curves on three fresh tablets, on `ranks` ranks (0: without mpirun).
+// The fit of the three lab curves on three fresh tablets, on `ranks` ranks (0: without mpirun). NLopt,
+// whose first sweep reaches a point where a tablet's run fails: the farm must report it and go on.
 FitRun Fit(const std::string& dir, const std::string& scenario, int ranks) {
   const std::string name = ranks ? "n" + std::to_string(ranks) : "serial";
   FitRun r{dir + "/" + name + "/fit", dir + "/" + name + "/tablets", dir + "/" + name + ".log"};
   fs::create_directories(dir + "/" + name);
   std::string cmd = kBinary + " fit " + scenario + " --curves " + dir + "/lab/replicate_1.csv " + dir +
                     "/lab/replicate_2.csv " + dir + "/lab/replicate_3.csv --out " + r.out + " --cache " + r.cache +
-                    " --max-evaluations 4";
+                    " --max-evaluations 4 --method nlopt";
   if (ranks) cmd = kMpiexec + " -n " + std::to_string(ranks) + " " + cmd;
   EXPECT_EQ(std::system((cmd + " >" + r.log + ".out 2>" + r.log).c_str()), 0) << cmd << "\n" << ReadTextFile(r.log);
   return r;
