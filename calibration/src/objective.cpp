@@ -328,8 +328,6 @@ std::size_t RunsOnePerThread(std::size_t runs) {
   return runs / threads * threads;
 }
 
-bool WholeTabletsPerThread(std::size_t tablets) { return tablets > 1 && RunsOnePerThread(tablets) == tablets; }
-
 CurveObjective::CurveObjective(nlohmann::json scenario, std::vector<Tablet> tablets, CurveSet data, ParameterSpace space,
                                ObjectiveOptions options)
     : scenario_(std::move(scenario)), tablets_(std::move(tablets)), data_(std::move(data)), space_(std::move(space)),

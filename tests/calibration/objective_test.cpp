@@ -88,10 +88,6 @@ TEST(RunsOnePerThread, SplitsTheRunsThatShareTheThreadsEvenlyFromTheRest) {
   omp_set_num_threads(before);
   EXPECT_EQ(got, (std::vector<std::size_t>{0, 2, 2, 5}));
   EXPECT_EQ(on_four, (std::vector<std::size_t>{0, 4, 9}));
-  omp_set_num_threads(2);
-  const bool whole = WholeTabletsPerThread(2) && !WholeTabletsPerThread(3);
-  omp_set_num_threads(before);
-  EXPECT_TRUE(whole);
 }
 
 // Tablets prepared one per thread report no progress, but an interruption asked on the calling thread
@@ -100,7 +96,7 @@ TEST(RunsOnePerThread, SplitsTheRunsThatShareTheThreadsEvenlyFromTheRest) {
 TEST(PrepareTablets, AnInterruptionStopsThePreparationsOnEveryThread) {
   const int before = omp_get_max_threads();
   omp_set_num_threads(2);
-  const bool one_per_thread = WholeTabletsPerThread(2);
+  const bool one_per_thread = RunsOnePerThread(2) == 2;
   const std::string cache = Scratch("interrupted");
   std::filesystem::remove_all(cache);
   int asked = 0;

@@ -98,10 +98,9 @@ void FileTablet(const std::string& cache_dir, const CachedTablet& tablet);
 // over the threads less well than whole tablets do: a 5,000-particle diametral run takes 1.36x less
 // time on two threads than on one, not 2x. The engine's results do not depend on the thread count
 // (tests/engine/determinism_test.cpp), so only the time changes.
+// PrepareTablets reports no progress for the tablets it prepares one per thread (the lines would
+// interleave).
 std::size_t RunsOnePerThread(std::size_t runs);
-// Whether all `tablets` go one per thread. Then PrepareTablets reports no progress for them (the
-// lines would interleave).
-bool WholeTabletsPerThread(std::size_t tablets);
 
 // What a fitter needs of an objective: weighted residuals at parameter values (cached, so a point
 // asked twice runs once), and what the packing scatter alone does to them.
