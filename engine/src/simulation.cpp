@@ -424,8 +424,10 @@ StepStatus Simulation::ComputeForces(double kick) {
       model_.particle_contact);
   if (state_.bonds.formed) {
     Bonds& b = state_.bonds;
-    // The j sides are stored only for extensions whose loads the record does not hold (bond_hooks.h).
-    if (model_.bond.HooksAddLoads()) {
+    // The j sides are stored for extensions whose loads the record does not hold (bond_hooks.h), and
+    // while they are small (Model::stored_bond_j_sides_max_bytes).
+    const std::size_t j_side_bytes = b.size() * 2 * sizeof(Vec3);
+    if (model_.bond.HooksAddLoads() || j_side_bytes <= model_.stored_bond_j_sides_max_bytes) {
       if (b.force_on_j.size() != b.size()) {
         b.force_on_j.assign(b.size(), Vec3::Zero());
         b.torque_j.assign(b.size(), Vec3::Zero());

@@ -81,11 +81,10 @@ std::uint64_t BondedDieHash(bool stored_j_sides) {
   Simulation sim(d.model, std::move(d.state));
   { const StepStatus st_ = sim.Run(1500); EXPECT_TRUE(st_.ok()) << st_.message; }
   EXPECT_GT(sim.FormBonds().bonds, 300u) << "the particle pass should gather many bonds";
-  if (stored_j_sides) {
-    Model m = sim.model();
-    m.bond.hooks.push_back(std::make_shared<StoredJSides>());
-    sim.SetModel(m);
-  }
+  Model m = sim.model();
+  if (stored_j_sides) m.bond.hooks.push_back(std::make_shared<StoredJSides>());
+  else m.stored_bond_j_sides_max_bytes = 0;  // these few bonds would be stored otherwise
+  sim.SetModel(m);
   sim.mutable_state().walls[d.piston].velocity = Vec3(0, 0, -0.1);
   { const StepStatus st_ = sim.Run(500); EXPECT_TRUE(st_.ok()) << st_.message; }
   EXPECT_EQ(sim.state().bonds.force_on_j.size(), stored_j_sides ? sim.state().bonds.size() : 0u);

@@ -1,6 +1,8 @@
 // The parallel bond (paper Eq. 9-11) under prescribed relative motion.
 #include "agglofit/engine/laws/parallel_bond.h"
 
+#include <random>
+
 #include "test_util.h"
 
 namespace agglofit::testing {
@@ -89,6 +91,35 @@ TEST(ParallelBond, TwistingMomentUnderRelativeSpinAboutTheNormal) {
   Drive(b, {1e12, 1e12}, Vec3::Zero(), Vec3(theta / (1000 * kDt), 0, 0), 1000);
   const double j = kPi * std::pow(kRb, 4) / 2.0;
   ExpectRelNear(-b.kt_b * j * theta, b.mn, 1e-9, "twisting moment kt_b J theta");
+}
+
+TEST(ParallelBond, TheBreakTestIsEq11OnTheStresses) {
+  // ParallelBondBreak rearranges Eq. (11) to avoid roots and divisions; on random loads around the
+  // strengths (tension and compression, shear, twist and bending mixed) it must decide as the
+  // stresses themselves do, tension first. States within 1e-9 of a threshold are left out (rounding).
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const ParallelBondStrength s{12e6, 9e6};
+  int tension = 0, shear = 0, intact = 0;
+  for (int n = 0; n < 20000; ++n) {
+    ParallelBondState b = NewBond();
+    const double a = b.Area(), j = b.PolarMoment();
+    b.fn = 1.5 * s.sigma_c * a * u(rng);
+    b.ft = Vec3(0, u(rng), u(rng)) * (s.tau_c * a);
+    b.mn = 0.5 * s.tau_c * j / kRb * u(rng);
+    b.mt = Vec3(0, u(rng), u(rng)) * (0.5 * s.sigma_c * j / kRb);
+    const BondStress st = ParallelBondStresses(b);
+    if (std::abs(st.sigma_max / s.sigma_c - 1.0) < 1e-9 || std::abs(st.tau_max / s.tau_c - 1.0) < 1e-9) continue;
+    const BondBreak want = st.sigma_max > s.sigma_c ? BondBreak::kTension
+                           : st.tau_max > s.tau_c   ? BondBreak::kShear
+                                                    : BondBreak::kNone;
+    ASSERT_EQ(want, ParallelBondBreak(s, b)) << "sigma_max " << st.sigma_max << ", tau_max " << st.tau_max;
+    (want == BondBreak::kTension ? tension : want == BondBreak::kShear ? shear : intact) += 1;
+  }
+  // Every outcome was met often enough for the comparison to mean something.
+  EXPECT_GT(tension, 2000);
+  EXPECT_GT(shear, 2000);
+  EXPECT_GT(intact, 2000);
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 #pragma once
 // The constant part of a simulation: laws and their parameters, time step, gravity, neighbour
 // settings and state checks (as MuJoCo separates mjModel from mjData). Mutable data lives in State.
+#include <cstddef>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -63,6 +64,13 @@ struct Model {
   // large one) and are counted, not stopped on (DeepContacts in tablet_measures.h).
   double max_overlap_fraction = 2.0;
   bool allow_dt_above_bound = false;           // only for benchmarks that reproduce a peer's dt
+  // The bond pass stores the bonds' j-side loads (48 B a bond) while they take at most this many
+  // bytes, and the particle pass adds them; above it the particle pass recomputes them from the
+  // bonds' records instead, the same bits (detail/bond_loads.h) for less memory. Storing is about
+  // 4 % faster on a 5,000-particle tablet (15,000 bonds, 0.7 MB); 8 MB is about 55,000 particles,
+  // below the 100,000 at which the memory budget of 1 kB per particle holds. Extensions that add
+  // loads beside the bond's springs always store them (BondModel::HooksAddLoads).
+  std::size_t stored_bond_j_sides_max_bytes = std::size_t{8} << 20;
 };
 
 // The particle law with the adhesion switched off (the bonded stage, SPEC "Parallel bonds").

@@ -52,6 +52,19 @@ inline BondStress ParallelBondStresses(const ParallelBondState& b) {
   return {-b.fn / a + 2.0 * b.mt.norm() * b.rb / j, b.ft.norm() / a + std::abs(b.mn) * b.rb / j};
 }
 
+// Eq. (11) against the strength, multiplied through by the area A = pi rb^2 (2 rb A / J = 4 / rb):
+//   tension: 4 |M_t| / rb > sigma_c A + F_n,   shear: |F_t| + 2 |M_n| / rb > tau_c A,
+// and by rb, and squared where both sides are positive, so that it takes no square root or division
+// (this runs for every bond every step). ParallelBondStresses gives the stresses themselves.
+AGGLOFIT_KERNEL BondBreak ParallelBondBreak(const ParallelBondStrength& strength, const ParallelBondState& b) {
+  const double a = b.Area();
+  const double tension_room = b.rb * (strength.sigma_c * a + b.fn);  // > 4 |M_t| while intact
+  if (tension_room < 0.0 || 16.0 * b.mt.squaredNorm() > tension_room * tension_room) return BondBreak::kTension;
+  const double shear_room = b.rb * strength.tau_c * a - 2.0 * std::abs(b.mn);  // > rb |F_t| while intact
+  if (shear_room < 0.0 || b.rb * b.rb * b.ft.squaredNorm() > shear_room * shear_room) return BondBreak::kShear;
+  return BondBreak::kNone;
+}
+
 // The force on j and the torques that the bond's current loads exert.
 AGGLOFIT_KERNEL void ParallelBondLoads(const Vec3& n, double r_i, double r_j, const ParallelBondState& b,
                                        ContactResult& out) {
@@ -79,9 +92,8 @@ AGGLOFIT_KERNEL BondBreak UpdateParallelBond(const ParallelBondStrength& strengt
   b.mn -= wn * b.kt_b * j * dt;
   b.mt -= wt * (b.kn_b * 0.5 * j * dt);
 
-  const BondStress s = ParallelBondStresses(b);
-  if (s.sigma_max > strength.sigma_c) return BondBreak::kTension;
-  if (s.tau_max > strength.tau_c) return BondBreak::kShear;
+  const BondBreak brk = ParallelBondBreak(strength, b);
+  if (brk != BondBreak::kNone) return brk;
   ParallelBondLoads(n, r_i, r_j, b, out);
   return BondBreak::kNone;
 }
