@@ -37,7 +37,7 @@ BondFormation Simulation::FormBonds() {
   if (factor > 1.0) {
     double r_max = 0.0;
     for (std::size_t i = 0; i < p.size(); ++i) r_max = std::max(r_max, p.r(i));
-    wider = BuildPairList(p, state_.domain, std::max((factor - 1.0) * 2.0 * r_max, 1e-12 * r_max), {});
+    wider = BuildPairList(p, state_.domain, std::max((factor - 1.0) * 2.0 * r_max, 1e-12 * r_max));
   }
   const PairList& list = factor > 1.0 ? wider : state_.pairs;
   Vec3 shifts[27];

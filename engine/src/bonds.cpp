@@ -1,4 +1,5 @@
 #include "agglofit/engine/bonds.h"
+#include "detail/gather_in_place.h"
 
 #include <algorithm>
 #include <numeric>
@@ -32,37 +33,14 @@ void Bonds::Remap(const std::vector<std::uint32_t>& new_index_of_old, std::size_
     first[k] = i;
     second[k] = j;
   }
-  // Sorted by (i, j) through a permutation applied cycle by cycle, in place: a sorted copy of the
-  // bond states would be the bonded stage's largest transient allocation (0.5 kB per particle).
+  // Sorted by (i, j) in place: a sorted copy of the bond states would be the bonded stage's largest
+  // transient allocation (0.5 kB per particle).
   std::vector<std::uint32_t> from(n);  // position k takes the bond now at from[k]
   std::iota(from.begin(), from.end(), 0u);
   std::sort(from.begin(), from.end(), [&](std::uint32_t a, std::uint32_t b) {
     return first[a] != first[b] ? first[a] < first[b] : second[a] < second[b];
   });
-  std::vector<std::uint8_t> placed(n, 0);
-  for (std::size_t start = 0; start < n; ++start) {
-    if (placed[start]) continue;
-    const std::uint32_t i = first[start], j = second[start];
-    const std::uint8_t im = image[start], in = intact[start];
-    const ParallelBondState st = state[start];
-    std::size_t k = start;
-    for (;;) {
-      placed[k] = 1;
-      const std::size_t next = from[k];
-      if (next == start) break;
-      first[k] = first[next];
-      second[k] = second[next];
-      image[k] = image[next];
-      intact[k] = intact[next];
-      state[k] = state[next];
-      k = next;
-    }
-    first[k] = i;
-    second[k] = j;
-    image[k] = im;
-    intact[k] = in;
-    state[k] = st;
-  }
+  detail::GatherInPlace(from, first, second, image, intact, state);
   Reindex(n_particles);
 }
 

@@ -85,6 +85,7 @@ State ReadLammpsData(const std::string& path) {
   if (atoms.size() != n_atoms)
     fail(line_no, "header declares " + std::to_string(n_atoms) + " atoms, the Atoms section has " +
                       std::to_string(atoms.size()));
+  s.particles.Reserve(atoms.size());
   for (const auto& [id, a] : atoms) {
     s.particles.Add(a.x, 0.5 * a.d, a.rho, id);
     if (auto it = velocities.find(id); it != velocities.end()) {

@@ -1,33 +1,70 @@
 #include "agglofit/engine/neighbour_list.h"
 #include "agglofit/engine/memory_use.h"
 #include "agglofit/engine/parallel.h"
+#include "detail/gather_in_place.h"
 
 #include <omp.h>
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numeric>
 #include <stdexcept>
 #include <string>
 
 namespace agglofit::engine {
 
-std::vector<KeyedHistory> PairList::LiveHistories() const {
-  std::vector<KeyedHistory> live;
-  LiveHistories(live);
-  return live;
+namespace {
+
+bool KeyLess(std::uint32_t i1, std::uint32_t j1, std::uint32_t i2, std::uint32_t j2) {
+  return i1 != i2 ? i1 < i2 : j1 < j2;
 }
 
-void PairList::LiveHistories(std::vector<KeyedHistory>& live) const {
-  auto is_live = [](const ContactHistory& h) {
-    return h.delta_n0 != 0.0 || h.xi.x() != 0.0 || h.xi.y() != 0.0 || h.xi.z() != 0.0;
-  };
-  // Counted first: at a rebuild these 40 bytes a contact sit beside the whole list, and growing
-  // them by doubling would leave up to half unused.
-  live.clear();
-  live.reserve(static_cast<std::size_t>(std::count_if(history.begin(), history.end(), is_live)));
-  for (std::size_t k = 0; k < first.size(); ++k)
-    if (is_live(history[k])) live.push_back({first[k], second[k], history[k]});
+// Resizes to n; storage that must grow grows to n and a sixteenth: the vector's own doubling would
+// leave up to half of the list's largest arrays unused.
+template <class T>
+void GrowTo(std::vector<T>& a, std::size_t n) {
+  if (n > a.capacity()) a.reserve(n + n / 16);
+  a.resize(n);
+}
+
+}  // namespace
+
+void PairList::KeepLiveOnly() {
+  std::size_t kept = 0;
+  for (std::size_t k = 0; k < first.size(); ++k) {
+    if (!IsLive(history[k])) continue;
+    first[kept] = first[k];
+    second[kept] = second[k];
+    history[kept] = history[k];
+    ++kept;
+  }
+  // Shrunk, not freed: the next build fills the same storage.
+  first.resize(kept);
+  second.resize(kept);
+  history.resize(kept);
+  image.clear();
+  schedule.start.clear();
+  schedule.pairs.clear();
+  schedule.strip_start.clear();
+}
+
+void PairList::RenameLive(const std::vector<std::uint32_t>& new_index_of_old) {
+  const std::size_t n = first.size();
+  for (std::size_t k = 0; k < n; ++k) {
+    first[k] = new_index_of_old[first[k]];
+    second[k] = new_index_of_old[second[k]];
+    if (first[k] > second[k]) {
+      // Seen from the other particle: xi is the elongation of j relative to i.
+      std::swap(first[k], second[k]);
+      history[k].xi = -history[k].xi;
+    }
+  }
+  std::vector<std::uint32_t> from(n);  // position k takes the contact now at from[k]
+  std::iota(from.begin(), from.end(), 0u);
+  std::sort(from.begin(), from.end(),
+            [&](std::uint32_t a, std::uint32_t b) { return KeyLess(first[a], second[a], first[b], second[b]); });
+  detail::GatherInPlace(from, first, second, history);
 }
 
 void WrapPositions(Particles& p, const Domain& d) {
@@ -127,12 +164,14 @@ Grid BuildGrid(const Particles& p, const Domain& d, double skin) {
   for (std::size_t i = 0; i < np; ++i) {
     const Vec3& x = p.x(i);
     g.cell_of[i] = g.Flat(g.Coord(x.x(), 0), g.Coord(x.y(), 1), g.Coord(x.z(), 2));
-    ++g.cell_start[g.cell_of[i] + 1];
+    ++g.cell_start[g.cell_of[i]];
   }
-  for (std::size_t c = 0; c < ncells; ++c) g.cell_start[c + 1] += g.cell_start[c];
+  // cell_start[c] is first the end of cell c; placing the particles backwards, each at its cell's
+  // end moved down by one, leaves it the start (and the order within a cell stable) without a
+  // second array of cell offsets.
+  for (std::size_t c = 1; c <= ncells; ++c) g.cell_start[c] += g.cell_start[c - 1];
   g.cell_particles.resize(np);
-  std::vector<std::uint32_t> fill(g.cell_start.begin(), g.cell_start.end() - 1);
-  for (std::size_t i = 0; i < np; ++i) g.cell_particles[fill[g.cell_of[i]]++] = static_cast<std::uint32_t>(i);
+  for (std::size_t i = np; i-- > 0;) g.cell_particles[--g.cell_start[g.cell_of[i]]] = static_cast<std::uint32_t>(i);
   return g;
 }
 
@@ -142,19 +181,18 @@ void Schedule(const Grid& g, const Domain& d, const PairList& list, SlabSchedule
   const bool wrap = d.periodic[axis];
   std::vector<std::int32_t> slab(g.cell_of.size());
   for (std::size_t p = 0; p < g.cell_of.size(); ++p) slab[p] = g.CellCoord(g.cell_of[p], axis);
-  std::vector<std::uint32_t> of_pair(list.size());
-  s.start.assign(static_cast<std::size_t>(n) + 1, 0);
-  for (std::size_t k = 0; k < list.size(); ++k) {
+  // The slab a pair belongs to, taken twice (to count, to place) rather than stored per pair.
+  auto slab_of = [&](std::size_t k) {
     const int si = slab[list.first[k]], sj = slab[list.second[k]];
     // Neighbouring slabs differ by one; by more only across the periodic wrap (then: the last slab).
-    const int lower = std::abs(si - sj) > 1 && wrap ? std::max(si, sj) : std::min(si, sj);
-    of_pair[k] = static_cast<std::uint32_t>(lower);
-    ++s.start[of_pair[k] + 1];
-  }
+    return static_cast<std::uint32_t>(std::abs(si - sj) > 1 && wrap ? std::max(si, sj) : std::min(si, sj));
+  };
+  s.start.assign(static_cast<std::size_t>(n) + 1, 0);
+  for (std::size_t k = 0; k < list.size(); ++k) ++s.start[slab_of(k) + 1];
   for (int b = 0; b < n; ++b) s.start[b + 1] += s.start[b];
-  s.pairs.resize(list.size());
+  GrowTo(s.pairs, list.size());
   std::vector<std::uint32_t> fill(s.start.begin(), s.start.end() - 1);
-  for (std::size_t k = 0; k < list.size(); ++k) s.pairs[fill[of_pair[k]]++] = static_cast<std::uint32_t>(k);
+  for (std::size_t k = 0; k < list.size(); ++k) s.pairs[fill[slab_of(k)]++] = static_cast<std::uint32_t>(k);
   // Strips of at least two slabs, as equal in slab count as they can be. Their number is chosen from
   // the pair counts alone (never from the thread count) so that two threads get equal work in both
   // phases: the machines this runs on have two cores.
@@ -200,23 +238,84 @@ thread_local std::vector<ChunkPairs> kept_chunks;
 
 }  // namespace
 
-PairList BuildPairList(const Particles& p, const Domain& d, double skin,
-                       const std::vector<KeyedHistory>& live) {
+PairList BuildPairList(const Particles& p, const Domain& d, double skin) {
   PairList list;
-  BuildPairList(p, d, skin, live, list);
+  RebuildPairList(p, d, skin, list);
   return list;
 }
 
-void BuildPairList(const Particles& p, const Domain& d, double skin, const std::vector<KeyedHistory>& live,
-                   PairList& list, int team) {
-  const Grid g = BuildGrid(p, d, skin);
+namespace {
+
+// Keeps, in place and in order, the live contacts of `list` whose pair is among the chunks'
+// candidates (particle by particle from 0, each one's sorted by j); the others are dropped. Every
+// contact kept then has a candidate of its own, in the same order, which makes the merge from the
+// back in InstallCandidates safe.
+void KeepCandidatesOnly(PairList& list, const std::vector<ChunkPairs>& chunks) {
+  const std::size_t n = list.first.size();
+  std::size_t r = 0, kept = 0;
+  std::uint32_t i = 0;
+  for (const ChunkPairs& c : chunks) {
+    std::size_t s = 0;
+    for (std::uint32_t cnt : c.count) {
+      for (std::uint32_t q = 0; q < cnt; ++q, ++s) {
+        const std::uint32_t j = c.j[s];
+        while (r < n && KeyLess(list.first[r], list.second[r], i, j)) ++r;
+        if (r < n && list.first[r] == i && list.second[r] == j) {
+          list.first[kept] = i;
+          list.second[kept] = j;
+          list.history[kept] = list.history[r];
+          ++kept;
+          ++r;
+        }
+      }
+      ++i;
+    }
+  }
+  list.first.resize(kept);
+  list.second.resize(kept);
+  list.history.resize(kept);
+}
+
+// Writes the chunks' candidates into `list`, which holds the live contacts to carry over (each with
+// a candidate of its own, KeepCandidatesOnly), from the back: the contact that candidate k takes sits
+// at an index <= k, so it is read before its place is overwritten.
+void InstallCandidates(PairList& list, const std::vector<ChunkPairs>& chunks, std::size_t np) {
+  std::size_t total = 0;
+  for (const ChunkPairs& c : chunks) total += c.j.size();
+  std::size_t live = list.first.size();  // contacts [0, live) are still to be taken
+  GrowTo(list.first, total);
+  GrowTo(list.second, total);
+  GrowTo(list.image, total);
+  GrowTo(list.history, total);
+  std::size_t k = total;
+  auto i = static_cast<std::uint32_t>(np);
+  for (auto c = chunks.rbegin(); c != chunks.rend(); ++c) {
+    std::size_t s = c->j.size();
+    for (auto cnt = c->count.rbegin(); cnt != c->count.rend(); ++cnt) {
+      --i;
+      for (std::uint32_t q = 0; q < *cnt; ++q) {
+        --s;
+        --k;
+        const std::uint32_t j = c->j[s];
+        ContactHistory h{};
+        if (live > 0 && list.first[live - 1] == i && list.second[live - 1] == j) h = list.history[--live];
+        list.first[k] = i;
+        list.second[k] = j;
+        list.image[k] = c->image[s];
+        list.history[k] = h;
+      }
+    }
+  }
+}
+
+}  // namespace
+
+void RebuildPairList(const Particles& p, const Domain& d, double skin, PairList& list, int team) {
+  list.KeepLiveOnly();
+  Grid g = BuildGrid(p, d, skin);
   const std::size_t np = p.size();
   Vec3 shifts[27];
   ImageShifts(d, shifts);
-  // live_start[i]: the live histories of particle i as first index are live[live_start[i] .. [i+1]).
-  std::vector<std::uint32_t> live_start(np + 1, 0);
-  for (const KeyedHistory& h : live) ++live_start[h.i + 1];
-  for (std::size_t i = 0; i < np; ++i) live_start[i + 1] += live_start[i];
 
   if (team <= 0) team = omp_get_max_threads();
   const int n_chunks = static_cast<std::int64_t>(np) < kParallelMin ? 1 : std::max(1, team);
@@ -290,29 +389,11 @@ void BuildPairList(const Particles& p, const Domain& d, double skin, const std::
     }
   }
 
-  std::size_t total = 0;
-  for (const ChunkPairs& c : chunks) total += c.j.size();
-  list.first.resize(total);
-  list.second.resize(total);
-  list.image.resize(total);
-  list.history.resize(total);
-  std::size_t k = 0, i = 0;
-  for (const ChunkPairs& c : chunks) {
-    std::size_t s = 0;
-    for (std::uint32_t cnt : c.count) {
-      // Histories of i's candidates: a merge with i's live histories (both sorted by j).
-      std::uint32_t h = live_start[i];
-      for (std::uint32_t q = 0; q < cnt; ++q, ++s, ++k) {
-        const std::uint32_t j = c.j[s];
-        list.first[k] = static_cast<std::uint32_t>(i);
-        list.second[k] = j;
-        list.image[k] = c.image[s];
-        while (h < live_start[i + 1] && live[h].j < j) ++h;
-        list.history[k] = h < live_start[i + 1] && live[h].j == j ? live[h].history : ContactHistory{};
-      }
-      ++i;
-    }
-  }
+  // Only the particles' cells are needed from here on (by the schedule).
+  std::vector<std::uint32_t>().swap(g.cell_start);
+  std::vector<std::uint32_t>().swap(g.cell_particles);
+  KeepCandidatesOnly(list, chunks);
+  InstallCandidates(list, chunks, np);
   Schedule(g, d, list, list.schedule);
 }
 
@@ -325,20 +406,6 @@ std::size_t PairListBuildScratchBytes() {
 
 std::vector<std::uint32_t> CellOrder(const Particles& p, const Domain& d, double skin) {
   return BuildGrid(p, d, skin).cell_particles;
-}
-
-void RemapHistories(std::vector<KeyedHistory>& h, const std::vector<std::uint32_t>& new_index_of_old) {
-  for (KeyedHistory& e : h) {
-    e.i = new_index_of_old[e.i];
-    e.j = new_index_of_old[e.j];
-    if (e.i > e.j) {
-      std::swap(e.i, e.j);
-      e.history.xi = -e.history.xi;
-    }
-  }
-  std::sort(h.begin(), h.end(), [](const KeyedHistory& a, const KeyedHistory& b) {
-    return a.i != b.i ? a.i < b.i : a.j < b.j;
-  });
 }
 
 }  // namespace agglofit::engine

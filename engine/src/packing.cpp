@@ -86,6 +86,7 @@ State LoosePeriodicPacking(const Material& material, std::size_t n, double phi, 
   State s;
   s.domain.hi = region.hi;
   s.domain.periodic = {true, true, true};
+  s.particles.Reserve(n);
   for (std::size_t i = 0; i < n; ++i) s.particles.Add(pos[i], radii[i], material.Density(), static_cast<std::int64_t>(i + 1));
   return s;
 }

@@ -1,4 +1,5 @@
 #include "agglofit/engine/particles.h"
+#include "detail/gather_in_place.h"
 
 namespace agglofit::engine {
 
@@ -9,6 +10,14 @@ void Particles::Add(const Vec3& position, double radius, double density, std::in
   load.push_back({Vec3::Zero(), Vec3::Zero()});
   mass.push_back(m);
   id.push_back(identifier);
+}
+
+void Particles::Reserve(std::size_t n) {
+  place.reserve(n);
+  motion.reserve(n);
+  load.reserve(n);
+  mass.reserve(n);
+  id.reserve(n);
 }
 
 std::vector<Vec3> Particles::Positions() const {
@@ -25,7 +34,7 @@ std::vector<double> Particles::Radii() const {
 
 namespace {
 template <class T>
-void PermuteArray(std::vector<T>& a, const std::vector<std::uint32_t>& order) {
+void Select(std::vector<T>& a, const std::vector<std::uint32_t>& order) {
   std::vector<T> out(order.size());
   for (std::size_t k = 0; k < order.size(); ++k) out[k] = a[order[k]];
   a.swap(out);
@@ -33,11 +42,17 @@ void PermuteArray(std::vector<T>& a, const std::vector<std::uint32_t>& order) {
 }  // namespace
 
 void Particles::Permute(const std::vector<std::uint32_t>& order) {
-  PermuteArray(place, order);
-  PermuteArray(motion, order);
-  PermuteArray(load, order);
-  PermuteArray(mass, order);
-  PermuteArray(id, order);
+  if (order.size() == size()) {
+    // A re-ordering: in place, so that no array is ever held twice (the motion records alone are
+    // 64 bytes a particle).
+    detail::GatherInPlace(order, place, motion, load, mass, id);
+    return;
+  }
+  Select(place, order);
+  Select(motion, order);
+  Select(load, order);
+  Select(mass, order);
+  Select(id, order);
 }
 
 double Particles::TotalMass() const {

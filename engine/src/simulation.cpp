@@ -12,6 +12,7 @@
 #include "agglofit/engine/parallel.h"
 #include "agglofit/engine/time_step_guard.h"
 #include "detail/bond_loads.h"
+#include "detail/gather_in_place.h"
 #include "detail/pair_geometry.h"
 
 namespace agglofit::engine {
@@ -319,8 +320,8 @@ bool Simulation::NeedsRebuild(double max_displacement2) const {
   return max_displacement2 > half_skin * half_skin;
 }
 
-// Re-sorts the particles by grid cell; the walls' histories, the bonds and the live contact
-// histories in live_ follow the new numbering.
+// Re-sorts the particles by grid cell; the walls' histories, the bonds and the live contacts the
+// pair list holds (KeepLiveOnly) follow the new numbering. Every array is permuted in place.
 void Simulation::ReorderParticles() {
   Particles& p = state_.particles;
   const std::vector<std::uint32_t> order = CellOrder(p, state_.domain, model_.skin);
@@ -328,7 +329,7 @@ void Simulation::ReorderParticles() {
   for (std::size_t k = 0; k < order.size(); ++k) new_index_of_old[order[k]] = static_cast<std::uint32_t>(k);
   p.Permute(order);
   PermuteWallHistories(order);
-  RemapHistories(live_, new_index_of_old);
+  state_.pairs.RenameLive(new_index_of_old);
   if (state_.bonds.size()) state_.bonds.Remap(new_index_of_old, p.size());
 }
 
@@ -336,6 +337,10 @@ void Simulation::ReorderParticles() {
 void Simulation::PermuteWallHistories(const std::vector<std::uint32_t>& order) {
   for (Wall& w : state_.walls) {
     if (w.history.empty()) continue;  // a removed wall
+    if (order.size() == w.history.size()) {
+      detail::GatherInPlace(order, w.history);
+      continue;
+    }
     std::vector<ContactHistory> h(order.size());
     for (std::size_t k = 0; k < order.size(); ++k) h[k] = w.history[order[k]];
     w.history.swap(h);
@@ -353,17 +358,24 @@ std::size_t Simulation::RemoveParticles(const std::vector<std::uint8_t>& remove)
     }
   const std::size_t removed = p.size() - order.size();
   if (removed == 0) return 0;
-  if (state_.x_at_build.size() == p.size()) state_.pairs.LiveHistories(live_);
-  else live_.clear();
-  const std::size_t before = live_.size();
-  std::erase_if(live_, [&](const KeyedHistory& h) { return remove[h.i] || remove[h.j]; });
-  const bool touched = live_.size() != before;
-  RemapHistories(live_, new_index_of_old);  // the renumbering keeps the order, so i < j stays
+  PairList& pairs = state_.pairs;
+  bool touched = false;
+  if (state_.x_at_build.size() == p.size()) {
+    // The contacts of removed particles are cleared, so that KeepLiveOnly drops them.
+    for (std::size_t k = 0; k < pairs.size(); ++k)
+      if ((remove[pairs.first[k]] || remove[pairs.second[k]]) && IsLive(pairs.history[k])) {
+        pairs.history[k] = ContactHistory{};
+        touched = true;
+      }
+    pairs.KeepLiveOnly();
+  } else {
+    pairs = PairList{};  // a list of other particles: nothing to carry over
+  }
+  pairs.RenameLive(new_index_of_old);  // the renumbering keeps the order, so i < j stays
   p.Permute(order);
   PermuteWallHistories(order);
   WrapPositions(p, state_.domain);
-  BuildPairList(p, state_.domain, model_.skin, live_, state_.pairs);
-  ReleaseLiveHistories();
+  RebuildPairList(p, state_.domain, model_.skin, pairs);
   KeepBuildPositions();
   ++state_.list_builds;
   state_.steps_since_build = 0;
@@ -379,10 +391,10 @@ void Simulation::RebuildNeighbours() {
   WrapPositions(p, state_.domain);
   const bool reorder =
       model_.reorder_every_builds > 0 && state_.list_builds % static_cast<std::uint64_t>(model_.reorder_every_builds) == 0;
-  // Once the live histories are out, the old list's storage takes the new list.
-  state_.pairs.LiveHistories(live_);
+  // The live contacts stay in the list's storage, which then takes the new list.
+  state_.pairs.KeepLiveOnly();
   if (reorder) ReorderParticles();
-  BuildPairList(p, state_.domain, model_.skin, live_, state_.pairs, team_);
+  RebuildPairList(p, state_.domain, model_.skin, state_.pairs, team_);
   if (state_.bonds.size() && state_.domain.AnyPeriodic()) {
     // Wrapping moved particles by whole periods: choose each bond's image by the nearest copy.
     Bonds& b = state_.bonds;
@@ -395,15 +407,10 @@ void Simulation::RebuildNeighbours() {
       b.image[k] = static_cast<std::uint8_t>((o[0] + 1) * 9 + (o[1] + 1) * 3 + (o[2] + 1));
     }
   }
-  ReleaseLiveHistories();
   KeepBuildPositions();
   ++state_.list_builds;
   state_.steps_since_build = 0;
 }
-
-// The live histories are needed only while a list is built; between builds their storage (40 bytes
-// a contact) would be the largest scratch kept.
-void Simulation::ReleaseLiveHistories() { std::vector<KeyedHistory>().swap(live_); }
 
 // In place: a fresh copy would hold two position arrays at once.
 void Simulation::KeepBuildPositions() {
@@ -523,7 +530,6 @@ std::vector<MemoryItem> Simulation::MemoryUse() const {
   for (const auto& w : wall_force_scratch_) wall_forces += AllocatedBytes(w);
   const std::size_t n = state_.particles.size();
   items.push_back({"wall forces per particle (scratch)", wall_forces, n, "particle"});
-  items.push_back({"live histories between list builds (scratch)", AllocatedBytes(live_), live_.size(), "history"});
   items.push_back({"list build's candidate buffers (scratch)", PairListBuildScratchBytes(), state_.pairs.size(), "candidate"});
   return items;
 }

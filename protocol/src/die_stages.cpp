@@ -97,6 +97,7 @@ class Filling final : public StageRunner {
     region.hi = Vec3(rec.die_radius, rec.die_radius, rec.fill_height);
     region.cylinder = true;
     const std::vector<Vec3> pos = RandomSequentialAddition(radii, region, rng);
+    s.particles.Reserve(radii.size());
     for (std::size_t i = 0; i < radii.size(); ++i)
       s.particles.Add(pos[i], radii[i], sc.engine.material.Density(), static_cast<std::int64_t>(i));
     NamingTimeStep(kTimeStepSetting, [&] { c.sim.emplace(sc.engine.model, std::move(s)); });

@@ -1,6 +1,7 @@
 // The cell-grid neighbour list against a brute-force search, and the history carried by key.
 #include "agglofit/engine/neighbour_list.h"
 
+#include <map>
 #include <set>
 
 #include "agglofit/engine/packing.h"
@@ -38,7 +39,7 @@ std::set<std::pair<std::uint32_t, std::uint32_t>> BruteForce(const State& s, dou
 void ExpectSameAsBruteForce(bool periodic) {
   State s = RandomCloud(1500, 0.5e-3, periodic, 11);
   const double skin = 4e-6;
-  const PairList list = BuildPairList(s.particles, s.domain, skin, {});
+  const PairList list = BuildPairList(s.particles, s.domain, skin);
   std::set<std::pair<std::uint32_t, std::uint32_t>> got;
   for (std::size_t k = 0; k < list.size(); ++k) got.insert({list.first[k], list.second[k]});
   EXPECT_EQ(got.size(), list.size()) << "no duplicate pairs";
@@ -75,7 +76,7 @@ TEST(NeighbourList, ConcurrentPassesShareNoParticle) {
   // The property the lock-free force loop relies on, in both phases, for periodic and open boxes.
   for (bool periodic : {true, false}) {
     State s = RandomCloud(3000, 0.7e-3, periodic, 5);
-    const PairList list = BuildPairList(s.particles, s.domain, 4e-6, {});
+    const PairList list = BuildPairList(s.particles, s.domain, 4e-6);
     ASSERT_GT(list.schedule.strip_start.size(), 3u) << "the test needs several strips";
     ExpectStripsDisjoint(list, s.particles.size(), false);
     ExpectStripsDisjoint(list, s.particles.size(), true);
@@ -84,20 +85,97 @@ TEST(NeighbourList, ConcurrentPassesShareNoParticle) {
 
 TEST(NeighbourList, HistoryFollowsThePairAcrossARenumbering) {
   // Keys (3, 7) renumbered to (7 -> 1, 3 -> 5): the key becomes (1, 5) with the tangential spring
-  // seen from the other particle, i.e. reversed.
-  std::vector<KeyedHistory> h = {{3, 7, {2e-7, Vec3(1e-8, -2e-8, 0)}}};
+  // seen from the other particle, i.e. reversed; (2, 4) keeps its order and goes before it.
+  PairList list;
+  list.first = {2, 3};
+  list.second = {4, 7};
+  list.image = {13, 13};
+  list.history = {{1e-7, Vec3(3e-9, 0, 0)}, {2e-7, Vec3(1e-8, -2e-8, 0)}};
+  list.KeepLiveOnly();
   std::vector<std::uint32_t> new_index(8);
   for (std::uint32_t k = 0; k < 8; ++k) new_index[k] = k;
   new_index[7] = 1;
   new_index[3] = 5;
   new_index[1] = 7;
   new_index[5] = 3;
-  RemapHistories(h, new_index);
-  EXPECT_EQ(1u, h[0].i);
-  EXPECT_EQ(5u, h[0].j);
-  EXPECT_EQ(2e-7, h[0].history.delta_n0);
-  EXPECT_EQ(Vec3(-1e-8, 2e-8, 0), h[0].history.xi);
+  list.RenameLive(new_index);
+  ASSERT_EQ(2u, list.size());
+  EXPECT_EQ(1u, list.first[0]);
+  EXPECT_EQ(5u, list.second[0]);
+  EXPECT_EQ(2e-7, list.history[0].delta_n0);
+  EXPECT_EQ(Vec3(-1e-8, 2e-8, 0), list.history[0].xi);
+  EXPECT_EQ(2u, list.first[1]);
+  EXPECT_EQ(4u, list.second[1]);
+  EXPECT_EQ(Vec3(3e-9, 0, 0), list.history[1].xi);
 }
 
+// The rebuild carries each live history, in the list's own storage, to the candidate of the same
+// pair, against a map kept beside it: when the list grows past its storage, when it shrinks, and when
+// live pairs have moved beyond the cutoff (their histories are dropped, the rest keep theirs).
+TEST(NeighbourList, RebuildCarriesEachLiveHistoryToItsPair) {
+  State s = RandomCloud(2000, 0.5e-3, true, 3);
+  const double skin = 4e-6;
+  PairList list = BuildPairList(s.particles, s.domain, skin);
+  Rng rng(9);
+  using Key = std::pair<std::uint32_t, std::uint32_t>;
+  std::map<Key, ContactHistory> expected;
+  auto set_histories = [&] {
+    expected.clear();
+    for (std::size_t k = 0; k < list.size(); ++k) {
+      if (rng.Uniform(0, 1) < 0.5) {
+        list.history[k] = {};
+        continue;
+      }
+      list.history[k] = {rng.Uniform(0, 1e-7), Vec3(rng.Uniform(-1e-8, 1e-8), rng.Uniform(-1e-8, 1e-8), 0)};
+      expected[{list.first[k], list.second[k]}] = list.history[k];
+    }
+  };
+  auto expect_carried = [&](const char* what) {
+    std::size_t live = 0;
+    const std::set<Key> candidates = BruteForce(s, skin);
+    ASSERT_EQ(candidates.size(), list.size()) << what;
+    for (std::size_t k = 0; k < list.size(); ++k) {
+      const auto it = expected.find({list.first[k], list.second[k]});
+      if (it == expected.end()) {
+        ASSERT_FALSE(IsLive(list.history[k])) << what << ": pair " << list.first[k] << "-" << list.second[k];
+        continue;
+      }
+      ++live;
+      ASSERT_EQ(it->second.delta_n0, list.history[k].delta_n0) << what;
+      ASSERT_EQ(it->second.xi, list.history[k].xi) << what;
+    }
+    std::size_t expected_live = 0;
+    for (const auto& [key, h] : expected) expected_live += candidates.count(key);
+    EXPECT_EQ(expected_live, live) << what;
+    EXPECT_GT(live, 100u) << what << ": the test needs histories to carry";
+  };
+  // Compressed by 3 %: more candidates than the list's storage holds.
+  set_histories();
+  const std::size_t before = list.size();
+  const std::size_t capacity = list.history.capacity();
+  for (std::size_t i = 0; i < s.particles.size(); ++i) s.particles.x(i) *= 0.97;
+  s.domain.hi *= 0.97;
+  RebuildPairList(s.particles, s.domain, skin, list);
+  ASSERT_GT(list.size(), capacity) << "the list outgrew its storage";
+  expect_carried("grown");
+  // Expanded back: fewer candidates; some live pairs are now beyond the cutoff.
+  set_histories();
+  for (std::size_t i = 0; i < s.particles.size(); ++i) s.particles.x(i) /= 0.97;
+  s.domain.hi /= 0.97;
+  RebuildPairList(s.particles, s.domain, skin, list);
+  ASSERT_EQ(before, list.size());
+  std::size_t dropped = 0;
+  const std::set<Key> candidates = BruteForce(s, skin);
+  for (const auto& [key, h] : expected) dropped += 1 - candidates.count(key);
+  EXPECT_GT(dropped, 100u) << "live pairs moved beyond the cutoff";
+  expect_carried("shrunk");
+  // A live pair is moved away by itself, in the middle of the list.
+  set_histories();
+  const std::uint32_t moved = list.first[list.size() / 2];
+  s.particles.x(moved) += Vec3(0.25e-3, 0.25e-3, 0.25e-3);
+  WrapPositions(s.particles, s.domain);
+  RebuildPairList(s.particles, s.domain, skin, list);
+  expect_carried("one particle moved");
+}
 }  // namespace
 }  // namespace agglofit::testing

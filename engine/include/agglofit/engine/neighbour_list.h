@@ -30,12 +30,6 @@
 
 namespace agglofit::engine {
 
-// A contact history with its key, in the particle indexing of the moment.
-struct KeyedHistory {
-  std::uint32_t i, j;
-  ContactHistory history;
-};
-
 struct SlabSchedule {
   std::vector<std::uint32_t> start;  // pairs of slab s: pairs[start[s] .. start[s+1]), increasing
   std::vector<std::uint32_t> pairs;
@@ -52,20 +46,26 @@ struct PairList {
   SlabSchedule schedule;
 
   std::size_t size() const { return first.size(); }
-  // Histories that are not zero, sorted by (i, j).
-  std::vector<KeyedHistory> LiveHistories() const;
-  void LiveHistories(std::vector<KeyedHistory>& out) const;
+  // Keeps only the live contacts (a history that is not zero), in place and in (i, j) order. The
+  // list is then the set of histories a rebuild carries over, and nothing else: its images and
+  // schedule are cleared, and it is not a list to evaluate forces on until RebuildPairList.
+  void KeepLiveOnly();
+  // Renames the particles of the live contacts (after KeepLiveOnly) by old -> new index, keeping
+  // i < j: a swapped key reverses the tangential spring (xi is the elongation of j relative to i).
+  // Re-sorts them by (i, j) in place.
+  void RenameLive(const std::vector<std::uint32_t>& new_index_of_old);
 };
 
-// Builds the candidate list for the current positions (already wrapped into periodic axes) and
-// installs the given live histories (sorted by (i, j)); a history whose pair is not a candidate
-// belongs to spheres farther apart than the cutoff, which cannot be touching, and is dropped.
-PairList BuildPairList(const Particles& p, const Domain& d, double skin,
-                       const std::vector<KeyedHistory>& live);
-// The same into `out`, reusing its storage (a rebuild every few steps then allocates nothing), on
-// `team` threads (0: the OpenMP limit; the list does not depend on it).
-void BuildPairList(const Particles& p, const Domain& d, double skin, const std::vector<KeyedHistory>& live,
-                   PairList& out, int team = 0);
+// Builds the candidate list for the current positions (already wrapped into periodic axes) into
+// `list`, carrying over the histories `list` holds for the current particle numbering: a list of
+// these particles, or its live contacts (KeepLiveOnly, RenameLive). A history whose pair is not a
+// candidate any more belongs to spheres farther apart than the cutoff, which cannot be touching, and
+// is dropped. The histories are carried in the list's own storage, by a merge from its back, so a
+// rebuild allocates only the cell grid (and grows the list's arrays when it has more candidates
+// than ever before). On `team` threads (0: the OpenMP limit; the list does not depend on it).
+void RebuildPairList(const Particles& p, const Domain& d, double skin, PairList& list, int team = 0);
+// A new list, without histories.
+PairList BuildPairList(const Particles& p, const Domain& d, double skin);
 
 // Bytes of the candidate buffers BuildPairList keeps, on the calling thread, for its next build.
 std::size_t PairListBuildScratchBytes();
@@ -73,10 +73,6 @@ std::size_t PairListBuildScratchBytes();
 // Grid-cell order of the particles (stable), for re-sorting particles so that neighbours are close in
 // memory. order[k] is the old index of the particle that goes to index k.
 std::vector<std::uint32_t> CellOrder(const Particles& p, const Domain& d, double skin);
-
-// Renames the particles of keyed items by old -> new index, keeping i < j: a swapped key reverses the
-// sign of the vector history (xi is the elongation of j relative to i). Re-sorts by (i, j).
-void RemapHistories(std::vector<KeyedHistory>& h, const std::vector<std::uint32_t>& new_index_of_old);
 
 // Wraps positions into [lo, hi) on the periodic axes.
 void WrapPositions(Particles& p, const Domain& d);

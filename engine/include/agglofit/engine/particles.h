@@ -54,10 +54,14 @@ struct Particles {
   std::vector<Vec3> Positions() const;
   std::vector<double> Radii() const;
 
+  // Room for n spheres: the arrays are sized once (re-ordering them later is done in place and
+  // keeps their storage, so storage grown by doubling would stay up to half unused).
+  void Reserve(std::size_t n);
   // Adds a solid sphere of the given density at rest.
   void Add(const Vec3& position, double radius, double density, std::int64_t identifier);
-  // Re-orders every array: new index k holds the particle formerly at order[k]; an order shorter
-  // than size() keeps only the particles it names.
+  // Re-orders every array: new index k holds the particle formerly at order[k] (an order of size()
+  // elements must be a permutation; it is applied in place); an order shorter than size() keeps
+  // only the particles it names.
   void Permute(const std::vector<std::uint32_t>& order);
 };
 

@@ -76,9 +76,8 @@ class Simulation {
  private:
   bool NeedsRebuild(double max_displacement2) const;
   void RebuildNeighbours();
-  void ReorderParticles();  // also renames the histories in live_
+  void ReorderParticles();  // also renames the live contacts the pair list holds
   void PermuteWallHistories(const std::vector<std::uint32_t>& order);
-  void ReleaseLiveHistories();
   void KeepBuildPositions();  // x_at_build = the positions now
   // Forces of the current positions, then the closing half kick `kick` [s] (0: none).
   StepStatus ComputeForces(double kick);
@@ -89,8 +88,6 @@ class Simulation {
   Model model_;
   State state_;
   std::vector<std::vector<Vec3>> wall_force_scratch_;  // per wall, per particle
-  // The live contact histories between two neighbour lists (released once the new list holds them).
-  std::vector<KeyedHistory> live_;
   // The team of the parallel loops, chosen per step from measured step times.
   std::optional<ThreadGovernor> governor_;
   int team_ = 1;

@@ -26,6 +26,12 @@ struct ContactHistory {
   Vec3 xi = Vec3::Zero();     // elastic tangential spring elongation, kept in the contact plane [m]
 };
 
+// A history that is not zero: a contact (or its plastic memory) to carry over a list rebuild. A zero
+// history is indistinguishable from a new contact.
+inline bool IsLive(const ContactHistory& h) {
+  return h.delta_n0 != 0.0 || h.xi.x() != 0.0 || h.xi.y() != 0.0 || h.xi.z() != 0.0;
+}
+
 // Force and torques of one contact. The force on i is -force_on_j.
 struct ContactResult {
   Vec3 force_on_j = Vec3::Zero();
