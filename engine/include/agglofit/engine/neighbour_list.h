@@ -67,7 +67,7 @@ void RebuildPairList(const Particles& p, const Domain& d, double skin, PairList&
 // A new list, without histories.
 PairList BuildPairList(const Particles& p, const Domain& d, double skin);
 
-// Bytes of the candidate buffers BuildPairList keeps, on the calling thread, for its next build.
+// Bytes of the candidate buffers RebuildPairList keeps, on the calling thread, for its next build.
 std::size_t PairListBuildScratchBytes();
 
 // Grid-cell order of the particles (stable), for re-sorting particles so that neighbours are close in
