@@ -32,27 +32,10 @@ std::vector<double> Particles::Radii() const {
   return out;
 }
 
-namespace {
-template <class T>
-void Select(std::vector<T>& a, const std::vector<std::uint32_t>& order) {
-  std::vector<T> out(order.size());
-  for (std::size_t k = 0; k < order.size(); ++k) out[k] = a[order[k]];
-  a.swap(out);
-}
-}  // namespace
-
 void Particles::Permute(const std::vector<std::uint32_t>& order) {
-  if (order.size() == size()) {
-    // A re-ordering: in place, so that no array is ever held twice (the motion records alone are
-    // 64 bytes a particle).
-    detail::GatherInPlace(order, place, motion, load, mass, id);
-    return;
-  }
-  Select(place, order);
-  Select(motion, order);
-  Select(load, order);
-  Select(mass, order);
-  Select(id, order);
+  // A re-ordering is applied in place, so that no array is ever held twice (the motion records
+  // alone are 64 bytes a particle).
+  detail::Reorder(order, place, motion, load, mass, id);
 }
 
 double Particles::TotalMass() const {

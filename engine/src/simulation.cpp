@@ -336,14 +336,7 @@ void Simulation::ReorderParticles() {
 // The walls' per-particle histories follow a new order (or a selection) of the particles.
 void Simulation::PermuteWallHistories(const std::vector<std::uint32_t>& order) {
   for (Wall& w : state_.walls) {
-    if (w.history.empty()) continue;  // a removed wall
-    if (order.size() == w.history.size()) {
-      detail::GatherInPlace(order, w.history);
-      continue;
-    }
-    std::vector<ContactHistory> h(order.size());
-    for (std::size_t k = 0; k < order.size(); ++k) h[k] = w.history[order[k]];
-    w.history.swap(h);
+    if (!w.history.empty()) detail::Reorder(order, w.history);  // empty: a removed wall
   }
 }
 

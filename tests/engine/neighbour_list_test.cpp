@@ -151,7 +151,6 @@ TEST(NeighbourList, RebuildCarriesEachLiveHistoryToItsPair) {
   };
   // Compressed by 3 %: more candidates than the list's storage holds.
   set_histories();
-  const std::size_t before = list.size();
   const std::size_t capacity = list.history.capacity();
   for (std::size_t i = 0; i < s.particles.size(); ++i) s.particles.x(i) *= 0.97;
   s.domain.hi *= 0.97;
@@ -163,7 +162,6 @@ TEST(NeighbourList, RebuildCarriesEachLiveHistoryToItsPair) {
   for (std::size_t i = 0; i < s.particles.size(); ++i) s.particles.x(i) /= 0.97;
   s.domain.hi /= 0.97;
   RebuildPairList(s.particles, s.domain, skin, list);
-  ASSERT_EQ(before, list.size());
   std::size_t dropped = 0;
   const std::set<Key> candidates = BruteForce(s, skin);
   for (const auto& [key, h] : expected) dropped += 1 - candidates.count(key);

@@ -4,6 +4,7 @@
 // scratch instead of a copy of the largest array.
 #include <cstdint>
 #include <tuple>
+#include <type_traits>
 #include <vector>
 
 namespace agglofit::engine::detail {
@@ -27,6 +28,22 @@ void GatherInPlace(const std::vector<std::uint32_t>& from, Array&... a) {
     }
     std::tie(a[k]...) = held;
   }
+}
+
+// Position k of every array takes the element now at order[k]: in place when `order` is a permutation
+// (as long as the arrays), otherwise (a selection, shorter) into fresh arrays of order.size().
+template <class... Array>
+void Reorder(const std::vector<std::uint32_t>& order, Array&... a) {
+  if (((order.size() == a.size()) && ...)) {
+    GatherInPlace(order, a...);
+    return;
+  }
+  auto select = [&](auto& array) {
+    std::remove_reference_t<decltype(array)> out(order.size());
+    for (std::size_t k = 0; k < order.size(); ++k) out[k] = array[order[k]];
+    array.swap(out);
+  };
+  (select(a), ...);
 }
 
 }  // namespace agglofit::engine::detail
