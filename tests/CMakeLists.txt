@@ -96,6 +96,7 @@ agglofit_add_test_executable(agglofit_unit_tests
   engine/bond_formation_test.cpp
   engine/bonds_test.cpp
   engine/time_step_guard_test.cpp
+  engine/thread_governor_test.cpp
   engine/model_config_test.cpp
   engine/lammps_data_test.cpp
   engine/vtk_writer_test.cpp

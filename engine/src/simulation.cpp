@@ -155,12 +155,32 @@ std::size_t BondForces(const BondModel& model, Particles& p, Bonds& b, const Vec
   return broken;
 }
 
+// The force on one wall from its contacts, which the threads found in particle order over their
+// static ranges (thread t's range precedes thread t+1's). It is summed in OrderedSum's chunks and
+// order over a per-particle array that is zero off the wall, and has its bits: a sum that starts at
+// +0 never becomes -0, so the zeros it skips would have left it exactly as it is.
+Vec3 WallForce(const std::vector<std::vector<std::vector<WallTouch>>>& touches, std::size_t wall) {
+  Vec3 total = Vec3::Zero(), chunk_sum = Vec3::Zero();
+  std::size_t chunk = 0;
+  for (const auto& per_wall : touches)
+    for (const WallTouch& t : per_wall[wall]) {
+      const std::size_t c = t.particle / kSumChunk;
+      if (c != chunk) {
+        total += chunk_sum;
+        chunk_sum = Vec3::Zero();
+        chunk = c;
+      }
+      chunk_sum += t.force;
+    }
+  return total + chunk_sum;
+}
+
 // Per particle: the j sides of the bonds in fixed order (recomputed from their records unless the
 // bond pass stored them), the walls, gravity, drag; then the closing half kick of velocity Verlet
 // (kick = dt/2; 0 for a plain force evaluation).
 template <class WallLaw>
 std::uint32_t ParticleForces(const WallLaw& wall_law, const Model& model, State& s,
-                     std::vector<std::vector<Vec3>>& wall_force, double kick, int team) {
+                             std::vector<std::vector<std::vector<WallTouch>>>& touches, double kick, int team) {
   Particles& p = s.particles;
   const Bonds& bonds = s.bonds;
   const bool with_bonds = bonds.formed, stored_j_sides = !bonds.force_on_j.empty();
@@ -172,68 +192,77 @@ std::uint32_t ParticleForces(const WallLaw& wall_law, const Model& model, State&
   std::uint32_t bad = kNone;
   Vec3 shifts[27];
   ImageShifts(s.domain, shifts);
-#pragma omp parallel for num_threads(TeamFor(n, team)) schedule(static) reduction(min : bad)
-  for (std::int64_t ii = 0; ii < n; ++ii) {
-    const auto i = static_cast<std::uint32_t>(ii);
-    Vec3 f = p.f(i), t = p.t(i);
-    if (with_bonds) {
-      const std::uint32_t q_end = bonds.index.incoming_start[i + 1];
-      if (stored_j_sides) {
-        for (std::uint32_t q = bonds.index.incoming_start[i]; q < q_end; ++q) {
-          const std::uint32_t k = bonds.index.incoming[q];
-          f += bonds.force_on_j[k];
-          t += bonds.torque_j[k];
-        }
-      } else {
-        const Vec3 xi = p.x(i);
-        const double ri = p.r(i);
-        for (std::uint32_t q = bonds.index.incoming_start[i]; q < q_end; ++q) {
-          const std::uint32_t k = bonds.index.incoming[q];
-          if (!bonds.intact[k]) continue;
-          Vec3 fk, tk;
-          detail::RecordLoadsOnJ(p, bonds, k, xi, ri, shifts, fk, tk);
-          f += fk;
-          t += tk;
-        }
-      }
-    }
-    for (std::size_t w : active) {
-      Wall& wall = s.walls[w];
-      ContactGeometry g;
-      if (!WallOverlap(wall, p.x(i), p.r(i), g.delta, g.n)) {
-        if (!IsZero(wall.history[i])) wall.history[i] = ContactHistory{};
-        wall_force[w][i].setZero();
-        continue;
-      }
-      if (g.delta > frac * p.r(i)) bad = std::min(bad, i);
-      // The contact point is the middle of the overlap, as for a pair (the limit of an infinite
-      // radius j). A widening cylinder's surface moves along the outward normal g.n.
-      g.r_i = p.r(i) - 0.5 * g.delta;
-      g.v_rel = wall.velocity + wall.radial_speed * g.n - p.v(i) - g.r_i * p.w(i).cross(g.n);
-      g.w_rel = p.w(i);
-      g.r_j = 0.0;
-      g.r_eff = p.r(i);
-      g.m_eff = p.m(i);
-      g.inv_I_i = p.inv_I(i);
-      g.inv_I_j = 0.0;
-      g.dt = dt;
-      const ContactResult c = wall_law.Evaluate(g, wall.history[i]);
-      f -= c.force_on_j;
-      t += c.torque_i;
-      wall_force[w][i] = c.force_on_j;
-    }
-    f += p.m(i) * model.gravity;
-    if (model.viscous_drag > 0.0) f -= model.viscous_drag * p.v(i);
-    p.f(i) = f;
-    p.t(i) = t;
-    Motion& mo = p.motion[i];
-    mo.v += (kick * mo.inv_m) * f;
-    mo.w += (kick * mo.inv_I) * t;
-    if (!(std::isfinite(f.squaredNorm()) && std::isfinite(p.x(i).squaredNorm()) &&
-          std::isfinite(p.v(i).squaredNorm()) && std::isfinite(p.w(i).squaredNorm())))
-      bad = std::min(bad, i | 0x80000000u);  // high bit: not finite (takes precedence below)
+  const int threads = TeamFor(n, team);
+  if (touches.size() < static_cast<std::size_t>(threads)) touches.resize(static_cast<std::size_t>(threads));
+  for (auto& per_wall : touches) {
+    per_wall.resize(active.size());
+    for (auto& list : per_wall) list.clear();
   }
-  for (std::size_t w : active) s.walls[w].force = OrderedSum(wall_force[w], team);
+#pragma omp parallel num_threads(threads) reduction(min : bad)
+  {
+    std::vector<std::vector<WallTouch>>& mine = touches[static_cast<std::size_t>(omp_get_thread_num())];
+#pragma omp for schedule(static)
+    for (std::int64_t ii = 0; ii < n; ++ii) {
+      const auto i = static_cast<std::uint32_t>(ii);
+      Vec3 f = p.f(i), t = p.t(i);
+      if (with_bonds) {
+        const std::uint32_t q_end = bonds.index.incoming_start[i + 1];
+        if (stored_j_sides) {
+          for (std::uint32_t q = bonds.index.incoming_start[i]; q < q_end; ++q) {
+            const std::uint32_t k = bonds.index.incoming[q];
+            f += bonds.force_on_j[k];
+            t += bonds.torque_j[k];
+          }
+        } else {
+          const Vec3 xi = p.x(i);
+          const double ri = p.r(i);
+          for (std::uint32_t q = bonds.index.incoming_start[i]; q < q_end; ++q) {
+            const std::uint32_t k = bonds.index.incoming[q];
+            if (!bonds.intact[k]) continue;
+            Vec3 fk, tk;
+            detail::RecordLoadsOnJ(p, bonds, k, xi, ri, shifts, fk, tk);
+            f += fk;
+            t += tk;
+          }
+        }
+      }
+      for (std::size_t a = 0; a < active.size(); ++a) {
+        Wall& wall = s.walls[active[a]];
+        ContactGeometry g;
+        if (!WallOverlap(wall, p.x(i), p.r(i), g.delta, g.n)) {
+          if (!IsZero(wall.history[i])) wall.history[i] = ContactHistory{};
+          continue;
+        }
+        if (g.delta > frac * p.r(i)) bad = std::min(bad, i);
+        // The contact point is the middle of the overlap, as for a pair (the limit of an infinite
+        // radius j). A widening cylinder's surface moves along the outward normal g.n.
+        g.r_i = p.r(i) - 0.5 * g.delta;
+        g.v_rel = wall.velocity + wall.radial_speed * g.n - p.v(i) - g.r_i * p.w(i).cross(g.n);
+        g.w_rel = p.w(i);
+        g.r_j = 0.0;
+        g.r_eff = p.r(i);
+        g.m_eff = p.m(i);
+        g.inv_I_i = p.inv_I(i);
+        g.inv_I_j = 0.0;
+        g.dt = dt;
+        const ContactResult c = wall_law.Evaluate(g, wall.history[i]);
+        f -= c.force_on_j;
+        t += c.torque_i;
+        mine[a].push_back({i, c.force_on_j});
+      }
+      f += p.m(i) * model.gravity;
+      if (model.viscous_drag > 0.0) f -= model.viscous_drag * p.v(i);
+      p.f(i) = f;
+      p.t(i) = t;
+      Motion& mo = p.motion[i];
+      mo.v += (kick * mo.inv_m) * f;
+      mo.w += (kick * mo.inv_I) * t;
+      if (!(std::isfinite(f.squaredNorm()) && std::isfinite(p.x(i).squaredNorm()) &&
+            std::isfinite(p.v(i).squaredNorm()) && std::isfinite(p.w(i).squaredNorm())))
+        bad = std::min(bad, i | 0x80000000u);  // high bit: not finite (takes precedence below)
+    }
+  }
+  for (std::size_t a = 0; a < active.size(); ++a) s.walls[active[a]].force = WallForce(touches, a);
   return bad;
 }
 
@@ -449,11 +478,8 @@ StepStatus Simulation::ComputeForces(double kick) {
       }
     }
   }
-  wall_force_scratch_.resize(state_.walls.size());
-  for (std::size_t w = 0; w < state_.walls.size(); ++w)
-    if (state_.walls[w].active) wall_force_scratch_[w].resize(p.size());
   const std::uint32_t bad_particle = std::visit(
-      [&](const auto& law) { return ParticleForces(law, model_, state_, wall_force_scratch_, kick, team_); },
+      [&](const auto& law) { return ParticleForces(law, model_, state_, wall_touches_, kick, team_); },
       model_.wall_contact);
   state_.forces_valid = true;
 
@@ -495,9 +521,11 @@ StepStatus Simulation::Step() {
   }
   ChooseTeam();
   const auto start = std::chrono::steady_clock::now();
+  const std::uint64_t builds = state_.list_builds;
   StepStatus status = Advance();
   if (governor_ && !nested_)
-    governor_->StepDone(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    governor_->StepDone(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
+                        state_.list_builds != builds);
   return status;
 }
 
@@ -519,10 +547,15 @@ std::vector<TeamUse> Simulation::ThreadUse() const { return governor_ ? governor
 
 std::vector<MemoryItem> Simulation::MemoryUse() const {
   std::vector<MemoryItem> items = StateMemory(state_);
-  std::size_t wall_forces = AllocatedBytes(wall_force_scratch_);
-  for (const auto& w : wall_force_scratch_) wall_forces += AllocatedBytes(w);
-  const std::size_t n = state_.particles.size();
-  items.push_back({"wall forces per particle (scratch)", wall_forces, n, "particle"});
+  std::size_t touches = 0, wall_touch_bytes = AllocatedBytes(wall_touches_);
+  for (const auto& per_wall : wall_touches_) {
+    wall_touch_bytes += AllocatedBytes(per_wall);
+    for (const auto& list : per_wall) {
+      wall_touch_bytes += AllocatedBytes(list);
+      touches += list.size();
+    }
+  }
+  items.push_back({"walls' contacts (scratch)", wall_touch_bytes, touches, "contact"});
   items.push_back({"list build's candidate buffers (scratch)", PairListBuildScratchBytes(), state_.pairs.size(), "candidate"});
   return items;
 }

@@ -17,6 +17,7 @@ constexpr int kMaxInterval = 256;
 constexpr double kSwitchGain = 0.95;    // a probe must be 5 % faster to take over
 constexpr double kJump = 2.0;           // a step time this much off its estimate probes at once
 constexpr int kWinsToSwitch = 2;        // consecutive winning probes of one team before it takes over
+constexpr int kIrregularRule = 8;       // this many irregular steps in a row are timed like the others
 
 }  // namespace
 
@@ -31,10 +32,12 @@ ThreadGovernor::ThreadGovernor(int max_team, bool adaptive) : adaptive_(adaptive
   probe_interval_ = blocks_to_probe_ = kFirstInterval;
 }
 
-void ThreadGovernor::StepDone(double seconds) {
+void ThreadGovernor::StepDone(double seconds, bool irregular) {
   ++options_[running_].steps;
   options_[running_].seconds += seconds;
   if (!adaptive_ || options_.size() == 1) return;
+  if (!irregular) irregular_run_ = 0;
+  else if (++irregular_run_ < kIrregularRule) return;  // timed only when such steps are all there is
   block_seconds_ += seconds;
   ++block_steps_;
   if (running_ == chosen_ ? block_seconds_ >= kBlockSeconds

@@ -1,5 +1,7 @@
 // Particle-wall contacts: restitution against a plane, oblique impact in gross sliding, the die
 // cylinder and the reported wall force.
+#include <omp.h>
+
 #include <filesystem>
 
 #include "agglofit/engine/checkpoint.h"
@@ -80,6 +82,50 @@ TEST(PlaneWall, ReportsTheForceOfTheParticlesAndCanBeRemoved) {
   sim.RemoveWall(w);
   { const StepStatus st_ = sim.Step(); ASSERT_TRUE(st_.ok()) << st_.message; }
   EXPECT_EQ(0.0, sim.state().particles.f(0).norm()) << "a removed wall exerts nothing";
+}
+
+// Many spheres pressed into a floor and a ceiling by fixed overlaps, each on its loading line k1 delta:
+// each wall reports the sum over its own spheres (spread over several chunks of 1,024 particles,
+// with spheres between the walls that touch neither), with the same bits on one, two and three
+// threads.
+TEST(PlaneWall, EachWallReportsTheSumOfItsSpheresForcesWithTheSameBitsOnAnyThreadCount) {
+  const double r = 20e-6, k1 = 3e4, height = 1e-3;  // k1 = 5 r p_y (Eq. 4, r* = r)
+  const int before = omp_get_max_threads();
+  std::vector<Vec3> floor_force, ceiling_force;
+  double floor_sum = 0.0, ceiling_sum = 0.0;
+  for (int threads : {1, 2, 3}) {
+    omp_set_dynamic(0);
+    omp_set_num_threads(threads);
+    State s;
+    floor_sum = ceiling_sum = 0.0;
+    for (int k = 0; k < 6000; ++k) {
+      const double x = 50e-6 * (k % 80), y = 50e-6 * (k / 80);  // 50 um apart: no two spheres touch
+      const double delta = 1e-8 * (1 + k % 7);
+      double z = 0.5 * height;
+      if (k % 3 == 0) {
+        z = height - r + delta;
+        ceiling_sum += k1 * delta;
+      } else if (k % 5 != 0) {
+        z = r - delta;
+        floor_sum += k1 * delta;
+      }
+      s.particles.Add(Vec3(x, y, z), r, 1540.0 * 1e6, k + 1);
+    }
+    Simulation sim(WallModel(0.1), std::move(s));
+    const std::size_t floor = sim.AddWall(Wall::Plane("floor", Vec3::Zero(), Vec3::UnitZ()));
+    const std::size_t ceiling = sim.AddWall(Wall::Plane("ceiling", Vec3(0, 0, height), -Vec3::UnitZ()));
+    ASSERT_TRUE(sim.EvaluateForces().ok());
+    floor_force.push_back(sim.state().walls[floor].force);
+    ceiling_force.push_back(sim.state().walls[ceiling].force);
+  }
+  omp_set_num_threads(before);
+  ExpectRelNear(-floor_sum, floor_force[0].z(), 1e-9, "floor");
+  ExpectRelNear(ceiling_sum, ceiling_force[0].z(), 1e-9, "ceiling");
+  EXPECT_EQ(0.0, floor_force[0].head<2>().norm()) << "no tangential force at rest";
+  for (std::size_t t = 1; t < floor_force.size(); ++t) {
+    EXPECT_EQ(floor_force[0].z(), floor_force[t].z()) << t + 1 << " threads";
+    EXPECT_EQ(ceiling_force[0].z(), ceiling_force[t].z()) << t + 1 << " threads";
+  }
 }
 
 // A removed wall frees its per-particle histories (the die's three walls would otherwise hold 96 bytes

@@ -33,6 +33,12 @@ struct BondFormation {
   double radius = 0.0;        // bond radius for the mean-overlap and fixed rules [m]
 };
 
+// One particle's contact with a wall: what a wall's force is summed from (Simulation::wall_touches_).
+struct WallTouch {
+  std::uint32_t particle;
+  Vec3 force;  // on the wall [N]
+};
+
 class Simulation {
  public:
   // Validates the time step against the stability bound (throws TimeStepError above it).
@@ -87,7 +93,8 @@ class Simulation {
 
   Model model_;
   State state_;
-  std::vector<std::vector<Vec3>> wall_force_scratch_;  // per wall, per particle
+  // The walls' contacts of the last force evaluation, per thread and per active wall.
+  std::vector<std::vector<std::vector<WallTouch>>> wall_touches_;
   // The team of the parallel loops, chosen per step from measured step times.
   std::optional<ThreadGovernor> governor_;
   int team_ = 1;

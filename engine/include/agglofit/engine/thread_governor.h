@@ -35,8 +35,11 @@ class ThreadGovernor {
 
   // The team for the next step.
   int team() const { return options_[running_].team; }
-  // After a step of the team team(): its wall time [s].
-  void StepDone(double seconds);
+  // After a step of the team team(): its wall time [s]. An irregular step (one that rebuilt the
+  // neighbour list: several plain steps' work) is counted in Use() but not timed against the others.
+  // In a large sample a block is a step or two, and a rebuild inside one read as the machine slowing
+  // down, which probes at once: at 120,000 particles a probe on half the team every dozen steps.
+  void StepDone(double seconds, bool irregular = false);
 
   // Steps and their wall time so far at each team size, largest team first (for reports).
   std::vector<TeamUse> Use() const;
@@ -59,6 +62,7 @@ class ThreadGovernor {
   int probe_interval_ = 0;  // exploiting blocks between probes
   int blocks_to_probe_ = 0;
   int next_probe_ = 0;      // the alternative probed next (they take turns)
+  int irregular_run_ = 0;  // irregular steps in a row
   int wins_ = 0, wins_of_ = -1;  // consecutive probes that beat the chosen team, and whose
 };
 
