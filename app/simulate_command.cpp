@@ -43,6 +43,14 @@ ProtocolOptions::Progress MakeProgress() {
 }
 
 // Records the two VTK files of a snapshot that were written (the bonds only once bonds exist).
+// ", 2 threads on 96 % of the steps": how much of a stage ran on its largest team, when that is
+// more than one thread (the engine takes fewer while that is faster).
+std::string ThreadsNote(const StageRecord& s) {
+  if (s.steps_on_threads.empty() || s.steps_on_threads.rbegin()->first < 2 || s.steps <= 0) return "";
+  const auto& [team, steps] = *s.steps_on_threads.rbegin();
+  return Printf(", %d threads on %.0f %% of the steps", team, 100.0 * static_cast<double>(steps) / static_cast<double>(s.steps));
+}
+
 void RecordVtk(engine::OutputFolder& folder, const std::string& stem) {
   for (const char* part : {"_particles.vtp", "_bonds.vtp"})
     if (std::filesystem::exists(folder.Path(stem + part))) folder.Record(stem + part);
@@ -77,8 +85,8 @@ void RunSimulate(const SimulateOptions& o) {
   opt.on_stage_end = [&](Stage s, const Simulation& sim, const ProtocolRecord& rec) {
     const StageRecord& done = rec.stages.back();
     if (!o.quiet)
-      progress.Line(Printf("%-11s done: %lld steps in %.1f s; %s", done.name.c_str(), static_cast<long long>(done.steps),
-                           done.wall_seconds, done.stop.c_str()));
+      progress.Line(Printf("%-11s done: %lld steps in %.1f s%s; %s", done.name.c_str(), static_cast<long long>(done.steps),
+                           done.wall_seconds, ThreadsNote(done).c_str(), done.stop.c_str()));
     if (o.vtk) {
       const std::string stem = "vtk/" + std::to_string(static_cast<int>(s) + 1) + "_" + StageName(s);
       WriteVtkSnapshot(folder.Path(stem), sim.state());

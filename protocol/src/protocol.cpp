@@ -58,8 +58,12 @@ nlohmann::json ProtocolRecord::ToJson() const {
   nlohmann::json j;
   j["completed"] = completed;
   j["stages"] = nlohmann::json::array();
-  for (const StageRecord& s : stages)
-    j["stages"].push_back({{"name", s.name}, {"steps", s.steps}, {"wall_seconds", s.wall_seconds}, {"stop", s.stop}});
+  for (const StageRecord& s : stages) {
+    nlohmann::json threads = nlohmann::json::object();
+    for (const auto& [team, steps] : s.steps_on_threads) threads[std::to_string(team)] = steps;
+    j["stages"].push_back({{"name", s.name}, {"steps", s.steps}, {"wall_seconds", s.wall_seconds}, {"stop", s.stop},
+                           {"steps_on_threads", threads}});
+  }
   j["die_radius_m"] = die_radius;
   j["fill_height_m"] = fill_height;
   j["solid_volume_m3"] = solid_volume;
@@ -96,9 +100,16 @@ nlohmann::json ProtocolRecord::ToJson() const {
 ProtocolRecord ProtocolRecord::FromJson(const nlohmann::json& j) {
   ProtocolRecord r;
   r.completed = j.at("completed").get<int>();
-  for (const auto& s : j.at("stages"))
-    r.stages.push_back({s.at("name").get<std::string>(), s.at("steps").get<std::int64_t>(),
-                        s.at("wall_seconds").get<double>(), s.at("stop").get<std::string>()});
+  for (const auto& s : j.at("stages")) {
+    StageRecord& stage = r.stages.emplace_back();
+    stage.name = s.at("name").get<std::string>();
+    stage.steps = s.at("steps").get<std::int64_t>();
+    stage.wall_seconds = s.at("wall_seconds").get<double>();
+    stage.stop = s.at("stop").get<std::string>();
+    if (s.contains("steps_on_threads"))  // not in checkpoints of earlier versions
+      for (const auto& [team, steps] : s.at("steps_on_threads").items())
+        stage.steps_on_threads[std::stoi(team)] = steps.get<std::int64_t>();
+  }
   r.die_radius = j.at("die_radius_m").get<double>();
   r.fill_height = j.at("fill_height_m").get<double>();
   r.solid_volume = j.at("solid_volume_m3").get<double>();
@@ -236,6 +247,28 @@ void CheckResumable(const nlohmann::json& from, int completed, const nlohmann::j
                         "stages, or start from an earlier checkpoint:" + conflicts);
 }
 
+namespace {
+
+std::vector<TeamUse> ThreadUseOf(const std::optional<Simulation>& sim) {
+  return sim ? sim->ThreadUse() : std::vector<TeamUse>{};
+}
+
+// The steps a stage ran on each team size: the simulation's counts after it less those before (all
+// of them when the stage made a new simulation).
+std::map<int, std::int64_t> StepsOnThreads(const std::vector<TeamUse>& before, const std::vector<TeamUse>& after) {
+  std::map<int, std::int64_t> steps;
+  for (const TeamUse& u : after) steps[u.team] += u.steps;
+  for (const TeamUse& u : before) steps[u.team] -= u.steps;
+  if (std::any_of(steps.begin(), steps.end(), [](const auto& s) { return s.second < 0; })) {
+    steps.clear();
+    for (const TeamUse& u : after) steps[u.team] += u.steps;
+  }
+  std::erase_if(steps, [](const auto& s) { return s.second == 0; });
+  return steps;
+}
+
+}  // namespace
+
 ProtocolResult RunProtocol(const Scenario& scenario, const ProtocolOptions& options, std::optional<ProtocolCheckpoint> from) {
   detail::StageContext c(scenario, options);
   c.seated = from && from->seated ? from->seated : NewSeatedStates();
@@ -254,9 +287,10 @@ ProtocolResult RunProtocol(const Scenario& scenario, const ProtocolOptions& opti
   for (int k = c.record.completed; k <= static_cast<int>(options.last_stage); ++k) {
     detail::StageRunner& stage = *stages[k];
     c.BeginStage();
+    const std::vector<TeamUse> use_before = ThreadUseOf(c.sim);
     const std::string stop = stage.Run(c);
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - c.stage_start).count();
-    c.record.stages.push_back({StageName(stage.id()), c.stage_steps, secs, stop});
+    c.record.stages.push_back({StageName(stage.id()), c.stage_steps, secs, stop, StepsOnThreads(use_before, ThreadUseOf(c.sim))});
     c.record.completed = k + 1;
     if (!options.checkpoint_dir.empty()) {
       const nlohmann::json meta = {{"format", kFormat}, {"stage", StageName(stage.id())},

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include <functional>
+#include <map>
 #include <memory>
 #include <optional>
 #include <stdexcept>
@@ -68,6 +69,8 @@ struct StageRecord {
   std::int64_t steps = 0;
   double wall_seconds = 0.0;
   std::string stop;  // why the stage ended
+  // Steps on each number of threads: the engine chooses it step by step (thread_governor.h).
+  std::map<int, std::int64_t> steps_on_threads;
 };
 
 // Everything the stages have measured; it travels in each checkpoint, so a resumed run reports it all.
