@@ -105,7 +105,10 @@ nlohmann::json Summary(const ProtocolResult& r) {
   double total = 0.0;
   std::int64_t steps = 0;
   for (const StageRecord& s : rec.stages) {
-    stages.push_back({{"stage", s.name}, {"steps", s.steps}, {"wall_seconds", s.wall_seconds}, {"stop", s.stop}});
+    nlohmann::json threads = nlohmann::json::object();
+    for (const auto& [team, team_steps] : s.steps_on_threads) threads[std::to_string(team)] = team_steps;
+    stages.push_back({{"stage", s.name}, {"steps", s.steps}, {"wall_seconds", s.wall_seconds}, {"stop", s.stop},
+                      {"steps_on_threads", threads}});
     total += s.wall_seconds;
     steps += s.steps;
   }

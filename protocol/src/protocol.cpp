@@ -60,7 +60,7 @@ nlohmann::json ProtocolRecord::ToJson() const {
   j["stages"] = nlohmann::json::array();
   for (const StageRecord& s : stages) {
     nlohmann::json threads = nlohmann::json::object();
-    for (const auto& [team, steps] : s.steps_on_threads) threads[std::to_string(team)] = steps;
+    for (const auto& [team, team_steps] : s.steps_on_threads) threads[std::to_string(team)] = team_steps;
     j["stages"].push_back({{"name", s.name}, {"steps", s.steps}, {"wall_seconds", s.wall_seconds}, {"stop", s.stop},
                            {"steps_on_threads", threads}});
   }
