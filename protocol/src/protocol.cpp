@@ -253,8 +253,9 @@ std::vector<TeamUse> ThreadUseOf(const std::optional<Simulation>& sim) {
   return sim ? sim->ThreadUse() : std::vector<TeamUse>{};
 }
 
-// The steps a stage ran on each team size: the simulation's counts after it less those before (all
-// of them when the stage made a new simulation).
+// The steps a stage ran on each team size: the simulation's counts after it less those before. The
+// bonded stage makes a new simulation, whose counts start at zero: a count that falls says so, and
+// then the counts after it are the stage's (the die stages before it always run more steps).
 std::map<int, std::int64_t> StepsOnThreads(const std::vector<TeamUse>& before, const std::vector<TeamUse>& after) {
   std::map<int, std::int64_t> steps;
   for (const TeamUse& u : after) steps[u.team] += u.steps;
