@@ -12,6 +12,27 @@ set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 # compiler: keep floating-point contraction off so every build sums and multiplies the same way.
 # errno is never read: sqrt may be a single instruction.
 add_compile_options(-Wall -Wextra -ffp-contract=off -fno-math-errno)
+# For the machine it builds on by default: the contact kernels evaluate eight contacts at a time where
+# the machine has AVX-512 (engine/lanes.h; README "Benchmark"). A binary for other machines needs
+# -DAGGLOFIT_NATIVE=OFF (then one contact at a time, the same results bit for bit).
+option(AGGLOFIT_NATIVE "Compile for the building machine's instruction set (-march=native)" ON)
+if(AGGLOFIT_NATIVE)
+  include(CheckCXXCompilerFlag)
+  check_cxx_compiler_flag(-march=native AGGLOFIT_HAS_MARCH_NATIVE)
+  if(AGGLOFIT_HAS_MARCH_NATIVE)
+    add_compile_options(-march=native)
+    # GCC 12 flags its own _mm256_undefined_pd() as uninitialised wherever Eigen's AVX-512 reductions
+    # inline it (a false positive in the compiler's headers, hundreds of times per build).
+    if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+      add_compile_options(-Wno-maybe-uninitialized)
+    endif()
+  endif()
+endif()
+# The contact kernels pass 8-double vectors between inline functions (engine/lanes.h); GCC notes that
+# their ABI would differ with AVX-512, which matters only across separately compiled calls.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  add_compile_options(-Wno-psabi)
+endif()
 # Each target's sources compile in batches of 8 (unity build): the headers (Eigen, Ceres, nlohmann-json,
 # GoogleTest) are parsed and their templates compiled once per batch, not once per file, and a clean
 # build takes well under half the time (README "Tests"). A helper of one file's anonymous namespace

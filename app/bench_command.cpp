@@ -12,6 +12,7 @@
 #include <memory>
 #include <string>
 
+#include "agglofit/engine/lanes.h"
 #include "agglofit/engine/checkpoint.h"
 #include "agglofit/engine/lammps_data.h"
 #include "agglofit/engine/model_config.h"
@@ -151,6 +152,8 @@ void RunBench(const BenchOptions& o) {
   }
   std::printf("agglofit bench: law %s, %zu particles, %lld steps, %d thread(s), packing %s\n", o.law.c_str(), n,
               static_cast<long long>(o.steps), o.threads, source.c_str());
+  std::printf("contact kernel: %d contact(s) per vector (%s)\n", kContactLanes,
+              AGGLOFIT_LANES ? "AVX-512" : "one at a time: built without AVX-512");
   std::printf("contacts/particle %.3f, candidate pairs/particle %.3f, list builds in timed loop %llu\n", contacts,
               pairs, static_cast<unsigned long long>(builds));
   std::printf("loop %.3f s, %.3g s per step\n", seconds, seconds / o.steps);

@@ -12,6 +12,7 @@
 #include "agglofit/engine/parallel.h"
 #include "agglofit/engine/time_step_guard.h"
 #include "detail/bond_loads.h"
+#include "detail/contact_batch.h"
 #include "detail/gather_in_place.h"
 #include "detail/pair_geometry.h"
 
@@ -24,52 +25,47 @@ constexpr std::size_t kSumChunk = 1024;
 // A sum of fewer items runs on one thread (a few microseconds; a team would cost more).
 constexpr std::int64_t kParallelSumMin = 1 << 16;
 
-bool IsZero(const ContactHistory& h) {
-  return h.delta_n0 == 0.0 && h.xi.x() == 0.0 && h.xi.y() == 0.0 && h.xi.z() == 0.0;
-}
-
 // Particle-particle contacts over the slab schedule (see neighbour_list.h): forces and torques are
-// added straight into f and t, which the caller has zeroed.
+// added straight into f and t, which the caller has zeroed. Where the build has the vectors for it
+// (AGGLOFIT_LANES, lanes.h) the touching pairs are evaluated kLanes at a time and added in the slab's
+// order (detail/contact_batch.h); otherwise one at a time. Both give the same bits.
 template <class Law>
 void SlabPass(const Law& law, Particles& p, PairList& list, const Vec3* shifts, double dt,
               double max_overlap_fraction, std::uint32_t slab, std::uint32_t& bad) {
   const SlabSchedule& sched = list.schedule;
-  // Pairs of one i are consecutive: keep i's force and torque in registers over its run.
-  std::uint32_t run_i = kNone;
-  Vec3 fi = Vec3::Zero(), ti = Vec3::Zero();
+  detail::SlabAccumulator acc{p};
+#if AGGLOFIT_LANES
+  detail::ContactBatch batch;
+  const auto flush = [&] {
+    if (batch.count > 0) detail::EvaluateContactBatch(law, p, list, batch, dt, max_overlap_fraction, acc, bad);
+    batch.Clear(list);
+  };
+#endif
   for (std::uint32_t q = sched.start[slab]; q < sched.start[slab + 1]; ++q) {
     const std::uint32_t k = sched.pairs[q];
     const std::uint32_t i = list.first[k], j = list.second[k];
-    if (i != run_i) {
-      if (run_i != kNone) {
-        p.f(run_i) = fi;
-        p.t(run_i) = ti;
-      }
-      run_i = i;
-      fi = p.f(i);
-      ti = p.t(i);
-    }
     const Vec3 d = p.x(j) + shifts[list.image[k]] - p.x(i);
     const double ri = p.r(i), rj = p.r(j);
     const double rs = ri + rj;
     const double dist2 = d.squaredNorm();
+#if AGGLOFIT_LANES
+    batch.Add(k, i, j, d, dist2, ri, rj, dist2 < rs * rs);
+    if (batch.Full()) flush();
+#else
     if (dist2 >= rs * rs) {
-      if (!IsZero(list.history[k])) list.history[k] = ContactHistory{};
+      if (IsLive(list.history[k])) list.history[k] = ContactHistory{};
       continue;
     }
-    const double dist = std::sqrt(dist2);
-    const ContactGeometry g = detail::PairGeometry(p, i, j, d, dist, dt);
+    const ContactGeometry g = detail::PairGeometry(p, i, j, d, std::sqrt(dist2), dt);
     if (g.delta > max_overlap_fraction * std::min(ri, rj)) bad = std::min(bad, ri <= rj ? i : j);  // name the smaller
     const ContactResult c = law.Evaluate(g, list.history[k]);
-    fi -= c.force_on_j;
-    ti += c.torque_i;
-    p.f(j) += c.force_on_j;
-    p.t(j) += c.torque_j;
+    acc.Add(i, j, c.force_on_j, c.torque_i, c.torque_j);
+#endif
   }
-  if (run_i != kNone) {
-    p.f(run_i) = fi;
-    p.t(run_i) = ti;
-  }
+#if AGGLOFIT_LANES
+  flush();
+#endif
+  acc.Flush();
 }
 
 template <class Law>
@@ -230,7 +226,7 @@ std::uint32_t ParticleForces(const WallLaw& wall_law, const Model& model, State&
         Wall& wall = s.walls[active[a]];
         ContactGeometry g;
         if (!WallOverlap(wall, p.x(i), p.r(i), g.delta, g.n)) {
-          if (!IsZero(wall.history[i])) wall.history[i] = ContactHistory{};
+          if (IsLive(wall.history[i])) wall.history[i] = ContactHistory{};
           continue;
         }
         if (g.delta > frac * p.r(i)) bad = std::min(bad, i);

@@ -11,28 +11,29 @@
 // Parameters [N/m]: k1 loading, k2 unloading (k2 >= k1), kc adhesion (0 = no adhesion).
 // History: delta_n0 [m]. Positive force = repulsion.
 
-#include "agglofit/engine/vec.h"
+#include "agglofit/engine/lanes.h"
 
 namespace agglofit::engine {
 
-struct HystereticStiffness {
-  double k1;  // loading (plastic) stiffness [N/m], Eq. (2), (4)
-  double k2;  // unloading/reloading (elastic) stiffness [N/m], Eq. (5)
-  double kc;  // adhesive stiffness [N/m], Eq. (8)
+template <class S>
+struct BasicHystereticStiffness {
+  S k1;  // loading (plastic) stiffness [N/m], Eq. (2), (4)
+  S k2;  // unloading/reloading (elastic) stiffness [N/m], Eq. (5)
+  S kc;  // adhesive stiffness [N/m], Eq. (8)
 };
+using HystereticStiffness = BasicHystereticStiffness<double>;
 
-AGGLOFIT_KERNEL double HystereticNormalForce(const HystereticStiffness& k, double delta_n, double& delta_n0) {
-  const double trial = k.k2 * (delta_n - delta_n0);
-  const double loading = k.k1 * delta_n;
-  if (trial >= loading) {
-    delta_n0 = delta_n * (1.0 - k.k1 / k.k2);
-    return loading;
-  }
-  const double adhesive = -k.kc * delta_n;
-  if (trial > adhesive) return trial;
+template <class S>
+AGGLOFIT_KERNEL S HystereticNormalForce(const BasicHystereticStiffness<S>& k, S delta_n, S& delta_n0) {
+  const S trial = k.k2 * (delta_n - delta_n0);
+  const S loading = k.k1 * delta_n;
+  const S adhesive = -k.kc * delta_n;
+  const auto plastic = trial >= loading;
+  const auto on_adhesive_line = And(Not(plastic), Not(trial > adhesive));
+  delta_n0 = When(plastic, [&] { return S(delta_n * (1.0 - k.k1 / k.k2)); }, delta_n0);
   // The plastic overlap follows the adhesive line so that reloading starts from it (Luding 2008).
-  delta_n0 = delta_n * (1.0 + k.kc / k.k2);
-  return adhesive;
+  delta_n0 = When(on_adhesive_line, [&] { return S(delta_n * (1.0 + k.kc / k.k2)); }, delta_n0);
+  return Select(plastic, loading, Select(on_adhesive_line, adhesive, trial));
 }
 
 }  // namespace agglofit::engine

@@ -18,24 +18,25 @@ struct LinearContactLaw {
   double gamma_t = 2e4;
   double mu = 0.5;
 
-  AGGLOFIT_KERNEL ContactResult Evaluate(const ContactGeometry& g, ContactHistory& h) const {
-    const double vn = g.v_rel.dot(g.n);
-    const double fn = kn * g.delta - g.m_eff * gamma_n * vn;
-    const Vec3 vt = g.v_rel - vn * g.n;
+  template <class S, class V, class H>
+  AGGLOFIT_KERNEL BasicContactResult<V> Evaluate(const BasicContactGeometry<S, V>& g, H& h) const {
+    const S vn = Dot(g.v_rel, g.n);
+    const S fn = kn * g.delta - g.m_eff * gamma_n * vn;
+    const V vt = g.v_rel - vn * g.n;
     RotateIntoPlane(h.xi, g.n);
     h.xi += vt * g.dt;
-    const Vec3 damp = g.m_eff * gamma_t * vt;
-    Vec3 ft = -kt * h.xi - damp;
-    const double limit = mu * std::abs(fn);
-    const double ft2 = ft.squaredNorm();
-    if (ft2 > limit * limit) {
-      const double ratio = limit / std::sqrt(ft2);
-      h.xi = ratio * (h.xi + damp / kt) - damp / kt;
-      ft *= ratio;
-    }
-    ContactResult out;
+    const V damp = g.m_eff * gamma_t * vt;
+    const V stick = -kt * h.xi - damp;
+    const S limit = mu * Abs(fn);
+    const S ft2 = SquaredNorm(stick);
+    const auto slip = ft2 > limit * limit;
+    const S ratio = When(slip, [&] { return S(limit / Sqrt(ft2)); }, S{});
+    h.xi = When(slip, [&] { return V(ratio * (h.xi + damp / kt) - damp / kt); }, h.xi);
+    const V ft = When(slip, [&] { return V(stick * ratio); }, stick);
+
+    BasicContactResult<V> out;
     out.force_on_j = fn * g.n + ft;
-    const Vec3 nxft = g.n.cross(ft);
+    const V nxft = Cross(g.n, ft);
     out.torque_i = -g.r_i * nxft;
     out.torque_j = -g.r_j * nxft;
     return out;

@@ -29,23 +29,24 @@ struct PaperContactLaw {
     return {k1_coef * s, k2_coef * s, kc_coef * s};
   }
 
-  AGGLOFIT_KERNEL ContactResult Evaluate(const ContactGeometry& g, ContactHistory& h) const {
-    const double s = scale_with_r_eff ? g.r_eff : 1.0;
-    const HystereticStiffness k{k1_coef * s, k2_coef * s, kc_coef * s};
-    const double fn = HystereticNormalForce(k, g.delta, h.delta_n0);
+  template <class S, class V, class H>
+  AGGLOFIT_KERNEL BasicContactResult<V> Evaluate(const BasicContactGeometry<S, V>& g, H& h) const {
+    const S s = scale_with_r_eff ? g.r_eff : Splat<S>(1.0);
+    const BasicHystereticStiffness<S> k{k1_coef * s, k2_coef * s, kc_coef * s};
+    const S fn = HystereticNormalForce(k, g.delta, h.delta_n0);
 
-    const double vn = g.v_rel.dot(g.n);
-    const Vec3 vt = g.v_rel - vn * g.n;
+    const S vn = Dot(g.v_rel, g.n);
+    const V vt = g.v_rel - vn * g.n;
     RotateIntoPlane(h.xi, g.n);
-    const TangentialSpring spring{kt_coef * s, beta, mu * std::max(fn + k.kc * g.delta, 0.0)};
-    const Vec3 ft = TangentialSpringForce(spring, vt, g.m_eff, g.dt, h.xi);
+    const BasicTangentialSpring<S> spring{kt_coef * s, beta, mu * Max(S(fn + k.kc * g.delta), S{})};
+    const V ft = TangentialSpringForce(spring, vt, g.m_eff, g.dt, h.xi);
 
-    ContactResult out;
+    BasicContactResult<V> out;
     out.force_on_j = fn * g.n + ft;
-    const Vec3 nxft = g.n.cross(ft);
+    const V nxft = Cross(g.n, ft);
     out.torque_i = -g.r_i * nxft;
     out.torque_j = -g.r_j * nxft;
-    AddRollingTorque(mu_roll, std::abs(fn), g, out);
+    AddRollingTorque(mu_roll, Abs(fn), g, out);
     return out;
   }
 };

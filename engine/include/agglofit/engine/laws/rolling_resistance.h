@@ -12,17 +12,21 @@
 
 namespace agglofit::engine {
 
-AGGLOFIT_KERNEL void AddRollingTorque(double mu_r, double fn_abs, const ContactGeometry& g, ContactResult& out) {
-  const double w2 = g.w_rel.squaredNorm();
-  if (w2 == 0.0 || mu_r == 0.0 || fn_abs == 0.0) return;
-  const double m_i = mu_r * fn_abs * g.r_i;
-  const double m_j = mu_r * fn_abs * g.r_j;
+template <class S, class V>
+AGGLOFIT_KERNEL void AddRollingTorque(double mu_r, const S& fn_abs, const BasicContactGeometry<S, V>& g,
+                                      BasicContactResult<V>& out) {
+  if (mu_r == 0.0) return;
+  const S w2 = SquaredNorm(g.w_rel);
+  const auto turning = And(Not(w2 == 0.0), Not(fn_abs == 0.0));
+  if (!Any(turning)) return;
+  const S m_i = mu_r * fn_abs * g.r_i;
+  const S m_j = mu_r * fn_abs * g.r_j;
   // Change of |w_rel| over one step under the full torque: dt (m_i/I_i + m_j/I_j). Clamped, the torque
   // is (m / dw) w_rel; otherwise m w_rel / |w_rel| (no square root in the clamped case).
-  const double dw = g.dt * (m_i * g.inv_I_i + m_j * g.inv_I_j);
-  const double k = dw * dw > w2 ? 1.0 / dw : 1.0 / std::sqrt(w2);
-  out.torque_i -= (m_i * k) * g.w_rel;
-  out.torque_j += (m_j * k) * g.w_rel;
+  const S dw = g.dt * (m_i * g.inv_I_i + m_j * g.inv_I_j);
+  const S k = If(dw * dw > w2, [&] { return S(1.0 / dw); }, [&] { return S(1.0 / Sqrt(w2)); });
+  out.torque_i = Select(turning, V(out.torque_i - (m_i * k) * g.w_rel), out.torque_i);
+  out.torque_j = Select(turning, V(out.torque_j + (m_j * k) * g.w_rel), out.torque_j);
 }
 
 }  // namespace agglofit::engine

@@ -9,31 +9,38 @@
 // Parameters: kt [N/m], damping factor beta = 4/(1+(pi/ln e)^2) [-], mu [-]. History: xi [m].
 #include <cmath>
 
-#include "agglofit/engine/vec.h"
+#include "agglofit/engine/lanes.h"
 
 namespace agglofit::engine {
 
-struct TangentialSpring {
-  double kt;     // tangential stiffness [N/m]
+template <class S>
+struct BasicTangentialSpring {
+  S kt;          // tangential stiffness [N/m]
   double beta;   // dashpot factor 4/(1+(pi/ln e)^2) of Eq. (7) [-]; 0 = no dashpot
-  double limit;  // Coulomb limit mu max(f_n + kc delta_n, 0) [N]
+  S limit;       // Coulomb limit mu max(f_n + kc delta_n, 0) [N]
 };
+using TangentialSpring = BasicTangentialSpring<double>;
 
 // v_t: tangential relative velocity of j's contact point [m/s]; returns the tangential force on j.
-AGGLOFIT_KERNEL Vec3 TangentialSpringForce(const TangentialSpring& s, const Vec3& v_t, double m_eff, double dt,
-                                  Vec3& xi) {
+template <class S, class V>
+AGGLOFIT_KERNEL V TangentialSpringForce(const BasicTangentialSpring<S>& s, const V& v_t, const S& m_eff, double dt,
+                                        V& xi) {
   xi += v_t * dt;
-  const double c_t = std::sqrt(s.beta * m_eff * s.kt);
-  Vec3 f = -s.kt * xi - c_t * v_t;
-  const double f2 = f.squaredNorm();
-  if (f2 > s.limit * s.limit) {
-    const Vec3 spring = -s.kt * xi;
-    const double spring_norm = spring.norm();
-    // Slip along the trial direction; when the trial force is all dashpot use that direction.
-    const Vec3 dir = spring_norm > 0.0 ? Vec3(spring / spring_norm) : Vec3(f / std::sqrt(f2));
-    f = s.limit * dir;
-    xi = -f / s.kt;
-  }
+  const S c_t = Sqrt(s.beta * m_eff * s.kt);
+  const V stick = -s.kt * xi - c_t * v_t;
+  const S f2 = SquaredNorm(stick);
+  const auto slip = f2 > s.limit * s.limit;
+  const V f = When(
+      slip,
+      [&] {
+        const V spring = -s.kt * xi;
+        const S spring_norm = Sqrt(SquaredNorm(spring));
+        // Slip along the trial direction; when the trial force is all dashpot use that direction.
+        const V dir = If(spring_norm > 0.0, [&] { return V(spring / spring_norm); }, [&] { return V(stick / Sqrt(f2)); });
+        return V(s.limit * dir);
+      },
+      stick);
+  xi = When(slip, [&] { return V(-f / s.kt); }, xi);
   return f;
 }
 
