@@ -85,6 +85,7 @@ agglofit_add_test_executable(agglofit_unit_tests
   laws/rolling_resistance_test.cpp
   laws/parallel_bond_test.cpp
   laws/linear_spring_dashpot_test.cpp
+  laws/lanes_test.cpp
   engine/psd_test.cpp
   engine/neighbour_list_test.cpp
   engine/two_body_test.cpp

@@ -11,6 +11,7 @@
 
 #include "agglofit/engine/parallel.h"
 #include "agglofit/engine/time_step_guard.h"
+#include "detail/bond_batch.h"
 #include "detail/bond_loads.h"
 #include "detail/contact_batch.h"
 #include "detail/gather_in_place.h"
@@ -94,7 +95,48 @@ std::uint32_t PairForces(const Law& law, Particles& p, PairList& list, const Vec
 // number of bonds that broke in this step (marked in broke_now).
 // A bond whose stress has passed its strength breaks unless an extension keeps it; extensions may
 // add loads to an intact bond (bond_hooks.h).
+#if AGGLOFIT_LANES
+// The bond pass without extensions, kLanes bonds at a time (detail/bond_batch.h): the same bits.
+std::size_t BondForcesInLanes(Particles& p, Bonds& b, const Vec3* shifts, double dt, int team) {
+  const auto n = static_cast<std::int64_t>(p.size());
+  const bool store_j = !b.force_on_j.empty();
+  std::size_t broken = 0;
+#pragma omp parallel num_threads(TeamFor(n, team)) reduction(+ : broken)
+  {
+    detail::BondBatch batch;
+    detail::BondAccumulator acc{p};
+#pragma omp for schedule(static) nowait
+    for (std::int64_t ii = 0; ii < n; ++ii) {
+      const auto i = static_cast<std::uint32_t>(ii);
+      const std::uint32_t begin = b.index.start[i], end = b.index.start[i + 1];
+      if (begin == end) continue;
+      bool any_intact = false;
+      for (std::uint32_t k = begin; k < end; ++k) {
+        if (store_j) {
+          b.force_on_j[k].setZero();
+          b.torque_j[k].setZero();
+        }
+        if (!b.intact[k]) continue;
+        any_intact = true;
+        batch.Add(k, i, b.second[k]);
+        if (batch.Full()) broken += detail::AdvanceBondBatch(p, b, batch, shifts, dt, acc);
+      }
+      if (!any_intact) {  // as one bond at a time: its zero sum is added all the same
+        p.f(i) += Vec3::Zero();
+        p.t(i) += Vec3::Zero();
+      }
+    }
+    if (batch.count > 0) broken += detail::AdvanceBondBatch(p, b, batch, shifts, dt, acc);
+    acc.Flush();
+  }
+  return broken;
+}
+#endif
+
 std::size_t BondForces(const BondModel& model, Particles& p, Bonds& b, const Vec3* shifts, double dt, int team) {
+#if AGGLOFIT_LANES
+  if (model.hooks.empty()) return BondForcesInLanes(p, b, shifts, dt, team);
+#endif
   const auto n = static_cast<std::int64_t>(p.size());
   const bool store_j = !b.force_on_j.empty();
   std::size_t broken = 0;

@@ -92,29 +92,6 @@ struct SlabAccumulator {
   }
 };
 
-namespace lanes {
-
-inline Lanes Load(const double* a) {
-  Lanes v;
-  std::memcpy(&v, a, sizeof v);
-  return v;
-}
-inline LaneVec3 Load(const double (&a)[3][kLanes]) { return {Load(a[0]), Load(a[1]), Load(a[2])}; }
-
-// Four-double records a[l] (l < 8) as their four fields across the lanes, and back: rows l and l + 4
-// share a vector, and each half is transposed as a 4 x 4 block (its own inverse).
-inline void Transpose4x4Halves(Lanes (&m)[4]) {
-  const Lanes t0 = __builtin_shufflevector(m[0], m[1], 0, 8, 2, 10, 4, 12, 6, 14);
-  const Lanes t1 = __builtin_shufflevector(m[0], m[1], 1, 9, 3, 11, 5, 13, 7, 15);
-  const Lanes t2 = __builtin_shufflevector(m[2], m[3], 0, 8, 2, 10, 4, 12, 6, 14);
-  const Lanes t3 = __builtin_shufflevector(m[2], m[3], 1, 9, 3, 11, 5, 13, 7, 15);
-  m[0] = __builtin_shufflevector(t0, t2, 0, 1, 8, 9, 4, 5, 12, 13);
-  m[1] = __builtin_shufflevector(t1, t3, 0, 1, 8, 9, 4, 5, 12, 13);
-  m[2] = __builtin_shufflevector(t0, t2, 2, 3, 10, 11, 6, 7, 14, 15);
-  m[3] = __builtin_shufflevector(t1, t3, 2, 3, 10, 11, 6, 7, 14, 15);
-}
-
-}  // namespace lanes
 
 // Evaluates the batch's pairs with `law` and adds their forces through `acc` in the batch's order. Names
 // the smaller sphere of a pair overlapping by more than max_overlap_fraction of its radius in `bad`
@@ -135,11 +112,10 @@ void EvaluateContactBatch(const Law& law, Particles& p, PairList& list, ContactB
   }
   Transpose8x8(mi);
   Transpose8x8(mj);
-  lanes::Transpose4x4Halves(h);
-  using lanes::Load;
-  const Lanes ri = Load(b.ri), rj = Load(b.rj);
+  Transpose4x4Halves(h);
+  const Lanes ri = LoadLanes(b.ri), rj = LoadLanes(b.rj);
   const LaneContactGeometry g =
-      PairGeometryOf(Load(b.d), Sqrt(Load(b.dist2)), ri, rj, LaneVec3{mi[0], mi[1], mi[2]}, LaneVec3{mj[0], mj[1], mj[2]},
+      PairGeometryOf(LoadLanes(b.d), Sqrt(LoadLanes(b.dist2)), ri, rj, LaneVec3{mi[0], mi[1], mi[2]}, LaneVec3{mj[0], mj[1], mj[2]},
                      LaneVec3{mi[4], mi[5], mi[6]}, LaneVec3{mj[4], mj[5], mj[6]}, mi[3], mj[3], mi[7], mj[7], dt);
   LaneContactHistory hl{h[0], {h[1], h[2], h[3]}};
   const LaneContactResult c = law.Evaluate(g, hl);
@@ -149,7 +125,7 @@ void EvaluateContactBatch(const Law& law, Particles& p, PairList& list, ContactB
   h[1] = hl.xi.x;
   h[2] = hl.xi.y;
   h[3] = hl.xi.z;
-  lanes::Transpose4x4Halves(h);
+  Transpose4x4Halves(h);
   for (int l = 0; l < kLanes; ++l)
     std::memcpy(static_cast<void*>(&list.history[b.k[l]]), reinterpret_cast<const double*>(&h[l % 4]) + 4 * (l / 4), sizeof(ContactHistory));
 

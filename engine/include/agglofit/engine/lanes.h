@@ -99,6 +99,14 @@ AGGLOFIT_KERNEL Lanes Abs(Lanes a) {
 // std::max(a, b) is (a < b) ? b : a; so is this, lane by lane (the same result for a NaN or a signed zero).
 AGGLOFIT_KERNEL Lanes Max(Lanes a, Lanes b) { return Select(a < b, b, a); }
 
+// kLanes doubles from memory, and back.
+AGGLOFIT_KERNEL Lanes LoadLanes(const double* a) {
+  Lanes v;
+  std::memcpy(&v, a, sizeof v);
+  return v;
+}
+AGGLOFIT_KERNEL LaneVec3 LoadLanes(const double (&a)[3][kLanes]) { return {LoadLanes(a[0]), LoadLanes(a[1]), LoadLanes(a[2])}; }
+
 // Eight records of eight doubles, one per lane (row l: lane l's record), as the record's eight
 // fields across the lanes (column f: field f of every lane), in place. Three rounds of shuffles.
 AGGLOFIT_KERNEL void Transpose8x8(Lanes (&m)[8]) {
@@ -117,6 +125,20 @@ AGGLOFIT_KERNEL void Transpose8x8(Lanes (&m)[8]) {
     m[b] = __builtin_shufflevector(u[b], u[b + 4], 0, 1, 2, 3, 8, 9, 10, 11);
     m[b + 4] = __builtin_shufflevector(u[b], u[b + 4], 4, 5, 6, 7, 12, 13, 14, 15);
   }
+}
+
+// Eight records of four doubles as their four fields across the lanes, and back: m[l] holds record l
+// in its low half and record l + 4 in its high half, and each half is transposed as a 4 x 4 block
+// (its own inverse).
+AGGLOFIT_KERNEL void Transpose4x4Halves(Lanes (&m)[4]) {
+  const Lanes t0 = __builtin_shufflevector(m[0], m[1], 0, 8, 2, 10, 4, 12, 6, 14);
+  const Lanes t1 = __builtin_shufflevector(m[0], m[1], 1, 9, 3, 11, 5, 13, 7, 15);
+  const Lanes t2 = __builtin_shufflevector(m[2], m[3], 0, 8, 2, 10, 4, 12, 6, 14);
+  const Lanes t3 = __builtin_shufflevector(m[2], m[3], 1, 9, 3, 11, 5, 13, 7, 15);
+  m[0] = __builtin_shufflevector(t0, t2, 0, 1, 8, 9, 4, 5, 12, 13);
+  m[1] = __builtin_shufflevector(t1, t3, 0, 1, 8, 9, 4, 5, 12, 13);
+  m[2] = __builtin_shufflevector(t0, t2, 2, 3, 10, 11, 6, 7, 14, 15);
+  m[3] = __builtin_shufflevector(t1, t3, 2, 3, 10, 11, 6, 7, 14, 15);
 }
 
 // A constant in the form S: Splat<double>(1.0), Splat<Lanes>(1.0).

@@ -19,10 +19,24 @@ namespace agglofit::engine {
 
 enum class BondBreak : std::uint8_t { kNone = 0, kTension = 1, kShear = 2 };
 
-struct ParallelBondStrength {
-  double sigma_c;  // tensile strength [Pa]
-  double tau_c;    // shear strength [Pa]
+template <class S>
+struct BasicParallelBondStrength {
+  S sigma_c;  // tensile strength [Pa]
+  S tau_c;    // shear strength [Pa]
 };
+using ParallelBondStrength = BasicParallelBondStrength<double>;
+
+// The bond's cross-section A = pi rb^2 and polar moment J = pi rb^4 / 2, for one bond or kLanes.
+template <class B>
+AGGLOFIT_KERNEL auto BondArea(const B& b) { return kPi * b.rb * b.rb; }
+template <class B>
+AGGLOFIT_KERNEL auto BondPolarMoment(const B& b) { return 0.5 * kPi * b.rb * b.rb * b.rb * b.rb; }
+// The strength the bond resists now; sigma_c and tau_c stay the strengths of the intact bond.
+template <class B>
+AGGLOFIT_KERNEL auto BondStrengthNow(const B& b) {
+  using S = decltype(b.rb);
+  return BasicParallelBondStrength<S>{S((1.0 - b.damage) * b.sigma_c), S((1.0 - b.damage) * b.tau_c)};
+}
 
 struct ParallelBondState {
   double rb = 0.0;           // bond radius [m]
@@ -36,10 +50,18 @@ struct ParallelBondState {
   Vec3 mt = Vec3::Zero();    // bending moment on j [N m]
   double damage = 0.0;       // fraction of the strength lost [-], 0 = intact (kept last: checkpoint format 4)
 
-  // The strength the bond resists now; sigma_c and tau_c stay the strengths of the intact bond.
-  ParallelBondStrength Strength() const { return {(1.0 - damage) * sigma_c, (1.0 - damage) * tau_c}; }
-  double Area() const { return kPi * rb * rb; }
-  double PolarMoment() const { return 0.5 * kPi * rb * rb * rb * rb; }
+  ParallelBondStrength Strength() const { return BondStrengthNow(*this); }
+  double Area() const { return BondArea(*this); }
+  double PolarMoment() const { return BondPolarMoment(*this); }
+};
+
+// kLanes bonds side by side (lanes.h), the fields of ParallelBondState.
+struct LaneBondState {
+  Lanes rb, kn_b, kt_b, sigma_c, tau_c, fn;
+  LaneVec3 ft;
+  Lanes mn;
+  LaneVec3 mt;
+  Lanes damage;
 };
 
 struct BondStress {
@@ -56,23 +78,47 @@ inline BondStress ParallelBondStresses(const ParallelBondState& b) {
 //   tension: 4 |M_t| / rb > sigma_c A + F_n,   shear: |F_t| + 2 |M_n| / rb > tau_c A,
 // and by rb, and squared where both sides are positive, so that it takes no square root or division
 // (this runs for every bond every step). ParallelBondStresses gives the stresses themselves.
+// Returns the BondBreak as a number (0 none, 1 tension, 2 shear), for one bond or kLanes.
+template <class S, class B>
+AGGLOFIT_KERNEL S BondBreakCode(const BasicParallelBondStrength<S>& strength, const B& b) {
+  const S a = BondArea(b);
+  const S tension_room = b.rb * (strength.sigma_c * a + b.fn);  // > 4 |M_t| while intact
+  const auto tension = Or(tension_room < 0.0, 16.0 * SquaredNorm(b.mt) > tension_room * tension_room);
+  const S shear_room = b.rb * strength.tau_c * a - 2.0 * Abs(b.mn);  // > rb |F_t| while intact
+  const auto shear = Or(shear_room < 0.0, b.rb * b.rb * SquaredNorm(b.ft) > shear_room * shear_room);
+  return Select(tension, Splat<S>(1.0), Select(shear, Splat<S>(2.0), Splat<S>(0.0)));
+}
 AGGLOFIT_KERNEL BondBreak ParallelBondBreak(const ParallelBondStrength& strength, const ParallelBondState& b) {
-  const double a = b.Area();
-  const double tension_room = b.rb * (strength.sigma_c * a + b.fn);  // > 4 |M_t| while intact
-  if (tension_room < 0.0 || 16.0 * b.mt.squaredNorm() > tension_room * tension_room) return BondBreak::kTension;
-  const double shear_room = b.rb * strength.tau_c * a - 2.0 * std::abs(b.mn);  // > rb |F_t| while intact
-  if (shear_room < 0.0 || b.rb * b.rb * b.ft.squaredNorm() > shear_room * shear_room) return BondBreak::kShear;
-  return BondBreak::kNone;
+  return static_cast<BondBreak>(static_cast<int>(BondBreakCode(strength, b)));
 }
 
 // The force on j and the torques that the bond's current loads exert.
-AGGLOFIT_KERNEL void ParallelBondLoads(const Vec3& n, double r_i, double r_j, const ParallelBondState& b,
-                                       ContactResult& out) {
-  const Vec3 moment = b.mn * n + b.mt;
-  const Vec3 nxft = n.cross(b.ft);
+template <class S, class V, class B>
+AGGLOFIT_KERNEL void ParallelBondLoads(const V& n, const S& r_i, const S& r_j, const B& b, BasicContactResult<V>& out) {
+  const V moment = b.mn * n + b.mt;
+  const V nxft = Cross(n, b.ft);
   out.force_on_j = b.fn * n + b.ft;
   out.torque_i = -r_i * nxft - moment;
   out.torque_j = -r_j * nxft + moment;
+}
+
+// Advances the bond's loads by one step (w_ji = w_j - w_i) and returns its break code (BondBreakCode);
+// the loads it then exerts are ParallelBondLoads.
+template <class S, class V, class B>
+AGGLOFIT_KERNEL S AdvanceParallelBond(const BasicParallelBondStrength<S>& strength, const V& n, const V& v_rel,
+                                      const V& w_ji, double dt, B& b) {
+  RotateIntoPlane(b.ft, n);
+  RotateIntoPlane(b.mt, n);
+  const S a = BondArea(b), j = BondPolarMoment(b);
+  const S vn = Dot(v_rel, n);
+  const V vt = v_rel - vn * n;
+  const S wn = Dot(w_ji, n);
+  const V wt = w_ji - wn * n;
+  b.fn -= vn * b.kn_b * a * dt;
+  b.ft -= vt * S(b.kt_b * a * dt);
+  b.mn -= wn * b.kt_b * j * dt;
+  b.mt -= wt * S(b.kn_b * 0.5 * j * dt);
+  return BondBreakCode(strength, b);
 }
 
 // Advances the bond by one step. w_ji = w_j - w_i. Returns the break, if any; a broken bond exerts
@@ -80,19 +126,7 @@ AGGLOFIT_KERNEL void ParallelBondLoads(const Vec3& n, double r_i, double r_j, co
 AGGLOFIT_KERNEL BondBreak UpdateParallelBond(const ParallelBondStrength& strength, const Vec3& n, const Vec3& v_rel,
                                     const Vec3& w_ji, double r_i, double r_j, double dt,
                                     ParallelBondState& b, ContactResult& out) {
-  RotateIntoPlane(b.ft, n);
-  RotateIntoPlane(b.mt, n);
-  const double a = b.Area(), j = b.PolarMoment();
-  const double vn = v_rel.dot(n);
-  const Vec3 vt = v_rel - vn * n;
-  const double wn = w_ji.dot(n);
-  const Vec3 wt = w_ji - wn * n;
-  b.fn -= vn * b.kn_b * a * dt;
-  b.ft -= vt * (b.kt_b * a * dt);
-  b.mn -= wn * b.kt_b * j * dt;
-  b.mt -= wt * (b.kn_b * 0.5 * j * dt);
-
-  const BondBreak brk = ParallelBondBreak(strength, b);
+  const auto brk = static_cast<BondBreak>(static_cast<int>(AdvanceParallelBond(strength, n, v_rel, w_ji, dt, b)));
   if (brk != BondBreak::kNone) return brk;
   ParallelBondLoads(n, r_i, r_j, b, out);
   return BondBreak::kNone;
