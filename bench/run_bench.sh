@@ -39,6 +39,8 @@ lammps() {  # N RANKS INPUT(in.time|in.time_rebuild)
   rm -f "$log"
 }
 
+# The contact kernel's width in this build (8 contacts per vector with AVX-512, else 1).
+"$AGG" bench --particles 1000 --steps 10 --warmup 10 --threads 1 2>/dev/null | grep '^contact kernel' || true
 row() { printf '| %s | %s | %s | %s | %s |\n' "$@"; }
 echo "| case | N | threads / ranks | agglofit particle-steps/s | LAMMPS particle-steps/s |"
 echo "|---|---|---|---|---|"
