@@ -91,10 +91,6 @@ std::uint32_t PairForces(const Law& law, Particles& p, PairList& list, const Vec
   return bad;
 }
 
-// Parallel bonds, looping over i like the contacts; adds the i side to f[i], t[i]. Returns the
-// number of bonds that broke in this step (marked in broke_now).
-// A bond whose stress has passed its strength breaks unless an extension keeps it; extensions may
-// add loads to an intact bond (bond_hooks.h).
 #if AGGLOFIT_LANES
 // The bond pass without extensions, kLanes bonds at a time (detail/bond_batch.h): the same bits.
 std::size_t BondForcesInLanes(Particles& p, Bonds& b, const Vec3* shifts, double dt, int team) {
@@ -133,6 +129,10 @@ std::size_t BondForcesInLanes(Particles& p, Bonds& b, const Vec3* shifts, double
 }
 #endif
 
+// Parallel bonds, looping over i like the contacts; adds the i side to f[i], t[i]. Returns the
+// number of bonds that broke in this step (marked in broke_now).
+// A bond whose stress has passed its strength breaks unless an extension keeps it; extensions may
+// add loads to an intact bond (bond_hooks.h).
 std::size_t BondForces(const BondModel& model, Particles& p, Bonds& b, const Vec3* shifts, double dt, int team) {
 #if AGGLOFIT_LANES
   if (model.hooks.empty()) return BondForcesInLanes(p, b, shifts, dt, team);

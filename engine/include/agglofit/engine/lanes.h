@@ -3,10 +3,11 @@
 // once runs on one contact (double, Vec3) or on kLanes of them (Lanes, LaneVec3).
 //
 // The laws are written with the free functions below (Dot, Cross, Select, Sqrt, ...) and branch only
-// through Select, so both forms evaluate the same expression, lane by lane, in the same order: with
+// through Select, If and When, so both forms evaluate the same expression, lane by lane, in the same order: with
 // floating-point contraction off (CMakeLists.txt) a lane's result has the bits of the scalar one.
 // A lane whose branch is not taken may compute an infinity or a NaN there (e.g. 1/0); Select drops
 // it, and nothing traps on it.
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -26,7 +27,7 @@ inline constexpr int kLanes = 8;  // 8 doubles: one AVX-512 register
 #else
 #define AGGLOFIT_LANES 0
 #endif
-// Contacts the force loop evaluates at a time in this build (bench and --version print it).
+// Contacts the force loop evaluates at a time in this build (`agglofit bench` prints it).
 inline constexpr int kContactLanes = AGGLOFIT_LANES ? kLanes : 1;
 
 typedef double Lanes __attribute__((vector_size(kLanes * sizeof(double))));
