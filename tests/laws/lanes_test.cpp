@@ -5,10 +5,10 @@
 #include <random>
 
 #include "../engine/scenarios.h"
-#include "agglofit/engine/contact_forces.h"
 #include "agglofit/engine/lanes.h"
 #include "agglofit/engine/laws/linear_spring_dashpot.h"
 #include "agglofit/engine/laws/paper_contact.h"
+#include "agglofit/engine/neighbour_list.h"
 #include "test_util.h"
 
 namespace agglofit::testing {
