@@ -49,7 +49,6 @@ inline LaneVec3 operator/(const LaneVec3& a, const Lanes& s) { return {a.x / s, 
 inline LaneVec3 operator/(const LaneVec3& a, double s) { return {a.x / s, a.y / s, a.z / s}; }
 inline LaneVec3& operator+=(LaneVec3& a, const LaneVec3& b) { return a = a + b; }
 inline LaneVec3& operator-=(LaneVec3& a, const LaneVec3& b) { return a = a - b; }
-inline LaneVec3& operator*=(LaneVec3& a, const Lanes& s) { return a = a * s; }
 
 // --- one vocabulary for both forms ------------------------------------------------------------------
 // Reductions in Eigen's order for a 3-vector, ((x + y) + z); Cross as Eigen's cross().
