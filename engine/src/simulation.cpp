@@ -35,36 +35,61 @@ void SlabPass(const Law& law, Particles& p, PairList& list, const Vec3* shifts, 
               double max_overlap_fraction, std::uint32_t slab, std::uint32_t& bad) {
   const SlabSchedule& sched = list.schedule;
   detail::SlabAccumulator acc{p};
-#if AGGLOFIT_LANES
-  detail::ContactBatch batch;
-  const auto flush = [&] {
-    if (batch.count > 0) detail::EvaluateContactBatch(law, p, list, batch, dt, max_overlap_fraction, acc, bad);
-    batch.Clear(list);
+  const std::uint32_t begin = sched.start[slab], end = sched.start[slab + 1];
+  struct Candidate {
+    std::uint32_t k, i, j;
+    Vec3 d;
+    double ri, rj, dist2;
+    bool touching;
   };
-#endif
-  for (std::uint32_t q = sched.start[slab]; q < sched.start[slab + 1]; ++q) {
-    const std::uint32_t k = sched.pairs[q];
-    const std::uint32_t i = list.first[k], j = list.second[k];
-    const Vec3 d = p.x(j) + shifts[list.image[k]] - p.x(i);
-    const double ri = p.r(i), rj = p.r(j);
-    const double rs = ri + rj;
-    const double dist2 = d.squaredNorm();
+  const auto candidate = [&](std::uint32_t q) {
+    Candidate c;
+    c.k = sched.pairs[q];
+    c.i = list.first[c.k];
+    c.j = list.second[c.k];
+    c.d = p.x(c.j) + shifts[list.image[c.k]] - p.x(c.i);
+    c.ri = p.r(c.i);
+    c.rj = p.r(c.j);
+    const double rs = c.ri + c.rj;
+    c.dist2 = c.d.squaredNorm();
+    c.touching = c.dist2 < rs * rs;
+    return c;
+  };
 #if AGGLOFIT_LANES
-    batch.Add(k, i, j, d, dist2, ri, rj, dist2 < rs * rs);
-    if (batch.Full()) flush();
+  // Candidates eight at a time, then one at a time for the slab's last few; the touching ones are
+  // evaluated as soon as kLanes of them queue.
+  detail::ContactBatch batch;
+  const auto drain = [&] {
+    if (batch.Ready()) {
+      detail::EvaluateContactBatch(law, p, list, batch, dt, max_overlap_fraction, acc, bad);
+      batch.DropEvaluated();
+    }
+    if (batch.SeparatedFull()) batch.EraseSeparated(list);
+  };
+  std::uint32_t q = begin;
+  for (; q + kLanes <= end; q += kLanes) {
+    batch.AddEight(&sched.pairs[q], list, p, shifts);
+    drain();
+  }
+  for (; q < end; ++q) {
+    const Candidate c = candidate(q);
+    batch.Add(c.k, c.i, c.j, c.d, c.dist2, c.ri, c.rj, c.touching);
+    drain();
+  }
+  if (batch.count > 0) detail::EvaluateContactBatch(law, p, list, batch, dt, max_overlap_fraction, acc, bad);
+  batch.EraseSeparated(list);
 #else
-    if (dist2 >= rs * rs) {
-      if (IsLive(list.history[k])) list.history[k] = ContactHistory{};
+  for (std::uint32_t q = begin; q < end; ++q) {
+    const Candidate c = candidate(q);
+    if (!c.touching) {
+      if (IsLive(list.history[c.k])) list.history[c.k] = ContactHistory{};
       continue;
     }
-    const ContactGeometry g = detail::PairGeometry(p, i, j, d, std::sqrt(dist2), dt);
-    if (g.delta > max_overlap_fraction * std::min(ri, rj)) bad = std::min(bad, ri <= rj ? i : j);  // name the smaller
-    const ContactResult c = law.Evaluate(g, list.history[k]);
-    acc.Add(i, j, c.force_on_j, c.torque_i, c.torque_j);
-#endif
+    const ContactGeometry g = detail::PairGeometry(p, c.i, c.j, c.d, std::sqrt(c.dist2), dt);
+    if (g.delta > max_overlap_fraction * std::min(c.ri, c.rj)) bad = std::min(bad, c.ri <= c.rj ? c.i : c.j);  // name the smaller
+    const ContactResult r = law.Evaluate(g, list.history[c.k]);
+    acc.Add(c.i, c.j, r.force_on_j, r.torque_i, r.torque_j);
   }
-#if AGGLOFIT_LANES
-  flush();
 #endif
   acc.Flush();
 }

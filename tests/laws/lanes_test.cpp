@@ -220,30 +220,34 @@ TEST(Lanes, Transpose8x8TurnsRecordsIntoFieldsAndBack) {
 // The force loop against the scalar law applied pair by pair: each contact's history after one
 // evaluation has the same bits (it depends on its own pair only), and each particle's force and
 // torque is the sum of its pairs' (summed here in another order, so to rounding).
-TEST(Lanes, TheForceLoopAppliesEachPairsResultToItsOwnParticles) {
-  DieScenario die = SmallDie(600, 5);
-  Simulation loading(die.model, die.state);
-  for (int k = 0; k < 4000; ++k) ASSERT_TRUE(loading.Step().ok());  // dense, loaded, turning
+// One force evaluation of `loaded` under `model` without walls, gravity or drag, against its pairs
+// evaluated one at a time here: every pair's history bit for bit, and each particle's force and
+// torque the sum of its pairs'. Returns the number of candidates across a periodic boundary.
+std::size_t ExpectForceLoopIsItsPairs(Model model, const State& loaded) {
   // The same state without walls, gravity or drag: its forces are the pairs' alone.
-  Model model = die.model;
   model.gravity = Vec3::Zero();
   model.viscous_drag = 0.0;
-  Simulation sim(model, loading.state());
+  Simulation sim(model, loaded);
   for (std::size_t w = 0; w < sim.state().walls.size(); ++w) sim.RemoveWall(w);
   const State before = sim.state();
-  ASSERT_TRUE(sim.EvaluateForces().ok());
+  const bool evaluated = sim.EvaluateForces().ok();
+  EXPECT_TRUE(evaluated);
+  if (!evaluated) return 0;
   const State& after = sim.state();
-  ASSERT_EQ(after.pairs.size(), before.pairs.size()) << "the evaluation rebuilt the list";
+  EXPECT_EQ(after.pairs.size(), before.pairs.size()) << "the evaluation rebuilt the list";
+  if (after.pairs.size() != before.pairs.size()) return 0;
   const Particles& p = before.particles;
 
   std::vector<Vec3> f(p.size(), Vec3::Zero()), t(p.size(), Vec3::Zero());
   Vec3 shifts[27];
   ImageShifts(before.domain, shifts);
   int touching = 0, history_mismatches = 0;
+  std::size_t across = 0;
   std::visit(
       [&](const auto& law) {
         for (std::size_t k = 0; k < before.pairs.size(); ++k) {
           const std::uint32_t i = before.pairs.first[k], j = before.pairs.second[k];
+          across += !shifts[before.pairs.image[k]].isZero(0.0);
           const Vec3 d = p.x(j) + shifts[before.pairs.image[k]] - p.x(i);
           const double dist = d.norm();
           ContactHistory h = before.pairs.history[k];
@@ -284,6 +288,27 @@ TEST(Lanes, TheForceLoopAppliesEachPairsResultToItsOwnParticles) {
     if ((after.particles.f(i) - f[i]).norm() > 1e-12 * f_scale || (after.particles.t(i) - t[i]).norm() > 1e-12 * t_scale)
       ++load_mismatches;
   EXPECT_EQ(load_mismatches, 0) << "particles whose force or torque is not the sum of their pairs'";
+  return across;
+}
+
+TEST(Lanes, TheForceLoopAppliesEachPairsResultToItsOwnParticles) {
+  DieScenario die = SmallDie(600, 5);
+  Simulation loading(die.model, die.state);
+  for (int k = 0; k < 4000; ++k) ASSERT_TRUE(loading.Step().ok());  // dense, loaded, turning
+  ExpectForceLoopIsItsPairs(die.model, loading.state());
+}
+
+// A dense periodic packing: candidates across the box's faces mix periodic images in one batch.
+TEST(Lanes, TheForceLoopTakesEachPairsPeriodicImage) {
+  DensePackingSpec spec;
+  spec.particles = 800;
+  spec.seed = 3;
+  spec.shrink_steps = 3000;
+  spec.relax_steps = 1000;
+  const State packed = BuildDensePacking(spec, Material{});
+  const Model model = ModelFrom({{"gravity_m_s2", 0.0}});  // the paper's law on the linear law's packing
+  const std::size_t across = ExpectForceLoopIsItsPairs(model, packed);
+  EXPECT_GT(across, packed.particles.size() / 10) << "too few candidates across the box's faces";
 }
 
 }  // namespace
