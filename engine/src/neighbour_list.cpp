@@ -198,8 +198,8 @@ void Schedule(const Grid& g, const Domain& d, const PairList& list, SlabSchedule
   // phases: the machines this runs on have two cores.
   auto bounds = [n](int strips, int k) { return static_cast<std::uint32_t>(static_cast<std::int64_t>(n) * k / strips); };
   auto pairs_in = [&](std::uint32_t a, std::uint32_t b) { return static_cast<double>(s.start[b] - s.start[a]); };
-  int best = 1;
-  double best_time = 1e300;
+  // Modelled time (pairs on the busier thread, phase 1 plus phase 2) of each strip count.
+  std::vector<double> time(static_cast<std::size_t>(std::max(1, n / 2)) + 1, 1e300);
   for (int strips = 1; strips <= n / 2; ++strips) {
     double half[2][2] = {{0, 0}, {0, 0}};  // [phase][thread]
     for (int k = 0; k < strips; ++k) {
@@ -208,12 +208,14 @@ void Schedule(const Grid& g, const Domain& d, const PairList& list, SlabSchedule
       half[0][thread] += pairs_in(lo, hi - 1);
       half[1][thread] += pairs_in(hi - 1, hi);
     }
-    const double time = std::max(half[0][0], half[0][1]) + std::max(half[1][0], half[1][1]);
-    if (time <= best_time) {  // ties: more strips (measured slightly faster: shorter sweeps per thread)
-      best_time = time;
-      best = strips;
-    }
+    time[strips] = std::max(half[0][0], half[0][1]) + std::max(half[1][0], half[1][1]);
   }
+  // The fewest strips within 5 % of the best model time: each strip's first slab and its seam find
+  // their particles in the other core's cache, which pair counts do not see (on the peers' 10k
+  // packing, 11 slabs: 5 strips, the best by pairs, ran 6 % slower than 2 or 4).
+  const double best_time = *std::min_element(time.begin() + 1, time.end());
+  int best = 1;
+  while (time[best] > 1.05 * best_time) ++best;
   s.strip_start.resize(static_cast<std::size_t>(best) + 1);
   for (int k = 0; k <= best; ++k) s.strip_start[k] = bounds(best, k);
 }
