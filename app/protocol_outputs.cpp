@@ -77,6 +77,7 @@ nlohmann::json Summary(const ProtocolResult& r) {
   j["bonds_initial"] = d.formation.bonds;
   j["bonds_broken"] = d.bonds_broken;
   j["tension_vs_shear_breaks"] = {{"tension", d.tension_breaks}, {"shear", d.shear_breaks}};
+  j["loading_time_step_s"] = d.loading_step_factor * r.scenario.at("engine").at("time_step_s").get<double>();
   const BondForceStatistics& bf = d.bond_forces_at_peak;
   j["bond_shear_to_tension_force_ratio_at_peak"] = bf.ShearToTension();
   j["bond_forces_at_peak"] = {{"intact", bf.intact}, {"in_tension", bf.in_tension}, {"in_compression", bf.in_compression},

@@ -107,7 +107,15 @@ DiametralSpec ParseDiametral(JsonReader r) {
   // 1.4 % and 5.7 %), but a 300-particle tablet's platen forces then drift 13 % apart before the peak
   // (10 % allowed; 25 % while the seating, too, ran at the factor), so the default stays 1 (README
   // "Protocol speed"). The factor applies to the loading only. The time-step guard checks it.
-  d.time_step_factor = r.Number("time_step_factor", "-", {0.0, 100.0, true, false}, 1.0);
+  if (const nlohmann::json* f = r.Raw("time_step_factor"); f && !(f->is_string() && *f == "auto")) {
+    const Range factor{0.0, 100.0, true, false};
+    if (!f->is_number() || !factor.Contains(f->get<double>()))
+      r.Fail("time_step_factor", "got " + Excerpt(*f) + "; expected \"auto\" or a number " + factor.Describe());
+    d.time_step_factor = f->get<double>();
+    r.Record("time_step_factor", *f);
+  } else {
+    r.Record("time_step_factor", "auto");
+  }
   const std::string rigid = r.Choice("rigid_motion", {"free", "seating", "held"}, "free");
   d.rigid_motion = rigid == "held"      ? DiametralSpec::RigidMotion::kHeld
                    : rigid == "seating" ? DiametralSpec::RigidMotion::kStoppedWhenSeated
@@ -171,9 +179,9 @@ Scenario ParseScenario(const nlohmann::json& j, const std::string& path) {
   s.unloading = ParseUnloading(r.Object("unloading"), s.compaction.piston_speed);
   s.relaxation = ParseRelaxation(r.Object("relaxation"), s.unloading.piston_speed);
   s.diametral = ParseDiametral(r.Object("diametral"));
-  if (const double bonded = s.diametral.time_step_factor * s.engine.model.dt; bonded < kMinTimeStep) {
+  if (const double bonded = s.diametral.time_step_factor.value_or(1.0) * s.engine.model.dt; bonded < kMinTimeStep) {
     std::ostringstream m;
-    m << "got " << s.diametral.time_step_factor << ": the bonded stage's step " << bonded
+    m << "got " << *s.diametral.time_step_factor << ": the bonded stage's step " << bonded
       << " s (this x engine.time_step_s) is below the shortest accepted, " << kMinTimeStep << " s";
     throw ConfigError(r.PathOf("diametral") + ".time_step_factor: " + m.str());
   }

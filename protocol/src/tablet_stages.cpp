@@ -217,9 +217,10 @@ class Diametral final : public StageRunner {
     const double preload = spec.seating_sigma1 * area, min_gap = gap_placed - spec.seating_max_travel * D;
     if (on_reference) seated = SeatOnReferenceBonds(c, std::move(*relaxed), bottom, top, preload, min_gap);
     else if (spec.seating_sigma1 > 0.0) seated = Seat(c, bottom, top, preload, min_gap, spec.seating_min_contacts);
-    if (spec.time_step_factor != 1.0) {
+    out.loading_step_factor = LoadingStepFactor(spec, sim.state().particles.size());
+    if (out.loading_step_factor != 1.0) {
       Model loading = sim.model();
-      loading.dt *= spec.time_step_factor;
+      loading.dt *= out.loading_step_factor;
       NamingTimeStep(kBondedTimeStepSetting, [&] { sim.SetModel(std::move(loading)); });
     }
     out.seating_travel_over_D = (gap_placed - gap()) / D;

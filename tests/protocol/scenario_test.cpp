@@ -218,6 +218,26 @@ TEST(Scenario, TheTimeStepHasAFloor) {
   EXPECT_NE(f.find("factor.json: $.diametral.time_step_factor: got 1e-10"), std::string::npos) << f;
 }
 
+// "auto" (the default) doubles the loading's step from kDoubleStepMinParticles tablet particles on;
+// a number is taken as it is, and anything else is refused naming both forms.
+TEST(Scenario, TheLoadingStepFactorIsAutoOrANumber) {
+  const Scenario plain = ParseScenario(nlohmann::json::object());
+  EXPECT_EQ(plain.resolved["diametral"]["time_step_factor"], "auto");
+  EXPECT_EQ(LoadingStepFactor(plain.diametral, 300), 1.0);
+  EXPECT_EQ(LoadingStepFactor(plain.diametral, kDoubleStepMinParticles - 1), 1.0);
+  EXPECT_EQ(LoadingStepFactor(plain.diametral, kDoubleStepMinParticles), 2.0);
+  EXPECT_EQ(LoadingStepFactor(plain.diametral, 120000), 2.0);
+  const Scenario fixed = ParseScenario({{"diametral", {{"time_step_factor", 1.5}}}});
+  EXPECT_EQ(LoadingStepFactor(fixed.diametral, 300), 1.5);
+  EXPECT_EQ(LoadingStepFactor(fixed.diametral, 120000), 1.5);
+  EXPECT_EQ(fixed.resolved["diametral"]["time_step_factor"], 1.5);
+  EXPECT_EQ(ParseScenario(plain.resolved).resolved, plain.resolved) << "the resolved \"auto\" parses back";
+  const std::string e = LoadError("factor_word.json", R"({"diametral": {"time_step_factor": "fast"}})");
+  EXPECT_NE(e.find(R"(factor_word.json: $.diametral.time_step_factor: got "fast"; expected "auto" or a number in (0, 100])"),
+            std::string::npos)
+      << e;
+}
+
 TEST(Scenario, TheParticleCountHasACeiling) {
   const std::string e = LoadError("n.json", R"({"sample": {"particles": 10000000}})");
   EXPECT_NE(e.find("n.json: $.sample.particles: got 10000000; expected at most 1000000"), std::string::npos) << e;

@@ -142,6 +142,7 @@ struct DiametralResult {
   double mean_overlap_over_r = 0.0;   // mean delta_n of the bonded pairs / mean radius
   BondForceStatistics bond_forces_at_peak;  // the intact bonds' forces at the peak (Sec. 4.1.2)
   std::size_t bonds_broken = 0, tension_breaks = 0, shear_breaks = 0;
+  double loading_step_factor = 1.0;  // the loading's step over engine.time_step_s (LoadingStepFactor)
   // Seating (scenario.h): its steps, the platen travel it took over D, the bonds it broke.
   std::int64_t seating_steps = 0;
   double seating_travel_over_D = 0.0;

@@ -24,7 +24,7 @@
 //                 "rve_fraction_of_D": 0.1, "profile_points": 19,
 //                 "seating_sigma1_Pa": 5e3, "seating_tolerance": 0.1, "seating_confirm_steps": 300,
 //                 "seating_max_steps": 300000, "seating_max_travel_over_D": 0.1, "platen_balance_gain": 10,
-//                 "seating_min_contacts": 1, "time_step_factor": 1, "rigid_motion": "free",
+//                 "seating_min_contacts": 1, "time_step_factor": "auto", "rigid_motion": "free",
 //                 "seating_bonds": "test", "seating_reference_E_b_Pa": 220e6,
 //                 "seating_reference_sigma_c_Pa": 12e6},
 //   "effects": {"<name>": {"enabled": true, <its parameters>}, ...}   (effects/effect.h; none by default)
@@ -89,6 +89,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cstdint>
+#include <optional>
 #include <string>
 
 #include "agglofit/engine/model_config.h"
@@ -155,7 +156,9 @@ struct DiametralSpec {
   std::int64_t seating_max_steps = 300000;
   double seating_max_travel = 0.1;     // the platens may close by this x D while seating [-]
   double platen_balance_gain = 10.0;   // common platen motion per relative force difference [-]
-  double time_step_factor = 1.0;       // the loading step over engine.time_step_s (seating runs at 1) [-]
+  // The loading step over engine.time_step_s (seating runs at 1) [-]; nullopt: "auto", for which
+  // see LoadingStepFactor.
+  std::optional<double> time_step_factor;
   std::int64_t seating_min_contacts = 1;  // spheres each platen must touch to count as seated
   // rigid_motion: when the tablet's sliding, rolling and spinning are removed (above).
   enum class RigidMotion { kFree, kStoppedWhenSeated, kHeld };
@@ -166,6 +169,18 @@ struct DiametralSpec {
   double seating_reference_E_b = 220e6;     // [Pa]
   double seating_reference_sigma_c = 12e6;  // [Pa], also the reference tau_c
 };
+
+// "auto" takes 2 for tablets of at least this many particles and 1 below: at 2,000 and 5,000
+// particles a factor of 2 moves sigma_f and the rising curve by less than 1 % and leaves the platens'
+// balance as it is; on a 300-particle tablet it lets the platen forces drift apart (README
+// "Protocol speed").
+inline constexpr std::size_t kDoubleStepMinParticles = 2000;
+
+// The loading's time-step factor for a tablet of `particles` spheres.
+inline double LoadingStepFactor(const DiametralSpec& spec, std::size_t particles) {
+  if (spec.time_step_factor) return *spec.time_step_factor;
+  return particles >= kDoubleStepMinParticles ? 2.0 : 1.0;
+}
 
 struct Scenario {
   EngineConfig engine;
