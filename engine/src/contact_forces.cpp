@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "detail/bond_loads.h"
+#include "detail/contact_batch.h"
 #include "detail/pair_geometry.h"
 
 namespace agglofit::engine {
@@ -27,18 +28,56 @@ void VisitContactForces(const Model& model, const State& s, const std::function<
   const PairList& list = s.pairs;
   Vec3 shifts[27];
   ImageShifts(s.domain, shifts);
+  // A contact's force and normal, as the force loop gives them; its contact point mid-overlap.
+  const auto visit_one = [&](const detail::Candidate& c, const Vec3& n, double delta, const Vec3& force_on_j) {
+    visit({c.i, c.j, c.d, Wrapped(s.domain, p.x(c.i) + (c.ri - 0.5 * delta) * n), force_on_j, force_on_j.dot(n)});
+  };
   std::visit(
       [&](const auto& law) {
-        for (std::size_t k = 0; k < list.size(); ++k) {
-          const std::uint32_t i = list.first[k], j = list.second[k];
-          const Vec3 d = p.x(j) + shifts[list.image[k]] - p.x(i);
-          const double dist = d.norm();
-          if (dist >= p.r(i) + p.r(j)) continue;
-          const ContactGeometry g = detail::PairGeometry(p, i, j, d, dist, model.dt);
-          ContactHistory h = list.history[k];
-          const ContactResult c = law.Evaluate(g, h);
-          visit({i, j, d, Wrapped(s.domain, p.x(i) + (p.r(i) - 0.5 * g.delta) * g.n), c.force_on_j, c.force_on_j.dot(g.n)});
+        const auto size = static_cast<std::uint32_t>(list.size());
+        std::uint32_t k = 0;
+#if AGGLOFIT_LANES
+        // Eight candidates at a time, the touching ones evaluated eight at a time (contact_batch.h),
+        // each visited in the list's order with the bits of one at a time.
+        detail::ContactBatch batch;
+        const auto visit_lanes = [&] {
+          const int n = std::min(batch.count, kLanes);
+          const detail::LaneEvaluation e = detail::EvaluateLanes(law, p, list, batch, model.dt);
+          for (int l = 0; l < n; ++l) {
+            detail::Candidate c{batch.k[l], batch.i[l], batch.j[l], Vec3(batch.d[0][l], batch.d[1][l], batch.d[2][l]),
+                                batch.ri[l], batch.rj[l], batch.dist2[l], true};
+            visit_one(c, Vec3(e.g.n.x[l], e.g.n.y[l], e.g.n.z[l]), e.g.delta[l],
+                      Vec3(e.c.force_on_j.x[l], e.c.force_on_j.y[l], e.c.force_on_j.z[l]));
+          }
+        };
+        alignas(32) std::uint32_t run[kLanes];
+        for (; k + kLanes <= size; k += kLanes) {
+          for (int l = 0; l < kLanes; ++l) run[l] = k + static_cast<std::uint32_t>(l);
+          batch.AddEight(run, list, p, shifts);
+          batch.ForgetSeparated();
+          if (batch.Ready()) {
+            visit_lanes();
+            batch.DropEvaluated();
+          }
         }
+        for (; k < size; ++k) {
+          batch.Add(detail::CandidateOf(list, p, shifts, k));
+          batch.ForgetSeparated();
+          if (batch.Ready()) {
+            visit_lanes();
+            batch.DropEvaluated();
+          }
+        }
+        if (batch.count > 0) visit_lanes();
+#else
+        for (; k < size; ++k) {
+          const detail::Candidate c = detail::CandidateOf(list, p, shifts, k);
+          if (!c.touching) continue;
+          const ContactGeometry g = detail::PairGeometry(p, c.i, c.j, c.d, std::sqrt(c.dist2), model.dt);
+          ContactHistory h = list.history[k];
+          visit_one(c, g.n, g.delta, law.Evaluate(g, h).force_on_j);
+        }
+#endif
       },
       model.particle_contact);
 }

@@ -36,25 +36,7 @@ void SlabPass(const Law& law, Particles& p, PairList& list, const Vec3* shifts, 
   const SlabSchedule& sched = list.schedule;
   detail::SlabAccumulator acc{p};
   const std::uint32_t begin = sched.start[slab], end = sched.start[slab + 1];
-  struct Candidate {
-    std::uint32_t k, i, j;
-    Vec3 d;
-    double ri, rj, dist2;
-    bool touching;
-  };
-  const auto candidate = [&](std::uint32_t q) {
-    Candidate c;
-    c.k = sched.pairs[q];
-    c.i = list.first[c.k];
-    c.j = list.second[c.k];
-    c.d = p.x(c.j) + shifts[list.image[c.k]] - p.x(c.i);
-    c.ri = p.r(c.i);
-    c.rj = p.r(c.j);
-    const double rs = c.ri + c.rj;
-    c.dist2 = c.d.squaredNorm();
-    c.touching = c.dist2 < rs * rs;
-    return c;
-  };
+  const auto candidate = [&](std::uint32_t q) { return detail::CandidateOf(list, p, shifts, sched.pairs[q]); };
 #if AGGLOFIT_LANES
   // Candidates eight at a time, then one at a time for the slab's last few; the touching ones are
   // evaluated as soon as kLanes of them queue.
@@ -72,15 +54,14 @@ void SlabPass(const Law& law, Particles& p, PairList& list, const Vec3* shifts, 
     drain();
   }
   for (; q < end; ++q) {
-    const Candidate c = candidate(q);
-    batch.Add(c.k, c.i, c.j, c.d, c.dist2, c.ri, c.rj, c.touching);
+    batch.Add(candidate(q));
     drain();
   }
   if (batch.count > 0) detail::EvaluateContactBatch(law, p, list, batch, dt, max_overlap_fraction, acc, bad);
   batch.EraseSeparated(list);
 #else
   for (std::uint32_t q = begin; q < end; ++q) {
-    const Candidate c = candidate(q);
+    const detail::Candidate c = candidate(q);
     if (!c.touching) {
       if (IsLive(list.history[c.k])) list.history[c.k] = ContactHistory{};
       continue;

@@ -5,6 +5,7 @@
 #include <random>
 
 #include "../engine/scenarios.h"
+#include "agglofit/engine/contact_forces.h"
 #include "agglofit/engine/lanes.h"
 #include "agglofit/engine/laws/linear_spring_dashpot.h"
 #include "agglofit/engine/laws/paper_contact.h"
@@ -243,6 +244,7 @@ std::size_t ExpectForceLoopIsItsPairs(Model model, const State& loaded) {
   ImageShifts(before.domain, shifts);
   int touching = 0, history_mismatches = 0;
   std::size_t across = 0;
+  std::vector<PairForce> expected_visits;  // point: the contact point relative to x_i
   std::visit(
       [&](const auto& law) {
         for (std::size_t k = 0; k < before.pairs.size(); ++k) {
@@ -268,6 +270,7 @@ std::size_t ExpectForceLoopIsItsPairs(Model model, const State& loaded) {
             g.inv_I_j = p.inv_I(j);
             g.dt = model.dt;
             const ContactResult c = law.Evaluate(g, h);
+            expected_visits.push_back({i, j, d, g.r_i * g.n, c.force_on_j, c.force_on_j.dot(g.n)});
             f[i] -= c.force_on_j;
             f[j] += c.force_on_j;
             t[i] += c.torque_i;
@@ -288,6 +291,28 @@ std::size_t ExpectForceLoopIsItsPairs(Model model, const State& loaded) {
     if ((after.particles.f(i) - f[i]).norm() > 1e-12 * f_scale || (after.particles.t(i) - t[i]).norm() > 1e-12 * t_scale)
       ++load_mismatches;
   EXPECT_EQ(load_mismatches, 0) << "particles whose force or torque is not the sum of their pairs'";
+
+  // The measures' visit of the contacts (curve rows, stresses) sees the same contacts in the list's
+  // order with the same bits.
+  std::vector<PairForce> visits;
+  VisitContactForces(model, before, [&](const PairForce& c) { visits.push_back(c); });
+  EXPECT_EQ(visits.size(), expected_visits.size());
+  int visit_mismatches = 0;
+  for (std::size_t v = 0; v < std::min(visits.size(), expected_visits.size()); ++v) {
+    const PairForce &got = visits[v], &want = expected_visits[v];
+    Vec3 point = p.x(want.i) + want.point;
+    for (int a = 0; a < 3; ++a) {  // a point past a periodic face is reported inside the box
+      const Domain& box = before.domain;
+      if (!box.periodic[a]) continue;
+      if (point[a] < box.lo[a]) point[a] += box.hi[a] - box.lo[a];
+      else if (point[a] >= box.hi[a]) point[a] -= box.hi[a] - box.lo[a];
+    }
+    const bool same_point = SameBits(got.point, point);
+    if (!(got.i == want.i && got.j == want.j && SameBits(got.branch, want.branch) &&
+          SameBits(got.force_on_j, want.force_on_j) && SameBits(got.fn, want.fn) && same_point))
+      ++visit_mismatches;
+  }
+  EXPECT_EQ(visit_mismatches, 0) << "contacts the visit reports otherwise than the pairs one at a time";
   return across;
 }
 

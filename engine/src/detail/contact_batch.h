@@ -17,6 +17,27 @@
 
 namespace agglofit::engine::detail {
 
+// One candidate pair's separation and radii, and whether the spheres touch, as the force loop tests it.
+struct Candidate {
+  std::uint32_t k, i, j;
+  Vec3 d;  // x_j (periodic image) - x_i
+  double ri, rj, dist2;
+  bool touching;
+};
+inline Candidate CandidateOf(const PairList& list, const Particles& p, const Vec3* shifts, std::uint32_t k) {
+  Candidate c;
+  c.k = k;
+  c.i = list.first[k];
+  c.j = list.second[k];
+  c.d = p.x(c.j) + shifts[list.image[k]] - p.x(c.i);
+  c.ri = p.r(c.i);
+  c.rj = p.r(c.j);
+  const double rs = c.ri + c.rj;
+  c.dist2 = c.d.squaredNorm();
+  c.touching = c.dist2 < rs * rs;
+  return c;
+}
+
 // The touching pairs of a slab, as the lanes take them, and the separated ones, whose histories are
 // erased. Candidates come in one at a time (Add) or eight at a time (AddEight); the touching ones
 // queue in the slab's order, and the first kLanes of them are evaluated once there are that many.
@@ -35,18 +56,17 @@ struct ContactBatch {
   bool SeparatedFull() const { return separated_count > kSeparatedMax - kLanes; }
   // Adds a candidate pair: to the batch if touching, else to the separated pairs. Neither branches
   // (which pairs touch is no pattern a branch predictor learns).
-  void Add(std::uint32_t pair, std::uint32_t pi, std::uint32_t pj, const Vec3& dij, double dd, double r_i,
-           double r_j, bool touching) {
-    k[count] = pair;
-    i[count] = pi;
-    j[count] = pj;
-    for (int a = 0; a < 3; ++a) d[a][count] = dij[a];
-    dist2[count] = dd;
-    ri[count] = r_i;
-    rj[count] = r_j;
-    separated[separated_count] = pair;
-    count += touching;
-    separated_count += !touching;
+  void Add(const Candidate& c) {
+    k[count] = c.k;
+    i[count] = c.i;
+    j[count] = c.j;
+    for (int a = 0; a < 3; ++a) d[a][count] = c.d[a];
+    dist2[count] = c.dist2;
+    ri[count] = c.ri;
+    rj[count] = c.rj;
+    separated[separated_count] = c.k;
+    count += c.touching;
+    separated_count += !c.touching;
   }
 #if AGGLOFIT_LANES
   // Adds the candidates pairs[0..kLanes): their distance tests side by side (the scalar loop's
@@ -157,6 +177,8 @@ struct ContactBatch {
     move(rj);
     count -= kLanes;
   }
+  // Forgets the separated pairs (for a pass that writes no history).
+  void ForgetSeparated() { separated_count = 0; }
   // Erases the separated pairs' histories.
   void EraseSeparated(PairList& list) {
     for (int s = 0; s < separated_count; ++s) {
@@ -194,18 +216,19 @@ struct SlabAccumulator {
   }
 };
 
-
-// Evaluates the batch's first kLanes pairs (or all, if fewer) with `law` and adds their forces through
-// `acc` in the batch's order. Names
-// the smaller sphere of a pair overlapping by more than max_overlap_fraction of its radius in `bad`
-// (the lowest index).
+// The law on the batch's first kLanes pairs (the batch padded when it has fewer), each from its
+// history, writing nothing back: the lanes' geometry, their histories as the law leaves them, and
+// the result.
+struct LaneEvaluation {
+  LaneContactGeometry g;
+  LaneContactHistory h;
+  LaneContactResult c;
+};
 template <class Law>
-void EvaluateContactBatch(const Law& law, Particles& p, PairList& list, ContactBatch& b, double dt,
-                          double max_overlap_fraction, SlabAccumulator& acc, std::uint32_t& bad) {
+LaneEvaluation EvaluateLanes(const Law& law, const Particles& p, const PairList& list, ContactBatch& b, double dt) {
   static_assert(kLanes == 8, "one Motion record or two histories per vector");
   static_assert(sizeof(Motion) == 8 * sizeof(double) && sizeof(ContactHistory) == 4 * sizeof(double));
   if (b.count < kLanes) b.Pad();
-  const int n = std::min(b.count, kLanes);
   // Each lane's two motion records (velocity, 1/m, spin, 1/I) and its history (delta_n0, xi), as
   // vectors of the lanes.
   Lanes mi[8], mj[8], h[4];
@@ -224,6 +247,22 @@ void EvaluateContactBatch(const Law& law, Particles& p, PairList& list, ContactB
                      LaneVec3{mi[4], mi[5], mi[6]}, LaneVec3{mj[4], mj[5], mj[6]}, mi[3], mj[3], mi[7], mj[7], dt);
   LaneContactHistory hl{h[0], {h[1], h[2], h[3]}};
   const LaneContactResult c = law.Evaluate(g, hl);
+  return {g, hl, c};
+}
+
+// Evaluates the batch's first kLanes pairs (or all, if fewer) with `law`, writes their histories and
+// adds their forces through `acc` in the batch's order. Names the smaller sphere of a pair
+// overlapping by more than max_overlap_fraction of its radius in `bad` (the lowest index).
+template <class Law>
+void EvaluateContactBatch(const Law& law, Particles& p, PairList& list, ContactBatch& b, double dt,
+                          double max_overlap_fraction, SlabAccumulator& acc, std::uint32_t& bad) {
+  const int n = std::min(b.count, kLanes);
+  const LaneEvaluation e = EvaluateLanes(law, p, list, b, dt);
+  const LaneContactGeometry& g = e.g;
+  const LaneContactHistory& hl = e.h;
+  const LaneContactResult& c = e.c;
+  const Lanes ri = LoadLanes(b.ri), rj = LoadLanes(b.rj);
+  Lanes h[4];
 
   // Histories back, every lane (a repeated lane writes its pair's own result again).
   h[0] = hl.delta_n0;
