@@ -225,7 +225,7 @@ struct LaneEvaluation {
   LaneContactResult c;
 };
 template <class Law>
-LaneEvaluation EvaluateLanes(const Law& law, const Particles& p, const PairList& list, ContactBatch& b, double dt) {
+AGGLOFIT_KERNEL LaneEvaluation EvaluateLanes(const Law& law, const Particles& p, const PairList& list, ContactBatch& b, double dt) {
   static_assert(kLanes == 8, "one Motion record or two histories per vector");
   static_assert(sizeof(Motion) == 8 * sizeof(double) && sizeof(ContactHistory) == 4 * sizeof(double));
   if (b.count < kLanes) b.Pad();
