@@ -1,5 +1,8 @@
 #include "agglofit/engine/contact_forces.h"
 
+#include <omp.h>
+
+#include <algorithm>
 #include <cmath>
 
 #include "detail/bond_loads.h"
@@ -21,9 +24,9 @@ Vec3 Wrapped(const Domain& d, Vec3 x) {
   return x;
 }
 
-}  // namespace
-
-void VisitContactForces(const Model& model, const State& s, const std::function<void(const PairForce&)>& visit) {
+// The touching pairs among candidates [begin, end) of the list, in order.
+void VisitContactRange(const Model& model, const State& s, std::uint32_t begin, std::uint32_t end,
+                       const std::function<void(const PairForce&)>& visit) {
   const Particles& p = s.particles;
   const PairList& list = s.pairs;
   Vec3 shifts[27];
@@ -34,8 +37,7 @@ void VisitContactForces(const Model& model, const State& s, const std::function<
   };
   std::visit(
       [&](const auto& law) {
-        const auto size = static_cast<std::uint32_t>(list.size());
-        std::uint32_t k = 0;
+        std::uint32_t k = begin;
 #if AGGLOFIT_LANES
         // Eight candidates at a time, the touching ones evaluated eight at a time (contact_batch.h),
         // each visited in the list's order with the bits of one at a time.
@@ -51,7 +53,7 @@ void VisitContactForces(const Model& model, const State& s, const std::function<
           }
         };
         alignas(32) std::uint32_t run[kLanes];
-        for (; k + kLanes <= size; k += kLanes) {
+        for (; k + kLanes <= end; k += kLanes) {
           for (int l = 0; l < kLanes; ++l) run[l] = k + static_cast<std::uint32_t>(l);
           batch.AddEight(run, list, p, shifts);
           batch.ForgetSeparated();
@@ -60,7 +62,7 @@ void VisitContactForces(const Model& model, const State& s, const std::function<
             batch.DropEvaluated();
           }
         }
-        for (; k < size; ++k) {
+        for (; k < end; ++k) {
           batch.Add(detail::CandidateOf(list, p, shifts, k));
           batch.ForgetSeparated();
           if (batch.Ready()) {
@@ -70,7 +72,7 @@ void VisitContactForces(const Model& model, const State& s, const std::function<
         }
         if (batch.count > 0) visit_lanes();
 #else
-        for (; k < size; ++k) {
+        for (; k < end; ++k) {
           const detail::Candidate c = detail::CandidateOf(list, p, shifts, k);
           if (!c.touching) continue;
           const ContactGeometry g = detail::PairGeometry(p, c.i, c.j, c.d, std::sqrt(c.dist2), model.dt);
@@ -82,12 +84,13 @@ void VisitContactForces(const Model& model, const State& s, const std::function<
       model.particle_contact);
 }
 
-void VisitBondForces(const State& s, const std::function<void(const PairForce&)>& visit) {
+// The intact bonds among [begin, end), in order.
+void VisitBondRange(const State& s, std::size_t begin, std::size_t end, const std::function<void(const PairForce&)>& visit) {
   const Particles& p = s.particles;
   const Bonds& b = s.bonds;
   Vec3 shifts[27];
   ImageShifts(s.domain, shifts);
-  for (std::size_t k = 0; k < b.size(); ++k) {
+  for (std::size_t k = begin; k < end; ++k) {
     if (!b.intact[k]) continue;
     const std::uint32_t i = b.first[k], j = b.second[k];
     const Vec3 d = p.x(j) + shifts[b.image[k]] - p.x(i);
@@ -95,6 +98,43 @@ void VisitBondForces(const State& s, const std::function<void(const PairForce&)>
     detail::BondLoadsOnJ(p, b, k, shifts, force, torque);
     visit({i, j, d, Wrapped(s.domain, p.x(i) + 0.5 * d), force, force.dot(d.normalized())});
   }
+}
+
+// Chunks of `items` side by side: each runs range(chunk, begin, end).
+void ForEachChunk(std::size_t items, int team, const std::function<void(std::size_t, std::size_t, std::size_t)>& range) {
+  const auto chunks = static_cast<std::int64_t>(VisitChunks(items));
+  if (team <= 0) team = omp_get_max_threads();
+#pragma omp parallel for num_threads(std::max(1, std::min<int>(team, static_cast<int>(chunks)))) schedule(static)
+  for (std::int64_t c = 0; c < chunks; ++c) {
+    const auto chunk = static_cast<std::size_t>(c);
+    range(chunk, chunk * kVisitChunk, std::min(items, (chunk + 1) * kVisitChunk));
+  }
+}
+
+}  // namespace
+
+void VisitContactForces(const Model& model, const State& s, const std::function<void(const PairForce&)>& visit) {
+  VisitContactRange(model, s, 0, static_cast<std::uint32_t>(s.pairs.size()), visit);
+}
+
+void VisitBondForces(const State& s, const std::function<void(const PairForce&)>& visit) {
+  VisitBondRange(s, 0, s.bonds.size(), visit);
+}
+
+std::size_t VisitChunks(std::size_t items) { return (items + kVisitChunk - 1) / kVisitChunk; }
+
+void VisitContactForcesByChunk(const Model& model, const State& s,
+                               const std::function<void(std::size_t, const PairForce&)>& visit, int team) {
+  ForEachChunk(s.pairs.size(), team, [&](std::size_t chunk, std::size_t begin, std::size_t end) {
+    VisitContactRange(model, s, static_cast<std::uint32_t>(begin), static_cast<std::uint32_t>(end),
+                      [&](const PairForce& c) { visit(chunk, c); });
+  });
+}
+
+void VisitBondForcesByChunk(const State& s, const std::function<void(std::size_t, const PairForce&)>& visit, int team) {
+  ForEachChunk(s.bonds.size(), team, [&](std::size_t chunk, std::size_t begin, std::size_t end) {
+    VisitBondRange(s, begin, end, [&](const PairForce& c) { visit(chunk, c); });
+  });
 }
 
 }  // namespace agglofit::engine

@@ -141,6 +141,10 @@ class StressSums {
     for (std::size_t b = 0; b < boxes_.size(); ++b)
       if (boxes_[b].Contains(c.point)) sum_[b] += c.branch * c.force_on_j.transpose();
   }
+  // Adds another's sums (of the same boxes), box by box.
+  void Merge(const StressSums& other) {
+    for (std::size_t b = 0; b < sum_.size(); ++b) sum_[b] += other.sum_[b];
+  }
   std::vector<Eigen::Matrix3d> Stresses() && {
     for (std::size_t b = 0; b < boxes_.size(); ++b) sum_[b] /= boxes_[b].Volume();
     return std::move(sum_);
@@ -161,25 +165,46 @@ std::vector<Eigen::Matrix3d> AverageStresses(const Model& model, const State& st
 }
 
 ContactStatistics MeasureContacts(const Model& model, const State& state, const std::vector<Box>& boxes,
-                                  std::vector<Eigen::Matrix3d>& stresses) {
-  ContactStatistics s;
+                                  std::vector<Eigen::Matrix3d>& stresses, int team) {
+  // One partial sum per chunk of the list (and of the bonds), added up in chunk order.
+  struct Partial {
+    std::size_t contacts = 0;
+    double sum_abs_fn = 0.0;
+    StressSums stress;
+  };
+  const std::size_t chunks = std::max(VisitChunks(state.pairs.size()), VisitChunks(state.bonds.size()));
+  std::vector<Partial> parts(chunks, Partial{0, 0.0, StressSums(boxes)});
+  VisitContactForcesByChunk(
+      model, state,
+      [&](std::size_t chunk, const PairForce& c) {
+        Partial& part = parts[chunk];
+        ++part.contacts;
+        part.sum_abs_fn += std::abs(c.fn);
+        part.stress.Add(c);
+      },
+      team);
   StressSums sums(boxes);
+  if (!boxes.empty()) {
+    for (const Partial& part : parts) sums.Merge(part.stress);
+    std::vector<StressSums> bond_parts(chunks, StressSums(boxes));
+    VisitBondForcesByChunk(state, [&](std::size_t chunk, const PairForce& c) { bond_parts[chunk].Add(c); }, team);
+    for (const StressSums& part : bond_parts) sums.Merge(part);
+  }
+  ContactStatistics s;
   double sum = 0.0;
-  VisitContactForces(model, state, [&](const PairForce& c) {
-    ++s.contacts;
-    sum += std::abs(c.fn);
-    sums.Add(c);
-  });
-  if (!boxes.empty()) VisitBondForces(state, [&](const PairForce& c) { sums.Add(c); });
+  for (const Partial& part : parts) {
+    s.contacts += part.contacts;
+    sum += part.sum_abs_fn;
+  }
   stresses = std::move(sums).Stresses();
   s.mean_abs_fn = s.contacts ? sum / static_cast<double>(s.contacts) : 0.0;
   s.coordination = state.particles.size() ? 2.0 * static_cast<double>(s.contacts) / static_cast<double>(state.particles.size()) : 0.0;
   return s;
 }
 
-ContactStatistics MeasureContacts(const Model& model, const State& state) {
+ContactStatistics MeasureContacts(const Model& model, const State& state, int team) {
   std::vector<Eigen::Matrix3d> none;
-  return MeasureContacts(model, state, {}, none);
+  return MeasureContacts(model, state, {}, none, team);
 }
 
 BondForceStatistics MeasureBondForces(const Bonds& b) {

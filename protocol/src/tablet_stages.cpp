@@ -284,8 +284,8 @@ class Diametral final : public StageRunner {
         // At a new peak the same pass over the contacts gives the sigma_x profile's stresses.
         const bool new_peak = row.sigma1 > peak;
         std::vector<Eigen::Matrix3d> stresses;
-        const ContactStatistics cs = new_peak ? MeasureContacts(sim.model(), s, profile_rves.boxes, stresses)
-                                              : MeasureContacts(sim.model(), s);
+        const ContactStatistics cs = new_peak ? MeasureContacts(sim.model(), s, profile_rves.boxes, stresses, sim.team())
+                                              : MeasureContacts(sim.model(), s, sim.team());
         row.mean_abs_fn = cs.mean_abs_fn;
         row.coordination = cs.coordination;
         row.bond_coordination = 2.0 * static_cast<double>(row.bonds_intact) / static_cast<double>(n);

@@ -58,9 +58,10 @@ TEST(BondsRemap, EachBondKeepsItsStateSeenFromTheLowerNewIndexAndTheListIsSorted
   std::map<std::pair<std::uint32_t, std::uint32_t>, std::size_t> at;
   for (std::size_t k = 0; k < after.size(); ++k) {
     EXPECT_LT(after.first[k], after.second[k]) << "bond " << k;
-    if (k > 0)
+    if (k > 0) {
       EXPECT_TRUE(std::make_pair(after.first[k - 1], after.second[k - 1]) < std::make_pair(after.first[k], after.second[k]))
           << "bonds " << k - 1 << " and " << k << " out of (i, j) order";
+    }
     at[{after.first[k], after.second[k]}] = k;
   }
   ASSERT_EQ(before.size(), at.size());

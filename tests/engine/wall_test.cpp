@@ -142,7 +142,9 @@ TEST(PlaneWall, ARemovedWallHoldsNoHistoriesThroughReorderingAndCheckpoints) {
   ASSERT_GT(sim.state().list_builds, builds) << "the particles were re-ordered (reorder_every_builds = 1)";
   EXPECT_TRUE(sim.state().walls[d.piston].history.empty());
   for (std::size_t w = 0; w < sim.state().walls.size(); ++w)
-    if (w != d.piston) EXPECT_EQ(300u, sim.state().walls[w].history.size()) << sim.state().walls[w].name;
+    if (w != d.piston) {
+      EXPECT_EQ(300u, sim.state().walls[w].history.size()) << sim.state().walls[w].name;
+    }
   const std::string path = ScratchPath("removed_wall.ckpt");
   SaveCheckpoint(path, sim.state());
   Simulation back(d.model, LoadCheckpoint(path).state);

@@ -1,6 +1,8 @@
 // Measurements of a tablet against closed forms: the Eq. 12 stress of a compressed cubic lattice,
 // the caliper measures, the internal kinetic energy.
 #include "agglofit/protocol/tablet_measures.h"
+
+#include "agglofit/engine/contact_forces.h"
 #include "test_util.h"
 
 namespace agglofit::testing {
@@ -43,6 +45,29 @@ TEST(AverageStress, CubicLatticeUnderFirstLoadingGivesForceOverSpacingSquared) {
   EXPECT_EQ(c.contacts, 3u * 216u);
   EXPECT_DOUBLE_EQ(c.coordination, 6.0);
   ExpectRelNear(k1 * delta, c.mean_abs_fn, 1e-9, "mean |f_n|");
+}
+
+// A lattice whose 8,232 candidates span three of the visits' chunks: every contact counted once, the
+// closed forms above, and the same bits on one thread as on two.
+TEST(AverageStress, ChunksOfTheListOnAnyTeamGiveTheClosedFormWithTheSameBits) {
+  const double r = 20e-6, delta = 0.2e-6, k1 = 3e4;
+  const Model model = ModelFrom({{"contact", {{"stiffness_scaling", "uniform"}, {"friction", 0.0}}}});
+  Simulation sim(model, CubicLattice(14, r, delta));
+  sim.EvaluateForces();
+  ASSERT_GE(VisitChunks(sim.state().pairs.size()), 3u) << "the test needs several chunks";
+  const double a = 2.0 * r - delta;
+  const Box all{sim.state().domain.lo, sim.state().domain.hi};
+  const Box half{all.lo, Vec3(all.hi.x(), all.hi.y(), 0.5 * all.hi.z())};
+  std::vector<Eigen::Matrix3d> one, two;
+  const ContactStatistics c1 = MeasureContacts(model, sim.state(), {all, half}, one, 1);
+  const ContactStatistics c2 = MeasureContacts(model, sim.state(), {all, half}, two, 2);
+  EXPECT_EQ(c1.contacts, 3u * 14u * 14u * 14u);
+  ExpectRelNear(k1 * delta, c1.mean_abs_fn, 1e-9, "mean |f_n|");
+  ExpectRelNear(k1 * delta / (a * a), one[0](0, 0), 1e-9, "stress in the whole box");
+  ExpectRelNear(k1 * delta / (a * a), one[1](2, 2), 1e-9, "stress in half of it");
+  EXPECT_EQ(c1.contacts, c2.contacts);
+  EXPECT_EQ(c1.mean_abs_fn, c2.mean_abs_fn) << "one thread and two differ";
+  for (std::size_t b = 0; b < one.size(); ++b) EXPECT_TRUE(one[b] == two[b]) << "box " << b;
 }
 
 TEST(TabletMeasures, CaliperMeasuresOfTwoTouchingSpheresAndNoDetachedOnes) {

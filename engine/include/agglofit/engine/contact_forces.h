@@ -23,4 +23,15 @@ void VisitContactForces(const Model& model, const State& state, const std::funct
 // last evaluation).
 void VisitBondForces(const State& state, const std::function<void(const PairForce&)>& visit);
 
+// The same by chunks, the chunks side by side on `team` threads (0: the OpenMP limit): a chunk is
+// kVisitChunk consecutive candidates of the pair list (or bonds), and visit(chunk, pair) is called
+// for its pairs in their order, on one thread. A sum kept per chunk and added up in chunk order has
+// the same bits on any team. visit must be safe to call for different chunks at once.
+inline constexpr std::size_t kVisitChunk = 4096;
+std::size_t VisitChunks(std::size_t items);
+void VisitContactForcesByChunk(const Model& model, const State& state,
+                               const std::function<void(std::size_t, const PairForce&)>& visit, int team = 0);
+void VisitBondForcesByChunk(const State& state, const std::function<void(std::size_t, const PairForce&)>& visit,
+                            int team = 0);
+
 }  // namespace agglofit::engine

@@ -73,6 +73,8 @@ class Simulation {
   // Makes f and t hold the forces of the current positions (done lazily by Step as well).
   StepStatus EvaluateForces();
 
+  // The team of the last step's parallel loops (thread_governor.h), for measures between steps.
+  int team() const { return team_; }
   // Steps and their wall time at each team size so far (thread_governor.h), largest team first.
   std::vector<TeamUse> ThreadUse() const;
 

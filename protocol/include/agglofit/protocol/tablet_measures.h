@@ -70,10 +70,12 @@ struct ContactStatistics {
   double mean_abs_fn = 0.0;       // mean |f_n| over them [N]
   double coordination = 0.0;      // CN = 2 contacts / particles
 };
-ContactStatistics MeasureContacts(const Model& model, const State& state);
+// On `team` threads (0: the OpenMP limit), the same bits on any team (engine/contact_forces.h's
+// chunks, their sums added up in order).
+ContactStatistics MeasureContacts(const Model& model, const State& state, int team = 0);
 // The same and AverageStresses in `boxes`, from one pass over the contacts.
 ContactStatistics MeasureContacts(const Model& model, const State& state, const std::vector<Box>& boxes,
-                                  std::vector<Eigen::Matrix3d>& stresses);
+                                  std::vector<Eigen::Matrix3d>& stresses, int team = 0);
 
 // The intact bonds' forces split by the sign of F_n, so that the ratio of Sec. 4.1.2 ("the mean bond
 // tangent force ... of the mean bond normal tension force"; the paper does not say over which bonds
