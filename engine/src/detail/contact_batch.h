@@ -242,12 +242,14 @@ AGGLOFIT_KERNEL LaneEvaluation EvaluateLanes(const Law& law, const Particles& p,
   Transpose4x4Halves(h);
   const Lanes ri = LoadLanes(b.ri), rj = LoadLanes(b.rj);
   const LaneVec3 d{LoadLanes(b.d[0]), LoadLanes(b.d[1]), LoadLanes(b.d[2])};
-  const LaneContactGeometry g =
-      PairGeometryOf(d, Sqrt(LoadLanes(b.dist2)), ri, rj, LaneVec3{mi[0], mi[1], mi[2]}, LaneVec3{mj[0], mj[1], mj[2]},
-                     LaneVec3{mi[4], mi[5], mi[6]}, LaneVec3{mj[4], mj[5], mj[6]}, mi[3], mj[3], mi[7], mj[7], dt);
-  LaneContactHistory hl{h[0], {h[1], h[2], h[3]}};
-  const LaneContactResult c = law.Evaluate(g, hl);
-  return {g, hl, c};
+  // Built in the returned object (a copy of its 576 bytes showed in the force loop's profile).
+  LaneEvaluation e{PairGeometryOf(d, Sqrt(LoadLanes(b.dist2)), ri, rj, LaneVec3{mi[0], mi[1], mi[2]},
+                                  LaneVec3{mj[0], mj[1], mj[2]}, LaneVec3{mi[4], mi[5], mi[6]}, LaneVec3{mj[4], mj[5], mj[6]},
+                                  mi[3], mj[3], mi[7], mj[7], dt),
+                   LaneContactHistory{h[0], {h[1], h[2], h[3]}},
+                   {}};
+  e.c = law.Evaluate(e.g, e.h);
+  return e;
 }
 
 // Evaluates the batch's first kLanes pairs (or all, if fewer) with `law`, writes their histories and
