@@ -5,7 +5,7 @@ add_library(agglofit_app_pieces STATIC report_html.cpp map_labels.cpp die_branch
 target_include_directories(agglofit_app_pieces PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(agglofit_app_pieces PUBLIC agglofit::calibration)
 
-add_executable(agglofit main.cpp bench_command.cpp simulate_command.cpp protocol_outputs.cpp plot.cpp calibration_commands.cpp fit_report.cpp table_command.cpp classify_command.cpp gap_command.cpp gap_report.cpp)
+add_executable(agglofit main.cpp wait_policy.cpp bench_command.cpp simulate_command.cpp protocol_outputs.cpp plot.cpp calibration_commands.cpp fit_report.cpp table_command.cpp classify_command.cpp gap_command.cpp gap_report.cpp)
 target_link_libraries(agglofit PRIVATE agglofit::engine agglofit::protocol agglofit::calibration agglofit_app_pieces CLI11::CLI11)
 # The progress writer of every command (progress_line.h), with the pieces the tests use.
 target_sources(agglofit_app_pieces PRIVATE progress_line.cpp)

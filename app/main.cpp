@@ -7,6 +7,7 @@
 
 #include "agglofit/calibration/farm.h"
 #include "commands.h"
+#include "wait_policy.h"
 #include "version.h"
 
 namespace agglofit::app {
@@ -20,6 +21,7 @@ void AddThreadsOption(CLI::App* cmd) {
 }  // namespace agglofit::app
 
 int main(int argc, char** argv) {
+  agglofit::app::RestartWithWaitPolicy(argv);  // before anything else runs (wait_policy.h)
   // Under mpirun: one rank of the evaluation farm (calibration/farm.h); otherwise the only one.
   agglofit::calibration::farm::Session farm(argc, argv);
   CLI::App app{"agglofit: bonded-particle DEM of tablets (Horabik et al. 2020) and its calibration"};

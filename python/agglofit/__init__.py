@@ -23,6 +23,11 @@ import tempfile
 
 import numpy as np
 
+# How the OpenMP threads wait between parallel regions, set before the native module loads libgomp
+# (the command line's app/wait_policy.h says why).
+if "OMP_WAIT_POLICY" not in os.environ:
+    os.environ.setdefault("GOMP_SPINCOUNT", "10000")
+
 from ._core import (CheckpointError, ConfigError, CurveError, DataFileError, Error, ProtocolError,
                     TimeStepError)
 from . import _core
