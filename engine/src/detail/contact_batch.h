@@ -69,12 +69,12 @@ struct ContactBatch {
     separated_count += !c.touching;
   }
 #if AGGLOFIT_LANES
-  // Adds the candidates pairs[0..kLanes): their distance tests side by side (the scalar loop's
-  // expressions, lane by lane), the touching ones compressed into the batch in their order.
   // GCC 12's casts between vector widths warn of an undefined upper half; GNU shuffles do not.
   typedef double Quad __attribute__((vector_size(4 * sizeof(double))));
   typedef std::int32_t Index8 __attribute__((vector_size(8 * sizeof(std::int32_t))));
   typedef std::int32_t Index16 __attribute__((vector_size(16 * sizeof(std::int32_t))));
+  // Adds the candidates pairs[0..kLanes): their distance tests side by side (the scalar loop's
+  // expressions, lane by lane), the touching ones compressed into the batch in their order.
   void AddEight(const std::uint32_t* pairs, const PairList& list, const Particles& p, const Vec3* shifts) {
     static_assert(sizeof(Placement) == 4 * sizeof(double) && sizeof(Vec3) == 3 * sizeof(double));
     const __m256i kv = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(pairs));
