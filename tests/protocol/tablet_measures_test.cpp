@@ -3,6 +3,7 @@
 #include "agglofit/protocol/tablet_measures.h"
 
 #include "agglofit/engine/contact_forces.h"
+#include "agglofit/engine/packing.h"
 #include "test_util.h"
 
 namespace agglofit::testing {
@@ -47,9 +48,9 @@ TEST(AverageStress, CubicLatticeUnderFirstLoadingGivesForceOverSpacingSquared) {
   ExpectRelNear(k1 * delta, c.mean_abs_fn, 1e-9, "mean |f_n|");
 }
 
-// A lattice whose 8,232 candidates span three of the visits' chunks: every contact counted once, the
-// closed forms above, and the same bits on one thread as on two.
-TEST(AverageStress, ChunksOfTheListOnAnyTeamGiveTheClosedFormWithTheSameBits) {
+// A lattice whose 8,232 candidates span three of the visits' chunks: every contact counted once and
+// the closed forms above, on one thread and on two.
+TEST(AverageStress, ChunksOfTheListGiveTheClosedForm) {
   const double r = 20e-6, delta = 0.2e-6, k1 = 3e4;
   const Model model = ModelFrom({{"contact", {{"stiffness_scaling", "uniform"}, {"friction", 0.0}}}});
   Simulation sim(model, CubicLattice(14, r, delta));
@@ -66,6 +67,29 @@ TEST(AverageStress, ChunksOfTheListOnAnyTeamGiveTheClosedFormWithTheSameBits) {
   ExpectRelNear(k1 * delta / (a * a), one[0](0, 0), 1e-9, "stress in the whole box");
   ExpectRelNear(k1 * delta / (a * a), one[1](2, 2), 1e-9, "stress in half of it");
   EXPECT_EQ(c1.contacts, c2.contacts);
+}
+
+// On a random dense packing, where the forces differ and the order of a sum shows in its bits: one
+// thread and two give the same mean |f_n| and stresses, and the chunked count is the plain visit's.
+TEST(AverageStress, ChunkedMeasuresHaveTheSameBitsOnAnyTeam) {
+  DensePackingSpec spec;
+  spec.particles = 5000;
+  spec.seed = 4;
+  spec.shrink_steps = 3000;
+  spec.relax_steps = 1000;
+  const Model model = ModelFrom({{"gravity_m_s2", 0.0}});
+  Simulation sim(model, BuildDensePacking(spec, Material{}));
+  sim.EvaluateForces();
+  ASSERT_GE(VisitChunks(sim.state().pairs.size()), 5u) << "the test needs several chunks";
+  std::size_t plain = 0;
+  VisitContactForces(model, sim.state(), [&](const PairForce&) { ++plain; });
+  const Box all{sim.state().domain.lo, sim.state().domain.hi};
+  const Box half{all.lo, Vec3(all.hi.x(), all.hi.y(), 0.5 * all.hi.z())};
+  std::vector<Eigen::Matrix3d> one, two;
+  const ContactStatistics c1 = MeasureContacts(model, sim.state(), {all, half}, one, 1);
+  const ContactStatistics c2 = MeasureContacts(model, sim.state(), {all, half}, two, 2);
+  EXPECT_EQ(c1.contacts, plain);
+  EXPECT_GT(plain, sim.state().particles.size()) << "too few contacts to test";
   EXPECT_EQ(c1.mean_abs_fn, c2.mean_abs_fn) << "one thread and two differ";
   for (std::size_t b = 0; b < one.size(); ++b) EXPECT_TRUE(one[b] == two[b]) << "box " << b;
 }
