@@ -350,6 +350,13 @@ FitResult FitWithCeres(Objective& o, const FitOptions& opt) {
   so.parameter_tolerance = opt.tolerance;
   so.function_tolerance = 1e-4;
   so.logging_type = ceres::SILENT;
+  // With bounds, Ceres runs a projected Armijo line search along every step before it tests the step
+  // against parameter_tolerance. Its default (cubic interpolation, 20 trials) asks for the Jacobian at
+  // each trial: n more DEM points per trial, and on this noisy objective the trials of a step already
+  // below the tolerance cost two thirds of a default fit. One cost-only trial per step leaves the
+  // step's fate to the trust region, which shrinks a rejected step at the price of one point.
+  so.line_search_interpolation_type = ceres::BISECTION;
+  so.max_num_line_search_step_size_iterations = 1;
   StopAtBudget stop(budget);
   so.callbacks.push_back(&stop);
   so.update_state_every_iteration = true;
