@@ -273,23 +273,40 @@ FitResult FitWithNlopt(Objective& o, const FitOptions& opt) {
 }
 
 // Ceres cost: the objective's residuals with a forward-difference Jacobian of step h in u.
+//
+// With `tolerance` > 0 (Solver::Options::parameter_tolerance of the solve), a trial that Ceres is
+// bound to stop at is not simulated. Ceres evaluates a step's candidate before it tests the step
+// against the tolerance, and stops on that test whatever the candidate costs (Ceres 2.1,
+// TrustRegionMinimizer: ComputeCandidatePointAndEvaluateCost, then ParameterToleranceReached). The
+// step starts at the last point whose slopes were taken (the accepted point), so a trial within the
+// tolerance of it gets that point's residuals (a step that changes nothing), and the fit ends there
+// with its DEM run saved. The test is a hair tighter than Ceres's, so a trial Ceres would go on from
+// is always simulated.
 class SimulatorCost : public ceres::CostFunction {
  public:
-  SimulatorCost(Budget& b, Objective& o, double h) : budget_(b), objective_(o), h_(h) {
+  SimulatorCost(Budget& b, Objective& o, double h, double tolerance = 0.0)
+      : budget_(b), objective_(o), h_(h), tolerance_(tolerance) {
     set_num_residuals(static_cast<int>(o.residual_count()));
     mutable_parameter_block_sizes()->push_back(static_cast<int>(o.space().size()));
   }
   bool Evaluate(double const* const* p, double* residuals, double** jacobians) const override {
     const std::size_t n = objective_.space().size(), m = objective_.residual_count();
     const std::vector<double> u(p[0], p[0] + n);
+    const bool want_slopes = jacobians && jacobians[0];
+    if (!want_slopes && BoundToStopAt(u)) {
+      std::copy(accepted_->residuals.begin(), accepted_->residuals.end(), residuals);
+      return true;
+    }
     const Evaluation* e = budget_.Evaluate(u);
     if (!e || !e->ok) return false;  // infeasible: Ceres shrinks the step
     std::copy(e->residuals.begin(), e->residuals.end(), residuals);
-    if (jacobians && jacobians[0]) {
+    if (want_slopes) {
       Eigen::MatrixXd J;
       if (!Jacobian(budget_, u, e->residuals, h_, J).empty()) return false;
       for (std::size_t i = 0; i < m; ++i)
         for (std::size_t k = 0; k < n; ++k) jacobians[0][i * n + k] = J(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(k));
+      accepted_u_ = u;
+      accepted_ = e;
     }
     return true;
   }
@@ -297,7 +314,21 @@ class SimulatorCost : public ceres::CostFunction {
  private:
   Budget& budget_;
   Objective& objective_;
-  double h_;
+  double h_, tolerance_;
+  mutable std::vector<double> accepted_u_;
+  mutable const Evaluation* accepted_ = nullptr;
+
+  // Ceres's test: |step| <= tol (|x| + tol), here with 0.99 tol.
+  bool BoundToStopAt(const std::vector<double>& u) const {
+    if (!(tolerance_ > 0.0) || !accepted_) return false;
+    double step2 = 0.0, x2 = 0.0;
+    for (std::size_t k = 0; k < u.size(); ++k) {
+      step2 += (u[k] - accepted_u_[k]) * (u[k] - accepted_u_[k]);
+      x2 += accepted_u_[k] * accepted_u_[k];
+    }
+    const double tol = 0.99 * tolerance_;
+    return std::sqrt(step2) <= tol * (std::sqrt(x2) + tol);
+  }
 };
 
 // Ceres reports through glog, and some of its lines ignore its logging_type: when the evaluation
@@ -338,7 +369,7 @@ FitResult FitWithCeres(Objective& o, const FitOptions& opt) {
   ceres::Problem::Options popt;
   popt.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   ceres::Problem problem(popt);
-  SimulatorCost cost(budget, o, opt.step);
+  SimulatorCost cost(budget, o, opt.step, opt.tolerance);
   problem.AddResidualBlock(&cost, nullptr, u.data());
   for (std::size_t k = 0; k < n; ++k) {
     problem.SetParameterLowerBound(u.data(), static_cast<int>(k), 0.0);

@@ -145,6 +145,41 @@ TEST(CeresFit, ABudgetEndingInsideAJacobianStopsWithItsReasonAndNothingOnStderr)
   EXPECT_NE(std::string::npos, r.termination.find("evaluation budget reached")) << r.termination;
 }
 
+// Ceres tests a step against its parameter tolerance after it has evaluated the step's candidate, and
+// stops whatever the candidate costs: that last trial is not simulated. No point is asked for within
+// the tolerance of the last point whose slopes were taken, and the fit still reports why it stopped.
+TEST(CeresFit, DoesNotSimulateTheTrialItStopsAt) {
+  LinearObjective linear;
+  NoisyObjective noisy;
+  for (ClosedFormObjective* o : std::vector<ClosedFormObjective*>{&linear, &noisy}) {
+    FitOptions opt;
+    opt.method = "ceres";
+    opt.max_evaluations = 60;
+    const FitResult r = Fit(*o, opt);
+    ASSERT_NE(std::string::npos, r.termination.find("Parameter tolerance reached")) << r.termination;
+    const std::vector<std::vector<double>>& order = o->order();
+    std::vector<double> sloped;  // u of the last point whose slope points followed it
+    for (std::size_t i = 0; i < order.size(); ++i) {
+      const std::vector<double> u = o->space().Normalised(order[i]);
+      if (!sloped.empty()) {
+        double step2 = 0, x2 = 0;
+        for (std::size_t k = 0; k < u.size(); ++k) {
+          step2 += (u[k] - sloped[k]) * (u[k] - sloped[k]);
+          x2 += sloped[k] * sloped[k];
+        }
+        const bool slope_point = std::abs(std::sqrt(step2) - opt.step) < 1e-9;
+        EXPECT_TRUE(slope_point || std::sqrt(step2) > 0.99 * opt.tolerance * (std::sqrt(x2) + opt.tolerance))
+            << "point " << i + 1 << " is " << std::sqrt(step2) << " from the accepted point: Ceres stops there anyway";
+      }
+      // The next two points are this one's slopes: it was accepted.
+      if (i + 2 < order.size()) {
+        std::vector<double> v = o->space().Normalised(order[i + 1]);
+        if (std::abs(std::abs(v[0] - u[0]) - opt.step) < 1e-9 && std::abs(v[1] - u[1]) < 1e-12) sloped = u;
+      }
+    }
+  }
+}
+
 // Levenberg-Marquardt takes the Jacobian where a step was accepted, and an accepted step lowers the
 // cost: a slope is worth its n DEM runs only at a point better than every point before it. A rejected
 // trial (Ceres' projected line search along a step, by default with the gradient at each trial) must
