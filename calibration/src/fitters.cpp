@@ -274,14 +274,18 @@ FitResult FitWithNlopt(Objective& o, const FitOptions& opt) {
 
 // Ceres cost: the objective's residuals with a forward-difference Jacobian of step h in u.
 //
-// With `tolerance` > 0 (Solver::Options::parameter_tolerance of the solve), a trial that Ceres is
-// bound to stop at is not simulated. Ceres evaluates a step's candidate before it tests the step
-// against the tolerance, and stops on that test whatever the candidate costs (Ceres 2.1,
-// TrustRegionMinimizer: ComputeCandidatePointAndEvaluateCost, then ParameterToleranceReached). The
-// step starts at the last point whose slopes were taken (the accepted point), so a trial within the
-// tolerance of it gets that point's residuals (a step that changes nothing), and the fit ends there
-// with its DEM run saved. The test is a hair tighter than Ceres's, so a trial Ceres would go on from
-// is always simulated.
+// With `tolerance` > 0 (Solver::Options::parameter_tolerance of the solve), a trial closer to a point
+// this cost has already simulated than Ceres's step tolerance, tol (|x| + tol) at the accepted point
+// x, gets that point's residuals instead of a DEM run. At that distance the parameters move the curve
+// less than the order of bond breakages does (README, "Calibration"), so a run says nothing new. Two
+// cases come up:
+//  - the trial within the tolerance of the accepted point: Ceres evaluates a step's candidate before
+//    it tests the step against the tolerance, and then stops whatever the candidate costs (Ceres 2.1,
+//    TrustRegionMinimizer: ComputeCandidatePointAndEvaluateCost, then ParameterToleranceReached);
+//  - the trials after a rejected step: Levenberg-Marquardt's damping starts at 1e-4 of the diagonal and
+//    grows 2, 4, 8... times per rejection, so the next few steps differ from the rejected one by
+//    parts in a thousand, and each would be a run.
+// The distance is a hair tighter than Ceres's test, so a trial Ceres would go on from is simulated.
 class SimulatorCost : public ceres::CostFunction {
  public:
   SimulatorCost(Budget& b, Objective& o, double h, double tolerance = 0.0)
@@ -293,20 +297,22 @@ class SimulatorCost : public ceres::CostFunction {
     const std::size_t n = objective_.space().size(), m = objective_.residual_count();
     const std::vector<double> u(p[0], p[0] + n);
     const bool want_slopes = jacobians && jacobians[0];
-    if (!want_slopes && BoundToStopAt(u)) {
-      std::copy(accepted_->residuals.begin(), accepted_->residuals.end(), residuals);
-      return true;
+    if (!want_slopes) {
+      if (const Evaluation* known = Resolved(u)) {
+        std::copy(known->residuals.begin(), known->residuals.end(), residuals);
+        return true;
+      }
     }
     const Evaluation* e = budget_.Evaluate(u);
     if (!e || !e->ok) return false;  // infeasible: Ceres shrinks the step
     std::copy(e->residuals.begin(), e->residuals.end(), residuals);
+    simulated_.emplace_back(u, e);
     if (want_slopes) {
       Eigen::MatrixXd J;
       if (!Jacobian(budget_, u, e->residuals, h_, J).empty()) return false;
       for (std::size_t i = 0; i < m; ++i)
         for (std::size_t k = 0; k < n; ++k) jacobians[0][i * n + k] = J(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(k));
-      accepted_u_ = u;
-      accepted_ = e;
+      accepted_ = u;
     }
     return true;
   }
@@ -315,19 +321,26 @@ class SimulatorCost : public ceres::CostFunction {
   Budget& budget_;
   Objective& objective_;
   double h_, tolerance_;
-  mutable std::vector<double> accepted_u_;
-  mutable const Evaluation* accepted_ = nullptr;
+  mutable std::vector<double> accepted_;  // the last point whose slopes were taken: Ceres's x
+  mutable std::vector<std::pair<std::vector<double>, const Evaluation*>> simulated_;
 
-  // Ceres's test: |step| <= tol (|x| + tol), here with 0.99 tol.
-  bool BoundToStopAt(const std::vector<double>& u) const {
-    if (!(tolerance_ > 0.0) || !accepted_) return false;
-    double step2 = 0.0, x2 = 0.0;
-    for (std::size_t k = 0; k < u.size(); ++k) {
-      step2 += (u[k] - accepted_u_[k]) * (u[k] - accepted_u_[k]);
-      x2 += accepted_u_[k] * accepted_u_[k];
+  // The simulated point nearest u if it lies within 0.99 tol (|x| + tol), else null.
+  const Evaluation* Resolved(const std::vector<double>& u) const {
+    if (!(tolerance_ > 0.0) || accepted_.empty()) return nullptr;
+    double x2 = 0.0;
+    for (double x : accepted_) x2 += x * x;
+    const double tol = 0.99 * tolerance_, radius = tol * (std::sqrt(x2) + tol);
+    const Evaluation* nearest = nullptr;
+    double best = radius * radius;
+    for (const auto& [v, e] : simulated_) {
+      double d2 = 0.0;
+      for (std::size_t k = 0; k < u.size(); ++k) d2 += (u[k] - v[k]) * (u[k] - v[k]);
+      if (d2 <= best) {
+        best = d2;
+        nearest = e;
+      }
     }
-    const double tol = 0.99 * tolerance_;
-    return std::sqrt(step2) <= tol * (std::sqrt(x2) + tol);
+    return nearest;
   }
 };
 
@@ -377,7 +390,9 @@ FitResult FitWithCeres(Objective& o, const FitOptions& opt) {
   }
   ceres::Solver::Options so;
   so.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
-  so.max_num_iterations = static_cast<int>(opt.max_evaluations);
+  // Iterations whose trials are answered without a run (SimulatorCost) cost no evaluation; the
+  // budget of evaluations stops the fit (StopAtBudget).
+  so.max_num_iterations = static_cast<int>(10 * opt.max_evaluations + 10);
   so.parameter_tolerance = opt.tolerance;
   so.function_tolerance = 1e-4;
   so.logging_type = ceres::SILENT;

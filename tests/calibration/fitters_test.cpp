@@ -145,10 +145,12 @@ TEST(CeresFit, ABudgetEndingInsideAJacobianStopsWithItsReasonAndNothingOnStderr)
   EXPECT_NE(std::string::npos, r.termination.find("evaluation budget reached")) << r.termination;
 }
 
-// Ceres tests a step against its parameter tolerance after it has evaluated the step's candidate, and
-// stops whatever the candidate costs: that last trial is not simulated. No point is asked for within
-// the tolerance of the last point whose slopes were taken, and the fit still reports why it stopped.
-TEST(CeresFit, DoesNotSimulateTheTrialItStopsAt) {
+// A trial closer than Ceres's step tolerance to a point already simulated is not simulated: the trial
+// Ceres stops at (it tests the step after evaluating its candidate), and the near copies of a rejected
+// step that Levenberg-Marquardt tries while its damping grows. Every point asked for that is not a
+// slope point lies farther than tol (|x| + tol) from every such point before it (x: the accepted
+// point, the last one whose slopes were taken), and the fit still says why it stopped.
+TEST(CeresFit, SimulatesNoTrialWithinTheToleranceOfAnEarlierPoint) {
   LinearObjective linear;
   NoisyObjective noisy;
   for (ClosedFormObjective* o : std::vector<ClosedFormObjective*>{&linear, &noisy}) {
@@ -158,24 +160,27 @@ TEST(CeresFit, DoesNotSimulateTheTrialItStopsAt) {
     const FitResult r = Fit(*o, opt);
     ASSERT_NE(std::string::npos, r.termination.find("Parameter tolerance reached")) << r.termination;
     const std::vector<std::vector<double>>& order = o->order();
-    std::vector<double> sloped;  // u of the last point whose slope points followed it
+    const auto distance = [](const std::vector<double>& a, const std::vector<double>& b) {
+      double d2 = 0;
+      for (std::size_t k = 0; k < a.size(); ++k) d2 += (a[k] - b[k]) * (a[k] - b[k]);
+      return std::sqrt(d2);
+    };
+    std::vector<std::vector<double>> trials;  // u of the points asked for that are not slope points
+    std::vector<double> accepted;
     for (std::size_t i = 0; i < order.size(); ++i) {
       const std::vector<double> u = o->space().Normalised(order[i]);
-      if (!sloped.empty()) {
-        double step2 = 0, x2 = 0;
-        for (std::size_t k = 0; k < u.size(); ++k) {
-          step2 += (u[k] - sloped[k]) * (u[k] - sloped[k]);
-          x2 += sloped[k] * sloped[k];
-        }
-        const bool slope_point = std::abs(std::sqrt(step2) - opt.step) < 1e-9;
-        EXPECT_TRUE(slope_point || std::sqrt(step2) > 0.99 * opt.tolerance * (std::sqrt(x2) + opt.tolerance))
-            << "point " << i + 1 << " is " << std::sqrt(step2) << " from the accepted point: Ceres stops there anyway";
+      const bool slope_point = !trials.empty() && std::abs(distance(u, trials.back()) - opt.step) < 1e-9;
+      if (slope_point) {
+        accepted = trials.back();
+        continue;
       }
-      // The next two points are this one's slopes: it was accepted.
-      if (i + 2 < order.size()) {
-        std::vector<double> v = o->space().Normalised(order[i + 1]);
-        if (std::abs(std::abs(v[0] - u[0]) - opt.step) < 1e-9 && std::abs(v[1] - u[1]) < 1e-12) sloped = u;
+      if (!accepted.empty()) {
+        const double x = distance(accepted, std::vector<double>(u.size(), 0.0));
+        for (const std::vector<double>& t : trials)
+          EXPECT_GT(distance(u, t), 0.99 * opt.tolerance * (x + opt.tolerance))
+              << "point " << i + 1 << " is within the step tolerance of an earlier trial";
       }
+      trials.push_back(u);
     }
   }
 }
