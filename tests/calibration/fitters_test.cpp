@@ -118,11 +118,17 @@ std::pair<double, double> LinearMinimum() {
   return {(-ac * bb + bc * ab) / det, (-bc * aa + ac * ab) / det};
 }
 
-TEST(CeresFit, ReachesTheClosedFormMinimumOfALinearProblem) {
-  LinearObjective o;
+// The Ceres fitter's defaults with a budget of `evaluations`.
+FitOptions CeresOptions(std::size_t evaluations) {
   FitOptions opt;
   opt.method = "ceres";
-  opt.max_evaluations = 30;
+  opt.max_evaluations = evaluations;
+  return opt;
+}
+
+TEST(CeresFit, ReachesTheClosedFormMinimumOfALinearProblem) {
+  LinearObjective o;
+  const FitOptions opt = CeresOptions(30);
   const FitResult r = Fit(o, opt);
   const auto [x, y] = LinearMinimum();
   // The fit stops once its step in u is below the tolerance: in ln(value) that is the tolerance
@@ -133,11 +139,9 @@ TEST(CeresFit, ReachesTheClosedFormMinimumOfALinearProblem) {
 
 TEST(CeresFit, ABudgetEndingInsideAJacobianStopsWithItsReasonAndNothingOnStderr) {
   LinearObjective o;
-  FitOptions opt;
-  opt.method = "ceres";
   // The start and its two slope points, one step, then the slope at the step's point: the fourth
   // point is the last, so that Jacobian finds no evaluation left and Ceres' evaluation fails.
-  opt.max_evaluations = 4;
+  const FitOptions opt = CeresOptions(4);
   ::testing::internal::CaptureStderr();
   const FitResult r = Fit(o, opt);
   const std::string err = ::testing::internal::GetCapturedStderr();
@@ -154,9 +158,7 @@ TEST(CeresFit, SimulatesNoTrialWithinTheToleranceOfAnEarlierPoint) {
   LinearObjective linear;
   NoisyObjective noisy;
   for (ClosedFormObjective* o : std::vector<ClosedFormObjective*>{&linear, &noisy}) {
-    FitOptions opt;
-    opt.method = "ceres";
-    opt.max_evaluations = 60;
+    const FitOptions opt = CeresOptions(60);
     const FitResult r = Fit(*o, opt);
     ASSERT_NE(std::string::npos, r.termination.find("Parameter tolerance reached")) << r.termination;
     const std::vector<std::vector<double>>& order = o->order();
@@ -191,9 +193,7 @@ TEST(CeresFit, SimulatesNoTrialWithinTheToleranceOfAnEarlierPoint) {
 // cost its one point and no slope.
 TEST(CeresFit, TakesSlopesOnlyWhereTheCostFell) {
   NoisyObjective o;
-  FitOptions opt;
-  opt.method = "ceres";
-  opt.max_evaluations = 60;
+  const FitOptions opt = CeresOptions(60);
   const FitResult r = Fit(o, opt);
   const std::vector<std::vector<double>>& order = o.order();
   // The forward-difference point along axis k of a point (the step goes inwards at an upper bound).
