@@ -122,6 +122,9 @@ FitRun RunFitJob(const FitJob& job) {
   run.fitted_mean = objective.SimulatedMean(objective.Evaluate(run.result.values));
   std::vector<std::string> about_result = WideSigmaWarnings(run.space, run.result);
   if (auto w = UnbrokenFitWarning(run.data.grid, run.data.mean, run.fitted_mean)) about_result.push_back(*w);
+  std::vector<const Evaluation*> evaluated;
+  for (const std::vector<double>& v : objective.CachedValues()) evaluated.push_back(&objective.Evaluate(v));
+  if (auto w = BetterPointWarning(run.space, run.result, evaluated)) about_result.push_back(*w);
   for (const std::string& w : about_result) {
     warnings.push_back(w);
     Warn(job.progress, w);

@@ -66,5 +66,29 @@ TEST(FitWarnings, OnlyASigmaBeyondItsValueIsCalledUndetermined) {
   EXPECT_TRUE(WideSigmaWarnings(space, r).empty());
 }
 
+// The lowest feasible cost among the evaluations is named when it is below the result's, and only
+// then; an infeasible point (its cost meaningless) never is.
+TEST(FitWarnings, AnEvaluatedPointCheaperThanTheResultIsNamed) {
+  const ParameterSpace space = ParameterSpace::Default();
+  FitResult r;
+  r.values = {174.8, 5.605};
+  r.cost = 43.0;
+  const auto point = [](double eb, double sc, double cost, bool ok) {
+    Evaluation e;
+    e.values = {eb, sc};
+    e.cost = cost;
+    e.ok = ok;
+    return e;
+  };
+  const Evaluation result = point(174.8, 5.605, 43.0, true), worse = point(205.0, 5.6, 60.0, true),
+                   cheaper = point(207.4, 5.605, 36.9, true), cheapest_but_failed = point(300.0, 5.0, 1.0, false);
+  EXPECT_FALSE(BetterPointWarning(space, r, {&result, &worse, &cheapest_but_failed}).has_value());
+  const std::optional<std::string> w = BetterPointWarning(space, r, {&result, &worse, &cheaper, &cheapest_but_failed});
+  ASSERT_TRUE(w.has_value());
+  EXPECT_NE(w->find("E_b 207"), std::string::npos) << *w;
+  EXPECT_NE(w->find("36.9"), std::string::npos) << *w;
+  EXPECT_NE(w->find("43"), std::string::npos) << *w;
+}
+
 }  // namespace
 }  // namespace agglofit::testing

@@ -6,6 +6,9 @@
 //    blind twin at E_b 330, sigma_c 14.5 MPa came back at 199 / 28.4 MPa this way, with a cost of
 //    126.6 against the truth's 2.84 (README, "Blind twins").
 //  - WideSigmaWarnings: a parameter whose 1-sigma exceeds its value is not determined by the data.
+//  - BetterPointWarning: a point evaluated after the fit's search (the slope points of its 1-sigma,
+//    or a restart that was not kept) costs less than the result: the search stopped short. The blind
+//    twin at 620 / 6.5 MPa ended at a cost of 43.0 while a slope point of its 1-sigma cost 36.9.
 #include <optional>
 #include <string>
 #include <vector>
@@ -30,5 +33,9 @@ std::optional<std::string> UnbrokenFitWarning(const std::vector<double>& grid, c
 
 // One warning per parameter whose finite 1-sigma exceeds the magnitude of its value.
 std::vector<std::string> WideSigmaWarnings(const ParameterSpace& space, const FitResult& result);
+
+// A warning naming the feasible evaluation of lowest cost when it costs less than the result.
+std::optional<std::string> BetterPointWarning(const ParameterSpace& space, const FitResult& result,
+                                              const std::vector<const Evaluation*>& evaluated);
 
 }  // namespace agglofit::calibration
