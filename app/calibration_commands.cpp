@@ -262,6 +262,10 @@ void AddFitOptions(CLI::App* cmd, FitCommandOptions& o) {
   cmd->add_option("--global-evaluations", job.fit.global_evaluations, "NLopt: evaluations of the global stage")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  cmd->add_option("--plateau-start-evaluations", job.plateau_start_evaluations,
+                  "evaluations that lower the bond strengths when the fit's start is on the plateau of unbroken bonds (0: none)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   cmd->add_option("--plateau-restart-evaluations", job.plateau_restart_evaluations,
                   "evaluations of the local restart when the fit ends on the plateau of unbroken bonds (0: none)")
       ->check(CLI::NonNegativeNumber)

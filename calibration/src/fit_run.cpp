@@ -1,5 +1,6 @@
 #include "agglofit/calibration/fit_run.h"
 
+#include <chrono>
 #include <sstream>
 #include <stdexcept>
 
@@ -105,7 +106,14 @@ FitRun RunFitJob(const FitJob& job) {
   const auto on_plateau = [&objective](const Evaluation& e) {
     return OnUnbrokenPlateau(objective.data().mean, objective.SimulatedMean(e));
   };
-  const FitResult first = Fit(objective, job.fit);
+  const std::size_t before_start = objective.simulations();
+  const auto t0 = std::chrono::steady_clock::now();
+  const PlateauStart start = StartOffThePlateau(objective, job.fit, job.plateau_start_evaluations, on_plateau);
+  FitOptions fit = job.fit;
+  if (!start.report.is_null() && start.report.at("moved").get<bool>()) fit.start = start.start;
+  FitResult first = Fit(objective, fit);
+  first.simulations = objective.simulations() - before_start;  // the start's points included
+  first.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   PlateauRestart restart = RestartOffThePlateau(objective, job.fit, job.plateau_restart_evaluations, first,
                                                 objective.CachedValues(), on_plateau);
   run.result = std::move(restart.result);
@@ -115,6 +123,7 @@ FitRun RunFitJob(const FitJob& job) {
   run.json["replicates"] = objective.data().replicates.size();
   run.json["tablet_seeds"] = seeds;
   run.json["scenario"] = job.scenario;
+  run.json["plateau_start"] = start.report;
   run.json["plateau_restart"] = restart.report;
   run.json["ranks"] = farm::Size();  // the MPI ranks the runs were spread over (farm.h)
   run.data = objective.data();

@@ -51,6 +51,9 @@ struct FitJob {
   std::string cache = "out/tablets";
   std::string log_path;                            // evaluations.jsonl; its folder must exist
   FitOptions fit;
+  // A start on the plateau of unbroken bonds is moved off it first by lowering the bond strengths, on
+  // at most this many evaluations (plateau_restart.h); 0: the fit starts where it is told.
+  std::size_t plateau_start_evaluations = 4;
   // A fit that ends on the plateau of unbroken bonds restarts from the best point that breaks with a
   // Levenberg-Marquardt descent, on this many evaluations more (plateau_restart.h); 0: no restart.
   std::size_t plateau_restart_evaluations = 12;

@@ -1,6 +1,16 @@
 #pragma once
-// A second local stage for a fit that ended on the plateau of unbroken bonds (fit_warnings.h).
+// The plateau of unbroken bonds (fit_warnings.h), before and after a fit: a start moved off it, and a
+// second local stage for a fit that ended on it.
 //
+// The start. From a point on the plateau no parameter's slope leads off it (sigma_c has none, and
+// E_b's points the wrong way: stiffer unbroken bonds rise further above the data's fall). The blind
+// twin at E_b 620, sigma_c 6.5 MPa (README, "Blind twins"): the box's centre (173 / 10 MPa) was on it,
+// and 20 Levenberg-Marquardt evaluations walked sigma_c down to 5.6 MPa without leaving it. So, when
+// the start is on the plateau, the bond strengths alone are lowered first, by a bisection in u between
+// the start and their lower bounds (which break every bond early), and the fit starts from the
+// cheapest point that breaks inside the window.
+//
+// The restart.
 // Where the data break inside the window, every simulated point whose bonds are too strong to break
 // there gives nearly the same curve, and that plateau can cost less than most breaking points while
 // the best fit lies in a narrow valley among the breaking ones. The blind twin at E_b 330, sigma_c
@@ -21,6 +31,22 @@
 #include "agglofit/calibration/objective.h"
 
 namespace agglofit::calibration {
+
+// The parameters that set a bond strength (their scenario keys include the bond's sigma_c or tau_c).
+std::vector<std::size_t> BondStrengths(const ParameterSpace& space);
+
+struct PlateauStart {
+  std::vector<double> start;  // values [unit] the fit starts from: `options.start` (or the box's centre) unless moved
+  nlohmann::json report;      // {"from", "points": [{values, "cost", "breaks"}], "moved"}; null when not run
+};
+
+// Evaluates the start; when it is on the plateau, lowers the bond strengths (all by one fraction of
+// their distance in u to their lower bounds, bisected: 1/2 first, then halfway towards the last point
+// that broke or stayed unbroken) on at most `budget` evaluations, and returns the cheapest point that
+// breaks. The start is kept when it is off the plateau, when no point breaks, or with budget 0 or no
+// bond strength fitted.
+PlateauStart StartOffThePlateau(Objective& objective, const FitOptions& options, std::size_t budget,
+                                const std::function<bool(const Evaluation&)>& on_plateau);
 
 struct PlateauRestart {
   FitResult result;      // the kept one
