@@ -3,12 +3,12 @@
 # 25 / 10 MPa) on several packings of the default scenario (5,000 particles, 153 MPa), each curve
 # classified, and each set over its packings: does the breakage-mode rule give the paper's label, with
 # what margin?
-# Usage: [OUT=DIR] [SETS="brittle semi_brittle ductile"] experiments/fig11_packings.sh [PACKINGS] [synth options...]
+# Usage: [OUT=DIR] [SETS="brittle semi_brittle ductile"] [BIN=build/app/agglofit] experiments/fig11_packings.sh [PACKINGS] [synth options...]
 #        (default 3 packings into out/fig11_packings; e.g. --set sample.particles=10000 for larger tablets)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 K=${1:-3}; shift || true
-bin=./build/app/agglofit
+bin=${BIN:-./build/app/agglofit}
 out=${OUT:-out/fig11_packings}
 declare -A Eb=([brittle]=400 [semi_brittle]=200 [ductile]=25) sc=([brittle]=18 [semi_brittle]=7.5 [ductile]=10)
 for set in ${SETS:-brittle semi_brittle ductile}; do
