@@ -36,6 +36,7 @@ FitProgress StderrFitProgress(const std::string& cache) {
   FitProgress p;
   p.preparation = StderrPreparation(cache);
   p.warning = [](const std::string& w) { StderrProgress().Line("agglofit fit: warning: " + w); };
+  p.note = [](const std::string& what) { StderrProgress().Line(what); };
   p.tablet_ready = [](std::uint64_t seed, const std::string& checkpoint) {
     StderrProgress().Line(Printf("  tablet of seed %llu: %s", static_cast<unsigned long long>(seed), checkpoint.c_str()));
   };

@@ -110,7 +110,16 @@ FitRun RunFitJob(const FitJob& job) {
   const auto t0 = std::chrono::steady_clock::now();
   const PlateauStart start = StartOffThePlateau(objective, job.fit, job.plateau_start_evaluations, on_plateau);
   FitOptions fit = job.fit;
-  if (!start.report.is_null() && start.report.at("moved").get<bool>()) fit.start = start.start;
+  if (!start.report.is_null()) {
+    const bool moved = start.report.at("moved").get<bool>();
+    if (moved) fit.start = start.start;
+    if (job.progress.note)
+      job.progress.note("the start is on the plateau of unbroken bonds (the tablets still rise where the data have "
+                        "broken): " + std::to_string(start.report.at("points").size()) +
+                        " evaluations lowered the bond strengths; " +
+                        (moved ? "the fit starts from " + objective.space().Text(start.start)
+                               : std::string("none broke inside the window, so the fit starts where it was told")));
+  }
   FitResult first = Fit(objective, fit);
   first.simulations = objective.simulations() - before_start;  // the start's points included
   first.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

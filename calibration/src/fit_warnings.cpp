@@ -64,10 +64,7 @@ std::optional<std::string> BetterPointWarning(const ParameterSpace& space, const
   for (const Evaluation* e : evaluated)
     if (e && e->ok && e->cost < result.cost && (!best || e->cost < best->cost)) best = e;
   if (!best) return std::nullopt;
-  std::string at;
-  for (std::size_t k = 0; k < space.size() && k < best->values.size(); ++k)
-    at += (k ? ", " : "") + space[k].name + " " + Number(best->values[k]) + (space[k].unit.empty() ? "" : " " + space[k].unit);
-  return "a point evaluated outside the fit's search (" + at + ", e.g. a slope point of the 1-sigma) costs " +
+  return "a point evaluated outside the fit's search (" + space.Text(best->values) + ", e.g. a slope point of the 1-sigma) costs " +
          Number(best->cost) + ", less than the result's " + Number(result.cost) +
          ": the search stopped short of the best fit; a larger --max-evaluations, or a start near that point, may find it";
 }

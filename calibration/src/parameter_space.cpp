@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <optional>
+#include <sstream>
 #include <stdexcept>
 
 #include "agglofit/protocol/fittable_settings.h"
@@ -121,6 +122,14 @@ nlohmann::json ParameterSpace::Describe(const std::vector<double>& values) const
   nlohmann::json j = nlohmann::json::object();
   for (std::size_t k = 0; k < params_.size(); ++k) j[params_[k].name + "_" + params_[k].unit] = values[k];
   return j;
+}
+
+std::string ParameterSpace::Text(const std::vector<double>& values) const {
+  std::ostringstream s;
+  s.precision(4);
+  for (std::size_t k = 0; k < params_.size() && k < values.size(); ++k)
+    s << (k ? ", " : "") << params_[k].name << " " << values[k] << (params_[k].unit.empty() ? "" : " " + params_[k].unit);
+  return s.str();
 }
 
 }  // namespace agglofit::calibration

@@ -217,7 +217,10 @@ class Diametral final : public StageRunner {
     const double preload = spec.seating_sigma1 * area, min_gap = gap_placed - spec.seating_max_travel * D;
     if (on_reference) seated = SeatOnReferenceBonds(c, std::move(*relaxed), bottom, top, preload, min_gap);
     else if (spec.seating_sigma1 > 0.0) seated = Seat(c, bottom, top, preload, min_gap, spec.seating_min_contacts);
-    out.loading_step_factor = LoadingStepFactor(spec, sim.state().particles.size());
+    Model doubled = sim.model();
+    doubled.dt *= 2.0;
+    out.loading_step_factor = LoadingStepFactor(spec, sim.state().particles.size(),
+                                                doubled.dt <= ComputeStabilityBound(doubled, sim.state()).dt);
     if (out.loading_step_factor != 1.0) {
       Model loading = sim.model();
       loading.dt *= out.loading_step_factor;

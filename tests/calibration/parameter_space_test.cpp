@@ -47,6 +47,11 @@ TEST(ParameterSpace, AnEffectParameterIsFittedByItsNameWithTheRegistrysBounds) {
   EXPECT_EQ(1u, sc.engine.model.bond.hooks.size());
 }
 
+TEST(ParameterSpace, TextNamesEachValueWithItsUnitToFourDigits) {
+  const ParameterSpace s = ParameterSpace::Default();
+  EXPECT_EQ(s.Text({173.20508, 4.216965}), "E_b 173.2 MPa, sigma_c 4.217 MPa");
+}
+
 TEST(ParameterSpace, AnyScenarioKeyCanBeFittedWithItsBounds) {
   const ParameterSpace s = ParameterSpace::Make({"engine.contact.friction:0.2:0.8:lin"});
   ASSERT_EQ(1u, s.size());

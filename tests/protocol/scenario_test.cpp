@@ -218,7 +218,8 @@ TEST(Scenario, TheTimeStepHasAFloor) {
   EXPECT_NE(f.find("factor.json: $.diametral.time_step_factor: got 1e-10"), std::string::npos) << f;
 }
 
-// "auto" (the default) doubles the loading's step from kDoubleStepMinParticles tablet particles on;
+// "auto" (the default) doubles the loading's step from kDoubleStepMinParticles tablet particles on,
+// where the doubled step is stable;
 // a number is taken as it is, and anything else is refused naming both forms.
 TEST(Scenario, TheLoadingStepFactorIsAutoOrANumber) {
   const Scenario plain = ParseScenario(nlohmann::json::object());
@@ -227,9 +228,12 @@ TEST(Scenario, TheLoadingStepFactorIsAutoOrANumber) {
   EXPECT_EQ(LoadingStepFactor(plain.diametral, kDoubleStepMinParticles - 1), 1.0);
   EXPECT_EQ(LoadingStepFactor(plain.diametral, kDoubleStepMinParticles), 2.0);
   EXPECT_EQ(LoadingStepFactor(plain.diametral, 120000), 2.0);
+  // Where twice the step is unstable (stiff bonds), "auto" keeps the die stages' step; a number stays.
+  EXPECT_EQ(LoadingStepFactor(plain.diametral, 120000, false), 1.0);
   const Scenario fixed = ParseScenario({{"diametral", {{"time_step_factor", 1.5}}}});
   EXPECT_EQ(LoadingStepFactor(fixed.diametral, 300), 1.5);
   EXPECT_EQ(LoadingStepFactor(fixed.diametral, 120000), 1.5);
+  EXPECT_EQ(LoadingStepFactor(fixed.diametral, 120000, false), 1.5);
   EXPECT_EQ(fixed.resolved["diametral"]["time_step_factor"], 1.5);
   EXPECT_EQ(ParseScenario(plain.resolved).resolved, plain.resolved) << "the resolved \"auto\" parses back";
   const std::string e = LoadError("factor_word.json", R"({"diametral": {"time_step_factor": "fast"}})");

@@ -32,6 +32,7 @@ std::vector<Tablet> PreparePackings(const nlohmann::json& scenario, std::uint64_
 struct FitProgress {
   PreparationProgress preparation;
   std::function<void(const std::string& warning)> warning;
+  std::function<void(const std::string& what)> note;  // a step of the fit's own (the start moved off the plateau)
   std::function<void(std::uint64_t seed, const std::string& checkpoint)> tablet_ready;
   std::function<void(std::size_t reloaded, const std::string& log_path)> resumed;
   std::function<void(const Evaluation& e, std::size_t count, const ParameterSpace& space)> evaluation;

@@ -43,6 +43,7 @@ class ParameterSpace {
   // Writes the values into a scenario JSON (dotted paths created as needed).
   void Apply(const std::vector<double>& values, nlohmann::json& scenario) const;
   nlohmann::json Describe(const std::vector<double>& values) const;  // {"E_b_MPa": ...}
+  std::string Text(const std::vector<double>& values) const;         // "E_b 173.2 MPa, sigma_c 4.217 MPa"
 
  private:
   std::vector<Parameter> params_;

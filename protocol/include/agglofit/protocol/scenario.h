@@ -176,10 +176,13 @@ struct DiametralSpec {
 // "Protocol speed").
 inline constexpr std::size_t kDoubleStepMinParticles = 2000;
 
-// The loading's time-step factor for a tablet of `particles` spheres.
-inline double LoadingStepFactor(const DiametralSpec& spec, std::size_t particles) {
+// The loading's time-step factor for a tablet of `particles` spheres. "auto" keeps 1 where twice the
+// step is above the bonded tablet's stability bound (`doubled_is_stable` false): stiff bonds lower the
+// bound (E_b 2.5 GPa: 1.8x the default step), and a fit must not lose such a point to a step it did
+// not choose. A number is taken as it is, and the guard refuses it where it is unstable.
+inline double LoadingStepFactor(const DiametralSpec& spec, std::size_t particles, bool doubled_is_stable = true) {
   if (spec.time_step_factor) return *spec.time_step_factor;
-  return particles >= kDoubleStepMinParticles ? 2.0 : 1.0;
+  return particles >= kDoubleStepMinParticles && doubled_is_stable ? 2.0 : 1.0;
 }
 
 struct Scenario {
