@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "agglofit/calibration/breakage_mode.h"
+#include "agglofit/calibration/breakage_rule.h"
 #include "agglofit/calibration/curve_csv.h"
 #include "agglofit/calibration/fit_run.h"
 #include "agglofit/calibration/mode_map.h"
@@ -101,6 +102,7 @@ void RunFitCommand(const FitCommandOptions& o) {
 struct CharacteriseOptions {
   FitCommandOptions fit;
   std::string name = "material", facts = "data/paper_facts.json";
+  std::string rule;  // breakage rule file; empty: the shipped rule
 };
 
 std::string MapCsv(const std::vector<MapPoint>& points) {
@@ -175,6 +177,7 @@ void RunCharacterise(const CharacteriseOptions& o) {
   const nlohmann::json facts = ReadJsonFile(o.facts);
   const ModeMap map = ReadModeMap(facts, o.facts);
   const std::vector<PaperVariant> variants = ReadPaperVariants(facts, o.facts);
+  const BreakageRule rule = o.rule.empty() ? BreakageRule{} : ReadBreakageRule(o.rule);
   if (!FitsBond(ParameterSpace::Make(o.fit.job.parameters)))
     throw std::invalid_argument("characterise places E_b and sigma_c on the mode map: --parameters must include both");
   std::vector<std::string> names = FitOutputs();
@@ -183,17 +186,19 @@ void RunCharacterise(const CharacteriseOptions& o) {
   FitCommandOptions fo = o.fit;
   fo.job.full_curve = true;
   // The data mean is classified after the fit: a mean that cannot be is refused before it.
-  fo.job.check_data = [&o](const CurveSet& d) { (void)ClassifyBreakage(Curve{o.name + " (data mean)", d.grid, d.mean}); };
+  fo.job.check_data = [&o, &rule](const CurveSet& d) {
+    (void)ClassifyBreakage(Curve{o.name + " (data mean)", d.grid, d.mean}, {}, rule);
+  };
   const FitRun f = RunFit(fo, folder);
   const FittedBond bond = FittedBondOf(f);
 
   const Curve lab{o.name + " (data mean)", f.data.grid, f.data.mean};
-  const BreakageClassification lab_mode = ClassifyBreakage(lab);
+  const BreakageClassification lab_mode = ClassifyBreakage(lab, {}, rule);
   const SimulatedCurve fitted = FromCurveRows(f.fitted_curve, o.name + " (fitted DEM)");
   const Curve& sim = fitted.curve;
-  const BreakageClassification sim_mode = ClassifyBreakage(sim, fitted.extras);
-  PrintClassification(lab, lab_mode);
-  PrintClassification(sim, sim_mode);
+  const BreakageClassification sim_mode = ClassifyBreakage(sim, fitted.extras, rule);
+  PrintClassification(lab, lab_mode, rule);
+  PrintClassification(sim, sim_mode, rule);
 
   std::vector<MapPoint> points = PaperVariantsOnMap(map, variants);
   const MapPoint ours = FitOnMap(map, f, o.name + " (fit)", std::string(ToString(sim_mode.mode)));
@@ -307,6 +312,8 @@ void RegisterCharacterise(CLI::App& app) {
   cmd->add_option("--config", o->fit.config, "scenario JSON (default: the default scenario)")->check(CLI::ExistingFile);
   cmd->add_option("--name", o->name, "material name for the table row")->capture_default_str();
   cmd->add_option("--facts", o->facts, "the paper's facts (variants for the map)")->check(CLI::ExistingFile)->capture_default_str();
+  cmd->add_option("--rule", o->rule, "breakage rule file (agglofit train-rule; default: the shipped rule)")
+      ->check(CLI::ExistingFile);
   AddFitOptions(cmd, o->fit);
   cmd->callback([o] { RunCharacterise(*o); });
 }

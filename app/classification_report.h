@@ -7,6 +7,7 @@
 namespace agglofit::app {
 
 nlohmann::json ClassificationToJson(const calibration::Curve& curve, const calibration::BreakageClassification& c);
-void PrintClassification(const calibration::Curve& curve, const calibration::BreakageClassification& c);
+void PrintClassification(const calibration::Curve& curve, const calibration::BreakageClassification& c,
+                         const calibration::BreakageRule& rule = {});
 
 }  // namespace agglofit::app

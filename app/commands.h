@@ -11,6 +11,7 @@ void RegisterFit(CLI::App& app);
 void RegisterCharacterise(CLI::App& app);
 void RegisterTable(CLI::App& app);
 void RegisterClassify(CLI::App& app);
+void RegisterTrainRule(CLI::App& app);
 void RegisterGap(CLI::App& app);
 void RegisterGapCheck(CLI::App& app);
 

@@ -35,6 +35,7 @@ int main(int argc, char** argv) {
   agglofit::app::RegisterCharacterise(app);
   agglofit::app::RegisterTable(app);
   agglofit::app::RegisterClassify(app);
+  agglofit::app::RegisterTrainRule(app);
   agglofit::app::RegisterGap(app);
   agglofit::app::RegisterGapCheck(app);
   try {

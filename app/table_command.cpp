@@ -8,6 +8,7 @@
 #include <memory>
 #include <sstream>
 
+#include "agglofit/calibration/breakage_rule.h"
 #include "agglofit/calibration/farm.h"
 #include "agglofit/calibration/paper_table.h"
 #include "agglofit/engine/json_reader.h"
@@ -39,8 +40,9 @@ std::string Fixed(double v, int digits) {
 
 std::string GridCsv(const std::vector<TablePoint>& grid) {
   std::ostringstream csv;
-  csv << "E_b_MPa,sigma_c_MPa,sigma_f_MPa,mode\n";
-  for (const TablePoint& p : grid) csv << p.E_b << ',' << p.sigma_c << ',' << p.sigma_f << ',' << p.mode << '\n';
+  csv << "E_b_MPa,sigma_c_MPa,sigma_f_MPa,mode,sigma_f_sd_MPa\n";
+  for (const TablePoint& p : grid)
+    csv << p.E_b << ',' << p.sigma_c << ',' << p.sigma_f << ',' << p.mode << ',' << p.sigma_f_sd << '\n';
   return csv.str();
 }
 
@@ -51,7 +53,8 @@ nlohmann::json RowJson(const PaperTableRow& r) {
                         {"paper", {{"E_b_MPa", {v.E_b_lo, v.E_b_hi}}, {"sigma_c_MPa", {v.sigma_c_lo, v.sigma_c_hi}},
                                    {"sigma_f_MPa", {v.sigma_f, v.sigma_f_sd}}, {"mode", v.mode}}},
                         {"forward", {{"E_b_MPa", v.E_b()}, {"sigma_c_MPa", v.sigma_c()},
-                                     {"sigma_f_MPa", r.forward.sigma_f}, {"mode", r.forward.mode}}},
+                                     {"sigma_f_MPa", r.forward.sigma_f}, {"sigma_f_sd_MPa", r.forward.sigma_f_sd},
+                                     {"mode", r.forward.mode}}},
                         {"inverse", {{"consistent_cells", inv.consistent.size()}, {"paper_point_inside", inv.paper_inside}}}};
   if (!inv.consistent.empty())
     row["inverse"].update({{"E_b_MPa", {inv.E_b_lo, inv.E_b_hi}}, {"sigma_c_MPa", {inv.sigma_c_lo, inv.sigma_c_hi}}});
@@ -68,7 +71,7 @@ std::string MdHeader() {
          "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
 }
 
-std::string MdRow(const PaperTableRow& r) {
+std::string MdRow(const PaperTableRow& r, std::size_t packings) {
   const PaperVariant& v = r.paper;
   const Inverse& inv = r.inverse;
   std::string fe = "-", fs = "-";
@@ -83,7 +86,7 @@ std::string MdRow(const PaperTableRow& r) {
   md << "| " << v.name << " | " << Fixed(v.E_b_lo, 0) << (v.E_b_hi != v.E_b_lo ? "-" + Fixed(v.E_b_hi, 0) : "") << " | "
      << Fixed(v.sigma_c_lo, 1) << (v.sigma_c_hi != v.sigma_c_lo ? "-" + Fixed(v.sigma_c_hi, 1) : "") << " | "
      << Fixed(v.sigma_f, 2) << " +- " << Fixed(v.sigma_f_sd, 2) << " | " << v.mode << " | " << Fixed(r.forward.sigma_f, 3)
-     << " | " << r.forward.mode << " | " << ie << " | " << is << " | " << (inv.paper_inside ? "yes" : "no") << " | " << fe
+     << (packings > 1 ? " +- " + Fixed(r.forward.sigma_f_sd, 3) : "") << " | " << r.forward.mode << " | " << ie << " | " << is << " | " << (inv.paper_inside ? "yes" : "no") << " | " << fe
      << " | " << fs << " |\n";
   return md.str();
 }
@@ -115,8 +118,15 @@ std::string MdFootnote(const PaperTableJob& job, const PaperTable& t, double sec
   for (std::size_t k = 0; k < job.grid_E_b.size(); ++k) md << (k ? ", " : "") << job.grid_E_b[k];
   md << "} MPa x sigma_c = {";
   for (std::size_t k = 0; k < job.grid_sigma_c.size(); ++k) md << (k ? ", " : "") << job.grid_sigma_c[k];
-  md << "} MPa: cells with |sigma_f - lab| <= sd and the paper's mode. " << t.runs << " diametral runs on one tablet in "
-     << Fixed(seconds, 0) << " s.\n";
+  md << "} MPa: cells with |sigma_f - lab| <= sd and the paper's mode. " << t.runs << " diametral runs on ";
+  if (job.tablet_seeds.size() == 1) {
+    md << "one tablet (packing seed " << job.tablet_seeds[0] << ")";
+  } else {
+    md << job.tablet_seeds.size() << " tablets (packing seeds";
+    for (std::size_t k = 0; k < job.tablet_seeds.size(); ++k) md << (k ? ", " : " ") << job.tablet_seeds[k];
+    md << "; sigma_f is their mean +- sd, the mode their combined call)";
+  }
+  md << " in " << Fixed(seconds, 0) << " s.\n";
   return md.str();
 }
 
@@ -148,21 +158,22 @@ void RunTable(const TableOptions& o) {
     return RunAndReportFit(std::move(fit), folder, "fit_" + std::to_string(k + 1) + "/");
   };
 
-  progress.Line("preparing the tablet (cached in " + o.cache + ")");
+  progress.Line(Printf("preparing %zu tablet(s) (cached in %s)", job.tablet_seeds.size(), o.cache.c_str()));
   const PaperTable table = RunPaperTable(job);
 
   nlohmann::json rows = nlohmann::json::array();
   std::string md = MdHeader(), csv = CsvHeader();
   for (const PaperTableRow& r : table.rows) {
     rows.push_back(RowJson(r));
-    md += MdRow(r);
+    md += MdRow(r, job.tablet_seeds.size());
     csv += CsvRow(r);
   }
   md += MdFootnote(job, table, elapsed());
   folder.Write("table.md", md);
   folder.Write("table.csv", csv);
   const nlohmann::json table_json = {{"rows", rows}, {"grid", {{"E_b_MPa", job.grid_E_b}, {"sigma_c_MPa", job.grid_sigma_c}}},
-                                     {"scenario", base}, {"runs", table.runs}, {"ranks", calibration::farm::Size()},
+                                     {"scenario", base}, {"tablet_seeds", job.tablet_seeds},
+                                     {"rule", BreakageRuleToJson(job.rule)}, {"runs", table.runs}, {"ranks", calibration::farm::Size()},
                                      {"wall_seconds", elapsed()}};
   folder.Write("table.json", table_json.dump(2) + "\n");
   folder.Write("report.html", TableReportHtml(table_json, o.out));  // after the PNGs it embeds

@@ -5,6 +5,7 @@ add_library(agglofit_calibration
   src/joint_objective.cpp
   src/fitters.cpp
   src/breakage_mode.cpp
+  src/breakage_rule.cpp
   src/curve_csv.cpp
   src/fit_run.cpp
   src/fit_warnings.cpp

@@ -108,6 +108,7 @@ agglofit_add_test_executable(agglofit_unit_tests
   calibration/paper_table_test.cpp
   calibration/mode_map_test.cpp
   calibration/breakage_mode_test.cpp
+  calibration/breakage_rule_test.cpp
   calibration/gap_regions_test.cpp
   calibration/gap_attribution_test.cpp
   calibration/gap_diagnosis_test.cpp

@@ -1,5 +1,7 @@
 #include "agglofit/calibration/paper_table.h"
 
+#include "agglofit/calibration/breakage_rule.h"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -7,6 +9,7 @@
 #include <utility>
 
 #include "agglofit/calibration/breakage_mode.h"
+#include "agglofit/calibration/breakage_rule.h"
 #include "agglofit/calibration/curve_csv.h"
 #include "agglofit/calibration/farm.h"
 #include "agglofit/engine/input_file.h"
@@ -126,7 +129,23 @@ PaperTableJob ReadCheckedPaperTableJob(const nlohmann::json& config, const std::
     job.grid_E_b = NumberList(config["grid"], "E_b_MPa", root + ".grid");
     job.grid_sigma_c = NumberList(config["grid"], "sigma_c_MPa", root + ".grid");
   }
-  job.tablet_seed = config.value("tablet_seed", std::uint64_t{1});
+  if (config.contains("tablet_seed") && config.contains("tablet_seeds"))
+    throw std::invalid_argument(root + ": give tablet_seed or tablet_seeds, not both");
+  if (config.contains("tablet_seeds")) {
+    const nlohmann::json& v = config["tablet_seeds"];
+    if (!v.is_array() || v.empty() ||
+        !std::all_of(v.begin(), v.end(), [](const nlohmann::json& x) { return x.is_number_integer() && x.get<std::int64_t>() >= 0; }))
+      throw std::invalid_argument(root + ".tablet_seeds: got " + engine::QuoteForMessage(v.dump()) +
+                                  "; expected a non-empty array of packing seeds (non-negative integers)");
+    job.tablet_seeds = v.get<std::vector<std::uint64_t>>();
+  } else {
+    job.tablet_seeds = {config.value("tablet_seed", std::uint64_t{1})};
+  }
+  if (config.contains("rule")) {
+    const nlohmann::json& r = config["rule"];
+    if (r.is_string()) job.rule = ReadBreakageRule(r.get<std::string>());
+    else job.rule = BreakageRuleFromJson(r, root + ".rule");
+  }
   const nlohmann::json fits = config.value("fits", nlohmann::json::object());
   for (const auto& [name, f] : fits.items()) {
     TableFit fit;
@@ -164,19 +183,23 @@ std::optional<protocol::ScenarioFallback> TableScenario(const nlohmann::json& co
 
 namespace {
 
-// One relaxed tablet, every point one diametral compression on it.
+// The table's relaxed tablets, every point one diametral compression on each.
 class TabletSimulator {
  public:
-  TabletSimulator(const nlohmann::json& scenario, std::uint64_t seed, const std::string& cache)
-      : scenario_(scenario), tablet_(PrepareTablet(scenario, seed, cache)) {}
-  // Independent points, one run each, spread over the farm's ranks (each run on all of a rank's threads).
+  TabletSimulator(const nlohmann::json& scenario, const std::vector<std::uint64_t>& seeds, const std::string& cache,
+                  const BreakageRule& rule)
+      : scenario_(scenario), rule_(rule) {
+    for (std::uint64_t seed : seeds) tablets_.push_back(PrepareTablet(scenario, seed, cache));
+  }
+  // Independent points, one run per tablet each, spread over the farm's ranks (each run on all of a
+  // rank's threads).
   std::vector<TablePoint> Run(const std::vector<std::pair<double, double>>& points) {
     const farm::Runner run = [&](const std::vector<std::size_t>& mine) {
       std::vector<std::string> out;
       for (std::size_t i : mine) {
         const TablePoint p = RunOne(points[i].first, points[i].second);
         const std::vector<std::uint8_t> b =
-            nlohmann::json::to_cbor({{"sigma_f", p.sigma_f}, {"mode", p.mode}});
+            nlohmann::json::to_cbor({{"sigma_f", p.sigma_f}, {"sigma_f_sd", p.sigma_f_sd}, {"mode", p.mode}});
         out.emplace_back(b.begin(), b.end());
       }
       return out;
@@ -185,9 +208,10 @@ class TabletSimulator {
     std::vector<TablePoint> out;
     for (std::size_t i = 0; i < points.size(); ++i) {
       const nlohmann::json r = nlohmann::json::from_cbor(got[i].begin(), got[i].end());
-      out.push_back({points[i].first, points[i].second, r.at("sigma_f").get<double>(), r.at("mode").get<std::string>()});
+      out.push_back({points[i].first, points[i].second, r.at("sigma_f").get<double>(), r.at("mode").get<std::string>(),
+                     r.at("sigma_f_sd").get<double>()});
     }
-    runs_ += points.size();
+    runs_ += points.size() * tablets_.size();
     return out;
   }
   std::size_t runs() const { return runs_; }
@@ -196,14 +220,24 @@ class TabletSimulator {
   TablePoint RunOne(double E_b, double sigma_c) const {
     nlohmann::json j = scenario_;
     ParameterSpace::Default().Apply({E_b, sigma_c}, j);
-    const protocol::ProtocolResult r = protocol::RunBondedStage(tablet_.state, j);
-    const SimulatedCurve c = FromCurveRows(r.diametral.curve, "simulated");
-    return {E_b, sigma_c, r.diametral.curve[r.diametral.peak_row].sigma1 / 1e6,
-            std::string(ToString(ClassifyBreakage(c.curve, c.extras).mode))};
+    std::vector<double> peaks;
+    std::vector<BreakageClassification> modes;
+    for (const Tablet& tablet : tablets_) {
+      const protocol::ProtocolResult r = protocol::RunBondedStage(tablet.state, j);
+      const SimulatedCurve c = FromCurveRows(r.diametral.curve, "simulated");
+      peaks.push_back(r.diametral.curve[r.diametral.peak_row].sigma1 / 1e6);
+      modes.push_back(ClassifyBreakage(c.curve, c.extras, rule_));
+    }
+    double mean = 0.0, ss = 0.0;
+    for (double p : peaks) mean += p / static_cast<double>(peaks.size());
+    for (double p : peaks) ss += (p - mean) * (p - mean);
+    const double sd = peaks.size() > 1 ? std::sqrt(ss / static_cast<double>(peaks.size() - 1)) : 0.0;
+    return {E_b, sigma_c, mean, std::string(ToString(CombineClassifications(modes).mode)), sd};
   }
 
   nlohmann::json scenario_;
-  Tablet tablet_;
+  BreakageRule rule_;
+  std::vector<Tablet> tablets_;
   std::size_t runs_ = 0;
 };
 
@@ -212,7 +246,7 @@ FitJob VariantFitJob(const PaperTableJob& job, const TableFit& f) {
   fit.scenario = job.scenario;
   fit.curves = f.curves;
   fit.parameters = f.parameters;
-  fit.tablet_seeds = {job.tablet_seed};
+  fit.tablet_seeds = job.tablet_seeds;
   fit.cache = job.cache;
   fit.fit.method = f.method;
   return fit;
@@ -235,7 +269,7 @@ void CheckFitCurves(const PaperTableJob& job) {
 PaperTable RunPaperTable(const PaperTableJob& job) {
   CheckFitCurves(job);
   PaperTable table;
-  TabletSimulator sim(job.scenario, job.tablet_seed, job.cache);
+  TabletSimulator sim(job.scenario, job.tablet_seeds, job.cache, job.rule);
   // The sweep: the forward points and the grid's, in rounds of one point per rank (progress after
   // each round; one rank: point after point, as ever).
   std::vector<std::pair<double, double>> points;

@@ -98,6 +98,45 @@ TEST(CommandLine, ClassifyNeverPrintsNaN) {
   }
 }
 
+// train-rule on the shipped 10,000-particle Fig. 11 exemplars: the thresholds it writes are the
+// midpoints of the features that classify reports for the same curves, and classify --rule reads them.
+TEST(CommandLine, TrainRuleCentresOnTheFeaturesClassifyReportsAndClassifyReadsTheRule) {
+  const std::string dir = std::string(AGGLOFIT_SOURCE_DIR) + "/data/twins/fig11_N10000/";
+  std::string brittle, semi;
+  for (int k = 1; k <= 3; ++k) {
+    brittle += " " + dir + "brittle/replicate_" + std::to_string(k) + ".csv";
+    semi += " " + dir + "semi_brittle/replicate_" + std::to_string(k) + ".csv";
+  }
+  const std::string rule = ScratchPath("rule.json");
+  const CommandResult train = RunAgglofit("train-rule --brittle" + brittle + " --semi-brittle" + semi + " --out " + rule);
+  ASSERT_EQ(train.status, 0) << train.output;
+  auto mean_of = [](const std::string& files, const char* feature) {
+    const CommandResult c = RunAgglofit("classify" + files + " --json");
+    const nlohmann::json j = nlohmann::json::parse(c.output.substr(c.output.find('{')));
+    double sum = 0.0;
+    for (const nlohmann::json& curve : j["curves"]) sum += curve["features"][feature].get<double>();
+    return sum / static_cast<double>(j["curves"].size());
+  };
+  const nlohmann::json written = ReadJsonFile(rule);
+  EXPECT_NEAR(written["brittle_drop"].get<double>(),
+              0.5 * (mean_of(brittle, "steepest_drop") + mean_of(semi, "steepest_drop")), 1e-9);
+  EXPECT_NEAR(written["brittle_roundness"].get<double>(),
+              0.5 * (mean_of(brittle, "peak_roundness") + mean_of(semi, "peak_roundness")), 1e-9);
+  EXPECT_EQ(written["training"]["brittle"].size(), 3u);
+  const CommandResult with_rule = RunAgglofit("classify" + semi + " --rule " + rule);
+  EXPECT_EQ(with_rule.status, 0) << with_rule.output;
+  // One exemplar of a class is no spread: refused with the reason.
+  const CommandResult one = RunAgglofit("train-rule --brittle " + dir + "brittle/replicate_1.csv --semi-brittle" + semi +
+                                        " --out " + ScratchPath("one.json"));
+  EXPECT_NE(one.status, 0) << one.output;
+  EXPECT_TRUE(Contains(one.output, "measured on 1 brittle and 3 semi-brittle exemplars")) << one.output;
+  // A rule file with a misspelt key names the file and the key.
+  const std::string bad = WriteScratchFile("bad_rule.json", R"({"brittle_dorp": 0.3})");
+  const CommandResult misspelt = RunAgglofit("classify" + semi + " --rule " + bad);
+  EXPECT_NE(misspelt.status, 0) << misspelt.output;
+  EXPECT_TRUE(Contains(misspelt.output, "bad_rule.json: $.brittle_dorp: not a field of the breakage rule")) << misspelt.output;
+}
+
 TEST(CommandLine, CharacteriseRefusesAnUnclassifiableDataMeanBeforeAnyTablet) {
   const CommandResult r = RunAgglofit("characterise " + FallingCurve() + " --facts " + std::string(AGGLOFIT_SOURCE_DIR) +
                               "/data/paper_facts.json " + FitPlaces("char"));

@@ -1,5 +1,6 @@
 #pragma once
-// The paper's six variants (Horabik et al. 2020, Sec. 4.1.6, Fig. 9) beside ours, on one relaxed tablet:
+// The paper's six variants (Horabik et al. 2020, Sec. 4.1.6, Fig. 9) beside ours, on one or more relaxed
+// tablets (packings; every point runs on each, sigma_f is their mean and the mode their combined call):
 //  (a) forward: sigma_f and the breakage mode simulated at the paper's E_b and sigma_c (the middle of
 //      a reported range);
 //  (b) inverse: the cells of an (E_b, sigma_c) grid whose simulated sigma_f lies within the reported
@@ -11,7 +12,8 @@
 // The table's config (JSON; every key optional):
 //   {"scenario": {...} or "path.json",            the protocol (default: the default scenario)
 //    "facts": "data/paper_facts.json",
-//    "tablet_seed": 1,
+//    "tablet_seed": 1, or "tablet_seeds": [1, 2, 3]  the packings (not both keys)
+//    "rule": "rule.json" or {...},                 the breakage rule (breakage_rule.h; default: shipped)
 //    "grid": {"E_b_MPa": [...], "sigma_c_MPa": [...]},
 //    "fits": {"PS": {"curves": ["a.csv", ...], "method": "ceres", "label": "synthetic twins",
 //                    "parameters": ["E_b", "sigma_c", ...] (as fit --parameters; E_b and sigma_c included)}}}
@@ -24,6 +26,7 @@
 #include <string>
 #include <vector>
 
+#include "agglofit/calibration/breakage_mode.h"
 #include "agglofit/calibration/fit_run.h"
 #include "agglofit/protocol/scenario_file.h"
 
@@ -43,8 +46,9 @@ std::vector<PaperVariant> ReadPaperVariants(const nlohmann::json& facts, const s
 // One simulated point of the table.
 struct TablePoint {
   double E_b = 0, sigma_c = 0;  // [MPa]
-  double sigma_f = 0;           // [MPa]
-  std::string mode;             // ToString(BreakageMode)
+  double sigma_f = 0;           // [MPa], the mean over the packings
+  std::string mode;             // ToString(BreakageMode), the packings' combined call
+  double sigma_f_sd = 0;        // [MPa], the packings' sample sd (0 for one packing)
 };
 
 // Whether a simulated mode agrees with the paper's label; "semi-brittle (some brittle)" admits both.
@@ -76,7 +80,8 @@ struct PaperTableJob {
   std::vector<PaperVariant> variants;
   std::vector<double> grid_E_b{25, 50, 100, 200, 400, 800};             // [MPa]
   std::vector<double> grid_sigma_c{5, 7.5, 11.25, 16.9, 25.3, 38};      // [MPa]
-  std::uint64_t tablet_seed = 1;
+  std::vector<std::uint64_t> tablet_seeds{1};
+  BreakageRule rule;
   std::map<std::string, TableFit> fits;  // by variant name
   std::string cache = "out/tablets";
   std::function<void(const PaperVariant& v, const TablePoint& p)> on_forward;
