@@ -27,8 +27,8 @@ def curves(folder):
 def rule(train, names):
     out = {}
     for f in names:
-        a = [c["features"][f] for c in train["brittle"]]
-        b = [c["features"][f] for c in train["semi"]]
+        a = [c["features"][f] for c in train["brittle"] if c["features"].get(f) is not None]
+        b = [c["features"][f] for c in train["semi"] if c["features"].get(f) is not None]
         out[f] = ((st.mean(a) + st.mean(b)) / 2, math.sqrt((st.variance(a) + st.variance(b)) / 2))
     return out
 
