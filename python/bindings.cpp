@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "agglofit/calibration/breakage_mode.h"
+#include "agglofit/calibration/breakage_rule.h"
 #include "agglofit/calibration/curve_csv.h"
 #include "agglofit/calibration/fit_run.h"
 #include "agglofit/calibration/gap/diagnosis.h"
@@ -403,7 +404,15 @@ std::pair<Curve, SimulationExtras> CurveFromArrays(const py::dict& d, const std:
 
 // classify's library calls: each file's curves (a replicate file gives several), or arrays; with
 // several curves also the material's call, the mean of their probabilities.
-py::dict Classify(const py::list& curves, double radius_m, double thickness_m) {
+// A breakage rule given as None (the shipped rule), a rule file's path, or a dict of its fields.
+BreakageRule RuleOf(const py::object& rule) {
+  if (rule.is_none()) return BreakageRule{};
+  if (py::isinstance<py::dict>(rule)) return BreakageRuleFromJson(ToJson(rule), "rule");
+  return ReadBreakageRule(py::str(py::module_::import("os").attr("fspath")(rule)).cast<std::string>());
+}
+
+py::dict Classify(const py::list& curves, double radius_m, double thickness_m, const py::object& rule_given) {
+  const BreakageRule rule = RuleOf(rule_given);
   std::vector<std::pair<Curve, SimulationExtras>> inputs;
   for (std::size_t k = 0; k < curves.size(); ++k) {
     const py::handle item = curves[k];
@@ -421,7 +430,7 @@ py::dict Classify(const py::list& curves, double radius_m, double thickness_m) {
   py::list each;
   std::vector<BreakageClassification> calls;
   for (const auto& [curve, extras] : inputs) {
-    calls.push_back(ClassifyBreakage(curve, extras));
+    calls.push_back(ClassifyBreakage(curve, extras, rule));
     each.append(ClassificationDict(curve, calls.back()));
   }
   py::dict out("curves"_a = each);
@@ -435,7 +444,9 @@ py::dict Classify(const py::list& curves, double radius_m, double thickness_m) {
 
 // characterise's library calls: the fit (with the fitted curve), the modes of the data mean and of
 // the fitted curve, and the place on the paper's mode map.
-py::dict Characterise(FitArgs a, const std::string& name, const std::string& facts_path, const py::object& progress) {
+py::dict Characterise(FitArgs a, const std::string& name, const std::string& facts_path, const py::object& rule_given,
+                      const py::object& progress) {
+  const BreakageRule rule = RuleOf(rule_given);
   const nlohmann::json facts = engine::ReadJsonFile(facts_path);
   const ModeMap map = ReadModeMap(facts, facts_path);
   const std::vector<PaperVariant> variants = ReadPaperVariants(facts, facts_path);
@@ -444,13 +455,15 @@ py::dict Characterise(FitArgs a, const std::string& name, const std::string& fac
   a.full_curve = true;
   Reporter reporter(progress);
   FitJob job = MakeFitJob(a, reporter);
-  job.check_data = [&name](const CurveSet& d) { (void)ClassifyBreakage(Curve{name + " (data mean)", d.grid, d.mean}); };
+  job.check_data = [&name, &rule](const CurveSet& d) {
+    (void)ClassifyBreakage(Curve{name + " (data mean)", d.grid, d.mean}, {}, rule);
+  };
   const std::string file = py::isinstance<py::str>(a.scenario) ? a.scenario.cast<std::string>() : "";
   const FitRun f = reporter.Run([&] { return NamingScenarioFile(file, [&] { return RunFitJob(job); }); });
   const Curve lab{name + " (data mean)", f.data.grid, f.data.mean};
-  const BreakageClassification lab_mode = ClassifyBreakage(lab);
+  const BreakageClassification lab_mode = ClassifyBreakage(lab, {}, rule);
   const SimulatedCurve fitted = FromCurveRows(f.fitted_curve, name + " (fitted DEM)");
-  const BreakageClassification sim_mode = ClassifyBreakage(fitted.curve, fitted.extras);
+  const BreakageClassification sim_mode = ClassifyBreakage(fitted.curve, fitted.extras, rule);
   const MapPoint ours = FitOnMap(map, f, name + " (fit)", std::string(ToString(sim_mode.mode)));
   py::dict d("name"_a = name, "fit"_a = FitDict(f), "mode_of_data"_a = ClassificationDict(lab, lab_mode),
              "mode_of_fitted_curve"_a = ClassificationDict(fitted.curve, sim_mode));
@@ -525,7 +538,7 @@ PYBIND11_MODULE(_core, m) {
   m.def("synthesise", &Synthesise, "E_b_MPa"_a, "sigma_c_MPa"_a, "scenario"_a = py::none(),
         "set"_a = std::vector<std::string>{}, "replicates"_a = 3, "first_seed"_a = 1, "cache"_a = "out/tablets",
         "progress"_a = py::none());
-  m.def("classify", &Classify, "curves"_a, "radius_m"_a = 0.0, "thickness_m"_a = 0.0);
+  m.def("classify", &Classify, "curves"_a, "radius_m"_a = 0.0, "thickness_m"_a = 0.0, "rule"_a = py::none());
 
   py::class_<FitArgs>(m, "FitArgs")
       .def(py::init<>())
@@ -545,7 +558,7 @@ PYBIND11_MODULE(_core, m) {
       .def_readwrite("log_path", &FitArgs::log_path)
       .def_readwrite("full_curve", &FitArgs::full_curve);
   m.def("fit", &RunFit, "args"_a, "progress"_a = py::none());
-  m.def("characterise", &Characterise, "args"_a, "name"_a, "facts"_a, "progress"_a = py::none());
+  m.def("characterise", &Characterise, "args"_a, "name"_a, "facts"_a, "rule"_a = py::none(), "progress"_a = py::none());
 
   py::class_<calibration::gap::GapJob>(m, "GapOptions")
       .def(py::init<>())

@@ -145,6 +145,7 @@ agglofit_add_test_executable(agglofit_calibration_tests
   calibration/twins_test.cpp
   calibration/degenerate_fit_test.cpp
   calibration/command_outputs_test.cpp
+  calibration/paper_table_packings_test.cpp
 )
 add_dependencies(agglofit_calibration_tests agglofit)  # the resume test runs the command line
 agglofit_discover_tests(agglofit_calibration_tests LABEL fast FILTER "-TwinFit.*:FitResume.*:GapCheck.*:Synth.*" FIXTURE loose_tablets)

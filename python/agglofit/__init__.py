@@ -55,11 +55,12 @@ def synthesise(E_b_MPa, sigma_c_MPa, scenario=None, *, set=(), replicates=3, fir
                             os.fspath(cache), progress)
 
 
-def classify(curves, *, radius_m=0.0, thickness_m=0.0):
+def classify(curves, *, radius_m=0.0, thickness_m=0.0, rule=None):
     """Breakage modes (classify) of curve files or arrays (a dict with dLD and sigma1_MPa, e.g.
     run_scenario(...)["curve"]). Returns {"curves": [one per curve], "combined": the material's call
-    (with several curves)}; each with "mode" and "probability" (brittle, semi_brittle, ductile)."""
-    return _core.classify(_curve_list(curves), radius_m, thickness_m)
+    (with several curves)}; each with "mode" and "probability" (brittle, semi_brittle, ductile).
+    `rule`: a rule file (agglofit train-rule) or a dict of its fields; None: the shipped rule."""
+    return _core.classify(_curve_list(curves), radius_m, thickness_m, _rule(rule))
 
 
 def fit(curves, scenario=None, *, set=(), method="ceres", parameters=("E_b", "sigma_c"), max_evaluations=20,
@@ -76,12 +77,13 @@ def fit(curves, scenario=None, *, set=(), method="ceres", parameters=("E_b", "si
 def characterise(curves, scenario=None, *, name="material", facts="data/paper_facts.json", set=(), method="ceres",
                  parameters=("E_b", "sigma_c"), max_evaluations=20, global_evaluations=5, tablets=0,
                  tablet_seeds=(), grid_points=60, radius_m=0.0, thickness_m=0.0, cache="out/tablets", log_path="",
-                 progress=None):
-    """Fit, breakage modes of the data and of the fitted curve, and the mode map (characterise)."""
+                 rule=None, progress=None):
+    """Fit, breakage modes of the data and of the fitted curve, and the mode map (characterise).
+    `rule` as for classify."""
     with _curve_files(curves) as files:
         args = _fit_args(files, scenario, set, method, parameters, max_evaluations, global_evaluations, tablets,
                          tablet_seeds, grid_points, radius_m, thickness_m, cache, log_path, True)
-        return _core.characterise(args, name, os.fspath(facts), progress)
+        return _core.characterise(args, name, os.fspath(facts), _rule(rule), progress)
 
 
 def gap(curves, scenario=None, *, set=(), conditions="", effects=(), held_out="", tablet_seeds=(), grid_points=40,
@@ -95,6 +97,10 @@ def gap(curves, scenario=None, *, set=(), conditions="", effects=(), held_out=""
     o.cache, o.log_path = os.fspath(cache), os.fspath(log_path)
     return _core.gap([os.fspath(c) for c in _curve_list(curves)], _scenario(scenario), list(set),
                      os.fspath(conditions), o, progress)
+
+
+def _rule(rule):
+    return rule if rule is None or isinstance(rule, dict) else os.fspath(rule)
 
 
 def _scenario(scenario):

@@ -48,3 +48,21 @@ def test_a_simulated_curve_classifies_with_probabilities_summing_to_one(tiny_run
     (c,) = agglofit.classify(tiny_run["result"]["curve"])["curves"]
     assert probabilities(c).sum() == pytest.approx(1.0, abs=1e-12)
     assert c["features"]["break_rate_peak"] is not None  # the simulation's columns were read
+
+
+def test_a_rule_given_as_a_dict_or_a_file_changes_only_what_it_names(source_dir, tmp_path):
+    # The brittleness margin does not depend on the logistic gain; P(brittle | failed) is
+    # L(gain x margin) (calibration/breakage_mode.h), so doubling the gain is checked by that formula.
+    path = source_dir / "data/twins/fig11/semi_brittle.csv"
+    (shipped,) = agglofit.classify(path)["curves"]
+    (steeper,) = agglofit.classify(path, rule={"gain": 4.0})["curves"]
+    assert steeper["brittleness_margin"] == shipped["brittleness_margin"]
+    p = steeper["probability"]
+    p_brittle_if_failed = p["brittle"] / (p["brittle"] + p["semi_brittle"])
+    assert p_brittle_if_failed == pytest.approx(1 / (1 + np.exp(-4.0 * shipped["brittleness_margin"])), rel=1e-12)
+    rule_file = tmp_path / "rule.json"
+    rule_file.write_text('{"gain": 4.0, "training": {"note": "ignored"}}')
+    (from_file,) = agglofit.classify(path, rule=rule_file)["curves"]
+    assert from_file["probability"] == steeper["probability"]
+    with pytest.raises(ValueError, match=r"rule: \$\.gian: not a field of the breakage rule"):
+        agglofit.classify(path, rule={"gian": 4.0})
