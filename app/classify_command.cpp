@@ -188,7 +188,8 @@ void RunTrainRule(const TrainRuleOptions& o) {
                                       semi = Features(ReadInputs(o.semi_brittle, size, "train-rule"), base);
   const CentredRule c = CentreBrittleness(brittle, semi, base);
   std::printf("%-20s %8s %8s %8s %8s %8s %8s\n", "feature", "brittle", "semi", "pooled", "d'", "old thr", "new thr");
-  const std::array<std::pair<double, double>, 4> old{{{base.brittle_drop, c.rule.brittle_drop},
+  // Each feature's threshold before and after, in CentreBrittleness's order of the features.
+  const std::array<std::pair<double, double>, 4> thresholds{{{base.brittle_drop, c.rule.brittle_drop},
                                                       {base.brittle_fall_rate, c.rule.brittle_fall_rate},
                                                       {base.brittle_roundness, c.rule.brittle_roundness},
                                                       {base.brittle_energy_jump, c.rule.brittle_energy_jump}}};
@@ -196,7 +197,7 @@ void RunTrainRule(const TrainRuleOptions& o) {
   for (std::size_t k = 0; k < c.features.size(); ++k) {
     const FeatureSeparation& f = c.features[k];
     std::printf("%-20s %8.3f %8.3f %8.3f %+8.2f %8.3f %8.3f%s\n", f.name.c_str(), f.brittle_mean, f.semi_brittle_mean,
-                f.pooled_sd, f.d_prime, old[k].first, old[k].second,
+                f.pooled_sd, f.d_prime, thresholds[k].first, thresholds[k].second,
                 f.in_rule_direction ? "" : "   (against the rule's direction: votes for the wrong class)");
     features.push_back({{"name", f.name}, {"brittle_curves", f.brittle_curves}, {"semi_brittle_curves", f.semi_brittle_curves},
                         {"brittle_mean", f.brittle_mean}, {"semi_brittle_mean", f.semi_brittle_mean},

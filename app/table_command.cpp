@@ -86,15 +86,16 @@ std::string MdRow(const PaperTableRow& r, std::size_t packings) {
   md << "| " << v.name << " | " << Fixed(v.E_b_lo, 0) << (v.E_b_hi != v.E_b_lo ? "-" + Fixed(v.E_b_hi, 0) : "") << " | "
      << Fixed(v.sigma_c_lo, 1) << (v.sigma_c_hi != v.sigma_c_lo ? "-" + Fixed(v.sigma_c_hi, 1) : "") << " | "
      << Fixed(v.sigma_f, 2) << " +- " << Fixed(v.sigma_f_sd, 2) << " | " << v.mode << " | " << Fixed(r.forward.sigma_f, 3)
-     << (packings > 1 ? " +- " + Fixed(r.forward.sigma_f_sd, 3) : "") << " | " << r.forward.mode << " | " << ie << " | " << is << " | " << (inv.paper_inside ? "yes" : "no") << " | " << fe
-     << " | " << fs << " |\n";
+     << (packings > 1 ? " +- " + Fixed(r.forward.sigma_f_sd, 3) : "") << " | " << r.forward.mode << " | " << ie << " | "
+     << is << " | " << (inv.paper_inside ? "yes" : "no") << " | " << fe << " | " << fs << " |\n";
   return md.str();
 }
 
 std::string CsvHeader() {
   return "variant,paper_E_b_MPa,paper_sigma_c_MPa,lab_sigma_f_MPa,lab_sigma_f_sd_MPa,paper_mode,forward_sigma_f_MPa,"
          "forward_mode,consistent_cells,consistent_E_b_lo_MPa,consistent_E_b_hi_MPa,consistent_sigma_c_lo_MPa,"
-         "consistent_sigma_c_hi_MPa,paper_point_inside,fitted_E_b_MPa,fitted_E_b_sd_MPa,fitted_sigma_c_MPa,fitted_sigma_c_sd_MPa\n";
+         "consistent_sigma_c_hi_MPa,paper_point_inside,fitted_E_b_MPa,fitted_E_b_sd_MPa,fitted_sigma_c_MPa,fitted_sigma_c_sd_MPa,"
+         "forward_sigma_f_sd_MPa\n";
 }
 
 std::string CsvRow(const PaperTableRow& r) {
@@ -108,7 +109,7 @@ std::string CsvRow(const PaperTableRow& r) {
       << (inv.consistent.empty() ? "" : std::to_string(inv.E_b_lo) + ',' + std::to_string(inv.E_b_hi) + ',' +
                                             std::to_string(inv.sigma_c_lo) + ',' + std::to_string(inv.sigma_c_hi))
       << (inv.consistent.empty() ? ",,," : "") << ',' << (inv.paper_inside ? 1 : 0) << ',' << b.E_b << ',' << b.E_b_sd << ','
-      << b.sigma_c << ',' << b.sigma_c_sd << '\n';
+      << b.sigma_c << ',' << b.sigma_c_sd << ',' << r.forward.sigma_f_sd << '\n';
   return csv.str();
 }
 
