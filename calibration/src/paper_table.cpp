@@ -1,7 +1,5 @@
 #include "agglofit/calibration/paper_table.h"
 
-#include "agglofit/calibration/breakage_rule.h"
-
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -133,8 +131,8 @@ PaperTableJob ReadCheckedPaperTableJob(const nlohmann::json& config, const std::
     throw std::invalid_argument(root + ": give tablet_seed or tablet_seeds, not both");
   if (config.contains("tablet_seeds")) {
     const nlohmann::json& v = config["tablet_seeds"];
-    if (!v.is_array() || v.empty() ||
-        !std::all_of(v.begin(), v.end(), [](const nlohmann::json& x) { return x.is_number_integer() && x.get<std::int64_t>() >= 0; }))
+    auto is_seed = [](const nlohmann::json& x) { return x.is_number_integer() && x.get<std::int64_t>() >= 0; };
+    if (!v.is_array() || v.empty() || !std::all_of(v.begin(), v.end(), is_seed))
       throw std::invalid_argument(root + ".tablet_seeds: got " + engine::QuoteForMessage(v.dump()) +
                                   "; expected a non-empty array of packing seeds (non-negative integers)");
     job.tablet_seeds = v.get<std::vector<std::uint64_t>>();
