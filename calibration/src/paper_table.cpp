@@ -141,8 +141,15 @@ PaperTableJob ReadCheckedPaperTableJob(const nlohmann::json& config, const std::
   }
   if (config.contains("rule")) {
     const nlohmann::json& r = config["rule"];
-    if (r.is_string()) job.rule = ReadBreakageRule(r.get<std::string>());
-    else job.rule = BreakageRuleFromJson(r, root + ".rule");
+    if (!r.is_string()) {
+      job.rule = BreakageRuleFromJson(r, root + ".rule");
+    } else {
+      try {
+        job.rule = ReadBreakageRule(r.get<std::string>());
+      } catch (const std::exception& e) {  // which config named the file
+        throw std::invalid_argument(root + ".rule: " + e.what());
+      }
+    }
   }
   const nlohmann::json fits = config.value("fits", nlohmann::json::object());
   for (const auto& [name, f] : fits.items()) {

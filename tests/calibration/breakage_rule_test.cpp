@@ -130,6 +130,15 @@ TEST(BreakageRule, TheTableTakesItsPackingsAndItsRuleFromItsConfig) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("table.json: $.tablet_seeds: got [1,-2]"), std::string::npos) << e.what();
   }
+  // A rule file that cannot be read is named with the config that named it.
+  config["tablet_seeds"] = {1};
+  config["rule"] = "no_such_rule.json";
+  try {
+    (void)ReadPaperTableJob(config, "table.json");
+    ADD_FAILURE() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("table.json: $.rule: no_such_rule.json"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace
